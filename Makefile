@@ -1,0 +1,44 @@
+# icelab: every target creates its own environment from nothing.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+PYTEST_ARGS ?=
+
+.PHONY: help install demo test lint format bench clean
+
+help:
+	@echo "make demo   - install, run the paper's experiments and write reports/ (see README)"
+	@echo "make test   - install and run the test suite"
+	@echo "make lint   - ruff check + ruff format --check"
+	@echo "make bench  - benchmarks, JSON to reports/bench.json"
+	@echo "make clean  - remove the environment, runs/ and generated reports"
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e ".[test,distributed,fast]"
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/icelab paper
+
+test: $(STAMP)
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+lint: $(STAMP)
+	$(BIN)/ruff check icelab tests scripts
+	$(BIN)/ruff format --check icelab tests scripts
+
+format: $(STAMP)
+	$(BIN)/ruff format icelab tests scripts
+	$(BIN)/ruff check --fix icelab tests scripts
+
+bench: $(STAMP)
+	$(BIN)/python scripts/bench.py --out reports/bench.json
+
+clean:
+	rm -rf $(VENV) runs .pytest_cache
+	find reports -mindepth 1 ! -name .gitkeep -delete 2>/dev/null || true

@@ -1,0 +1,1 @@
+"""The ICE aircraft: mass properties, geometry, actuators, aero model, forces and moments."""

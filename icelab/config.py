@@ -1,0 +1,140 @@
+"""Config schemas: one dataclass per Hydra config group (registered in icelab.cli.compose).
+
+These are *data*: plain values with units in their names. Library code turns them into
+frozen parameter objects (icelab.aircraft.params, controller params) before simulating.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from omegaconf import MISSING
+
+
+@dataclass
+class AircraftConfig:
+    name: str = "ice"
+    aero_db: str = "surrogate"  # "surrogate" (shipped) or a path to a .npz, docs/aero_format.md
+    weight_lbf: float = 32750.0
+    Ixx_slugft2: float = 35479.0
+    Iyy_slugft2: float = 78451.0
+    Izz_slugft2: float = 110627.0
+    Ixz_slugft2: float = -525.0
+    span_ft: float = 37.50
+    mac_ft: float = 28.75
+    S_ft2: float = 808.60
+    x_cg_mac: float = 0.3884
+    x_ac_mac: float = 0.3800
+    # Actuator numerators a*b: unit DC gain by default; the paper prints 1000 for the fast ones.
+    actuator_le_gain: float = 1800.0
+    actuator_fast_gain: float = 4000.0
+    thrust_mode: str = "hold"  # hold (trim thrust) | autothrottle
+    autothrottle_gain_lbf_per_fps: float = 200.0
+
+
+@dataclass
+class TrimConfig:
+    V_fps: float = 1240.0
+    h_ft: float = 10000.0
+    gamma_deg: float = 0.0
+
+
+@dataclass
+class InitialConfig:
+    mode: str = "trim"  # trim: the trimmed state | explicit: the values below (paper section 5)
+    V_fps: float = 1240.0
+    alpha_deg: float = 3.759
+    beta_deg: float = -0.0196
+    mu_deg: float = 0.304
+    gamma_deg: float = 0.0
+    chi_deg: float = 0.0
+    p_dps: float = 0.0
+    q_dps: float = 0.0
+    r_dps: float = 0.0
+    h_ft: float = 10000.0
+
+
+@dataclass
+class NDIConfig:
+    K1_per_s: list[float] = field(default_factory=lambda: [2.0, 2.0, 2.0])  # mu, alpha, beta
+
+
+@dataclass
+class ADPConfig:
+    lam_per_s: float = 3.0  # lambda = lam * I3, eq. (16)
+    R: float = 1.0  # R = R * I11
+    Q: float = 5.0  # Q = Q * I3
+    K: float = 500.0  # K = K * I7, eq. (39)
+    v_per_s: float = 1.0  # discount, eq. (18)
+    W0: list[float] = field(default_factory=lambda: [1000.0, 1000.0, 1500.0, 0.0, 0.0, 0.0, 0.0])
+    W0_scale: float = 1.0  # multiplies W0 (see docs/interpretation.md)
+    delta_bar: float = 5.6  # one value for all 11 effectors, in delta_units
+    k_filter_per_s: float = 1.0  # filter constant k, eq. (34)
+    delta_units: str = "deg"  # units of delta in the cost: deg | rad
+    learn: bool = True  # False: proportional control (frozen W0)
+    converge_tol: float = 1.0  # ||W_dot|| threshold for "converged"
+
+
+@dataclass
+class INDIPIConfig:
+    K_rate_per_s: list[float] = field(default_factory=lambda: [10.0, 10.0, 10.0])  # p, q, r
+    allocator: str = "pinv"
+
+
+@dataclass
+class ControllerConfig:
+    name: str = "adp"  # adp | indipi | proportional
+    ndi: NDIConfig = field(default_factory=NDIConfig)
+    adp: ADPConfig = field(default_factory=ADPConfig)
+    indipi: INDIPIConfig = field(default_factory=INDIPIConfig)
+
+
+@dataclass
+class DisturbanceConfig:
+    kind: str = "none"  # none | sinusoidal
+    amplitude_rps2: list[float] = field(default_factory=lambda: [0.06, 0.04, 0.03])
+    omega_rps: float = 20.0
+    phase: list[str] = field(default_factory=lambda: ["sin", "cos", "sin"])
+
+
+@dataclass
+class InterpolationConfig:
+    plant: str = "cubic"  # cubic | linear
+    controller: str = "linear"  # cubic | linear
+    indipi_uses_plant_model: bool = True  # sim1: INDIPI gets the accurate model
+
+
+@dataclass
+class CommandConfig:
+    alpha_noise_power_deg2s: float = 4.0  # band-limited white noise power (Simulink sense)
+    alpha_noise_sample_s: float = 0.1
+    alpha_filter_num: list[float] = field(default_factory=lambda: [0.5])
+    alpha_filter_den: list[float] = field(default_factory=lambda: [5.0, 2.0, 0.5])
+    mu_amp_deg: float = 6.0
+    mu_omega_rps: float = 0.5
+    beta_deg: float = 0.0
+    zero: bool = False  # True: hold trim (alpha_c = trim alpha, mu_c = beta_c = 0)
+
+
+@dataclass
+class SimConfig:
+    dt_s: float = 0.01
+    duration_s: float = 50.0
+    seed: int = 0
+    max_rate_dps: float = 400.0  # |p|,|q|,|r| beyond this: diverged
+
+
+@dataclass
+class Config:
+    experiment: str = "custom"
+    aircraft: AircraftConfig = field(default_factory=AircraftConfig)
+    trim: TrimConfig = field(default_factory=TrimConfig)
+    initial: InitialConfig = field(default_factory=InitialConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
+    interpolation: InterpolationConfig = field(default_factory=InterpolationConfig)
+    command: CommandConfig = field(default_factory=CommandConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+
+
+__all__ = ["Config", "MISSING"]

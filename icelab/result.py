@@ -1,0 +1,53 @@
+"""RunResult: the one object a simulation returns, the store writes and the reports read."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from icelab import schema
+
+STATUSES = ("completed", "diverged", "failed")
+
+
+@dataclass
+class RunResult:
+    """Time series (columns of schema.TIMESERIES_COLUMNS), status, metrics and the resolved config.
+
+    ``data`` maps column name -> 1-D float array, all the same length. A diverged run keeps the
+    data up to the loss of control; ``t_fail_s`` is then its time and ``reason`` says why.
+    """
+
+    data: dict[str, np.ndarray]
+    status: str = "completed"
+    t_fail_s: float | None = None
+    reason: str = ""
+    metrics: dict[str, Any] = field(default_factory=dict)
+    config: dict[str, Any] = field(default_factory=dict)
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(f"status must be one of {STATUSES}, not {self.status!r}")
+        lengths = {len(v) for v in self.data.values()}
+        if len(lengths) > 1:
+            raise ValueError(f"time-series columns differ in length: {sorted(lengths)}")
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.data["t_s"]
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        return self.data[column]
+
+    def to_frame(self) -> pd.DataFrame:
+        cols = [c for c in schema.TIMESERIES_COLUMNS if c in self.data]
+        cols += [c for c in self.data if c not in cols]
+        return pd.DataFrame({c: np.asarray(self.data[c], dtype=float) for c in cols})
+
+    @classmethod
+    def from_frame(cls, frame: pd.DataFrame, **kw: Any) -> RunResult:
+        return cls(data={c: frame[c].to_numpy(dtype=float) for c in frame.columns}, **kw)
