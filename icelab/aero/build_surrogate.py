@@ -4,7 +4,8 @@
 
 Writes icelab/data/ice_surrogate_aero.npz by default. The formulas below are the surrogate's
 definition; docs/aero_surrogate.md explains them and lists the calibration targets they meet.
-Units: alpha, beta, delta in deg; damping derivatives per rad of p_hat = p b/2V, q_hat = q c/2V, r_hat = r b/2V.
+Units: alpha, beta, delta in deg; damping derivatives per rad of p_hat = p b/2V, q_hat = q c/2V,
+r_hat = r b/2V.
 Signs: positive deflection is trailing edge down (elevons, pitch flap, AMT) or leading edge down (LEFs),
 SSD 0 = stowed; body axes x fwd, y right, z down; Cl > 0 right wing down, Cn > 0 nose right.
 Only the left member of each pair is written as a formula; the right member is its exact mirror.
@@ -26,7 +27,7 @@ ALPHA_DEG = np.arange(-10.0, 30.0 + 1e-9, 2.5)
 BETA_DEG = np.arange(-10.0, 10.0 + 1e-9, 2.5)
 DELTA_STEP_DEG = {"lef_in": 5.0, "lef_out": 10.0, "ssd": 10.0, "amt": 10.0, "elevon": 5.0, "pitch_flap": 5.0}
 
-A0_DEG = 3.3  # zero-lift angle (wing reflex), deg
+A0_DEG = 3.28  # zero-lift angle (wing reflex), deg
 CL_ALPHA = 2.6  # per rad, clean wing
 CD0 = 0.014
 K_IND = 0.23  # induced drag factor, ~1/(pi e AR), AR = b^2/S = 1.74

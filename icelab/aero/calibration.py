@@ -1,0 +1,156 @@
+"""Calibration of an aero database against the ICE-like targets (docs/aero_surrogate.md).
+
+    python -m icelab.aero.calibration [PATH]
+
+Every value is computed from the tables through the cubic-spline model (the plant's truth) at the
+paper's initial condition: V = 1240 ft/s, h = 10,000 ft, beta = 0. `cruise_trim` is a simplified
+longitudinal trim used only for calibration (the simulation's own trim lives in icelab/sim).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from icelab import schema
+from icelab.aero.model import AeroModel, make_aero_model
+from icelab.aero.tables import load_tables
+from icelab.aircraft.params import MassGeometry
+
+V_FPS, H_FT, ALPHA_PAPER_DEG = 1240.0, 10_000.0, 3.759
+E = {name: i for i, name in enumerate(schema.EFFECTORS)}
+CL, CD, CY, CLL, CM, CN = range(6)
+TWO_SIDED = [i for i in range(schema.N_EFF) if schema.EFFECTOR_MIN_DEG[i] < 0.0]
+
+
+def isa_density_slugft3(h_ft: float) -> float:
+    """ISA troposphere density (slug/ft^3)."""
+    T = 288.15 - 0.0065 * h_ft * 0.3048
+    return 1.225 * (T / 288.15) ** 4.255876 * 0.00194032
+
+
+def qbar_psf(V_fps: float = V_FPS, h_ft: float = H_FT) -> float:
+    return 0.5 * isa_density_slugft3(h_ft) * V_fps**2
+
+
+@dataclass(frozen=True)
+class CruiseTrim:
+    alpha_deg: float
+    thrust_lbf: float
+    delta_deg: np.ndarray
+
+
+def _moment_trim(model: AeroModel, alpha: float) -> np.ndarray:
+    """Minimum-norm two-sided deflections zeroing Cm at beta 0 (Cl = Cn = 0 by symmetry)."""
+    d = np.zeros(schema.N_EFF)
+    for _ in range(8):  # Gauss-Newton on the nonlinear increments
+        C, J = model.coefficients_and_jacobian(alpha, 0.0, d)
+        row = J[CM, TWO_SIDED]
+        d[TWO_SIDED] -= row * C[CM] / (row @ row)
+    return d
+
+
+def cruise_trim(model: AeroModel, mg: MassGeometry = MassGeometry()) -> CruiseTrim:
+    """Level flight at the paper's V, h: lift + T sin(alpha) = W, T cos(alpha) = D, Cm = 0."""
+    qS = qbar_psf() * mg.S_ft2
+
+    def lift_residual(alpha):
+        C = model.coefficients(alpha, 0.0, _moment_trim(model, alpha))
+        T = qS * C[CD] / np.cos(np.radians(alpha))
+        return qS * C[CL] + T * np.sin(np.radians(alpha)) - mg.weight_lbf
+
+    a = brentq(lift_residual, 0.0, 8.0, xtol=1e-10)
+    d = _moment_trim(model, a)
+    return CruiseTrim(a, qS * model.coefficients(a, 0.0, d)[CD] / np.cos(np.radians(a)), d)
+
+
+def _slope(f, x, h=1e-3):
+    return (f(x + h) - f(x - h)) / (2 * h)
+
+
+def achieved(model: AeroModel) -> list[tuple[str, float, float, float, str]]:
+    """Rows (quantity, target low, target high, achieved, unit), all computed from the model."""
+    z, a = np.zeros(schema.N_EFF), ALPHA_PAPER_DEG
+    c = lambda al=a, be=0.0, d=z, p=0.0, q=0.0, r=0.0: model.coefficients(al, be, d, p, q, r)  # noqa: E731
+    per_rad = 180.0 / np.pi
+    a0 = brentq(lambda al: c(al)[CL], -5.0, 10.0, xtol=1e-10)
+    trim = cruise_trim(model)
+    J = model.coefficients_and_jacobian(trim.alpha_deg, 0.0, trim.delta_deg)[1]
+    sv = np.linalg.svd(J[list(schema.MOMENT_COEFFS)], compute_uv=False)
+    _, J0 = model.coefficients_and_jacobian(a, 0.0, z)
+
+    def at(name, deg):
+        d = z.copy()
+        d[E[name]] = deg
+        return c(d=d) - c()
+
+    rows = [
+        ("CL_alpha at alpha 3.76 deg", 2.5, 2.8, _slope(lambda x: c(al=x)[CL], a) * per_rad, "/rad"),
+        ("zero-lift alpha (clean)", 2.5, 3.6, a0, "deg"),
+        ("CD0 (CD at zero lift)", 0.010, 0.020, c(al=a0)[CD], "-"),
+        ("Cm_alpha at 3.76 (about c.g.)", 0.0, 0.05, _slope(lambda x: c(al=x)[CM], a) * per_rad, "/rad"),
+        ("Cm clean at 3.76", -0.02, 0.02, c()[CM], "-"),
+        ("Cn_beta", -0.10, -0.001, _slope(lambda x: c(be=x)[CN], 0.0) * per_rad, "/rad"),
+        ("Cl_beta", -0.30, -0.001, _slope(lambda x: c(be=x)[CLL], 0.0) * per_rad, "/rad"),
+        ("Clp", -0.30, -0.15, _slope(lambda x: c(p=x)[CLL], 0.0), "/rad"),
+        ("Cmq", -2.0, -0.5, _slope(lambda x: c(q=x)[CM], 0.0), "/rad"),
+        ("Cnr", -0.10, -0.02, _slope(lambda x: c(r=x)[CN], 0.0), "/rad"),
+    ]
+    for side, sgn in (("l", 1.0), ("r", -1.0)):
+        rows.append(
+            (
+                f"Cl_delta elevon_{side} (x sign {sgn:+.0f})",
+                5e-4,
+                1e-3,
+                sgn * J0[CLL, E["elevon_" + side]],
+                "/deg",
+            )
+        )
+        rows.append((f"Cm_delta elevon_{side}", -2e-3, -1e-3, J0[CM, E["elevon_" + side]], "/deg"))
+    for side in "lr":
+        for deg in (60.0, -60.0):
+            rows.append(
+                (f"|dCn| amt_{side} at {deg:+.0f} deg", 0.01, 0.02, abs(at("amt_" + side, deg)[CN]), "-")
+            )
+        rows.append((f"|dCl| ssd_{side} at 60 deg", 0.005, 0.02, abs(at("ssd_" + side, 60.0)[CLL]), "-"))
+        rows.append((f"|dCn| ssd_{side} at 60 deg", 0.003, 0.008, abs(at("ssd_" + side, 60.0)[CN]), "-"))
+    pf = J0[:, E["pitch_flap"]]
+    rows += [
+        ("Cm_delta pitch_flap", -0.01, -0.001, pf[CM], "/deg"),
+        (
+            "pitch flap max(|Cl_d|,|Cn_d|)/|Cm_d|",
+            0.0,
+            0.05,
+            max(abs(pf[CLL]), abs(pf[CN])) / abs(pf[CM]),
+            "-",
+        ),
+        ("trim alpha (paper 3.759)", 3.71, 3.81, trim.alpha_deg, "deg"),
+        ("trim pitch flap", 0.5, 5.0, trim.delta_deg[E["pitch_flap"]], "deg"),
+        ("trim elevon_l", 0.2, 5.0, trim.delta_deg[E["elevon_l"]], "deg"),
+        ("trim thrust", 5000.0, 30000.0, trim.thrust_lbf, "lbf"),
+        ("moment Jacobian at trim: rank", 3, 3, float(np.sum(sv > 1e-9 * sv[0])), "-"),
+        ("moment Jacobian at trim: s_min/s_max", 0.02, 1.0, sv[-1] / sv[0], "-"),
+    ]
+    return rows
+
+
+def markdown_table(rows) -> str:
+    lines = ["| quantity | target | achieved | unit | ok |", "|---|---|---|---|---|"]
+    for name, lo, hi, val, unit in rows:
+        ok = "yes" if lo <= val <= hi else "**NO**"
+        lines.append(f"| {name} | {lo:g} .. {hi:g} | {val:.5g} | {unit} | {ok} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> None:
+    argv = sys.argv[1:] if argv is None else argv
+    tables = load_tables(argv[0] if argv else "surrogate")
+    print(f"q_bar at V={V_FPS} ft/s, h={H_FT} ft: {qbar_psf():.1f} psf")
+    print(markdown_table(achieved(make_aero_model(tables, "cubic"))))
+
+
+if __name__ == "__main__":
+    main()
