@@ -2,7 +2,8 @@
 
 Values: `scipy.interpolate.RegularGridInterpolator` (method "linear", or "cubic", which builds its own
 not-a-knot tensor spline with `make_ndbspl`; we pass the direct sparse solver, as its default iterative
-solver is only accurate to ~1e-6). Cubic Jacobian: `scipy.interpolate.NdBSpline` with derivative orders ``nu``.
+solver is only accurate to ~1e-6). Cubic Jacobian: `scipy.interpolate.NdBSpline` with derivative
+orders ``nu``.
 Points must lie inside the envelope (no clipping here).
 """
 
