@@ -1,0 +1,1 @@
+"""Controllers: one interface (icelab.control.base), one module each."""

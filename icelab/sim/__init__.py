@@ -1,0 +1,1 @@
+"""Equations of motion, the plant, trim and the one simulation loop."""

@@ -1,0 +1,93 @@
+"""The plant: aircraft forces and moments feeding the pure EOM, plus actuators (a pure derivative)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from icelab import schema
+from icelab.aircraft.actuators import ActuatorArrays, actuator_derivative
+from icelab.aircraft.atmosphere import density_slugft3
+from icelab.aircraft.kinematics import body_to_velocity, body_to_wind
+from icelab.aircraft.params import Aircraft
+from icelab.sim.eom import rigid_body_derivative
+
+RAD2DEG = 180.0 / np.pi
+
+
+@dataclass(frozen=True)
+class Plant:
+    """Frozen plant parameters: aircraft, its aero model (the plant's interpolation) and derived arrays."""
+
+    ac: Aircraft
+    aero: Any  # icelab.aero.AeroModel
+    J: np.ndarray
+    J_inv: np.ndarray
+    mass_slug: float
+    act: ActuatorArrays
+    ref_len_ft: np.ndarray  # (b, c, b) for (Cl, Cm, Cn)
+
+    @classmethod
+    def build(cls, ac: Aircraft, aero: Any) -> Plant:
+        J = ac.mg.inertia
+        return cls(
+            ac=ac, aero=aero, J=J, J_inv=np.linalg.inv(J), mass_slug=ac.mg.mass_slug,
+            act=ActuatorArrays.from_params(ac.act),
+            ref_len_ft=np.array([ac.mg.span_ft, ac.mg.mac_ft, ac.mg.span_ft]),
+        )
+
+
+def _aero_inputs(x: np.ndarray, plant: Plant) -> tuple[float, float, float, float, float, float]:
+    V = x[0]
+    b, c = plant.ac.mg.span_ft, plant.ac.mg.mac_ft
+    p_hat, q_hat, r_hat = x[6] * b / (2 * V), x[7] * c / (2 * V), x[8] * b / (2 * V)
+    return x[1] * RAD2DEG, x[2] * RAD2DEG, p_hat, q_hat, r_hat, 0.5 * density_slugft3(x[11]) * V * V
+
+
+def forces_moments(x: np.ndarray, thrust_lbf: float, plant: Plant, aero: Any = None) -> tuple[np.ndarray, np.ndarray]:
+    """(F_v, M_b): aero + thrust force in the velocity frame (lbf) and aero moment in body axes (ft lbf).
+
+    Deflections are the actuator positions in x. Aero forces act in wind axes as (-D, Y, -L);
+    thrust acts along the body x axis through the c.g.
+    """
+    aero = plant.aero if aero is None else aero
+    alpha_deg, beta_deg, p_hat, q_hat, r_hat, qbar = _aero_inputs(x, plant)
+    C = aero.coefficients(alpha_deg, beta_deg, x[schema.ACT_POS], p_hat, q_hat, r_hat)
+    qS = qbar * plant.ac.mg.S_ft2
+    F_w = qS * np.array([-C[1], C[2], -C[0]])
+    alpha, beta, mu = x[1], x[2], x[3]
+    F_b = body_to_wind(alpha, beta).T @ F_w
+    F_b[0] += thrust_lbf
+    M_b = qS * plant.ref_len_ft * C[3:6]
+    return body_to_velocity(alpha, beta, mu) @ F_b, M_b
+
+
+def plant_derivative(
+    x: np.ndarray, delta_cmd_deg: np.ndarray, thrust_lbf: float, d_rps2: np.ndarray, plant: Plant
+) -> np.ndarray:
+    """d/dt of the full plant state (schema layout): rigid body + actuators."""
+    F_v, M_b = forces_moments(x, thrust_lbf, plant)
+    out = np.empty(schema.N_STATE)
+    out[: schema.N_RIGID] = rigid_body_derivative(
+        x[: schema.N_RIGID], F_v, M_b, d_rps2, plant.mass_slug, plant.J, plant.J_inv
+    )
+    out[schema.ACT_POS], out[schema.ACT_RATE] = actuator_derivative(
+        x[schema.ACT_POS], x[schema.ACT_RATE], delta_cmd_deg, plant.act
+    )
+    return out
+
+
+def moment_model(x: np.ndarray, delta_deg: np.ndarray, aero: Any, plant: Plant) -> tuple[np.ndarray, np.ndarray]:
+    """A controller's model of the aero angular acceleration and its deflection Jacobian.
+
+    Returns g2 = J^-1 M_a (rad/s^2) at deflections ``delta_deg`` and G_delta = d g2 / d delta
+    (3 x 11, rad/s^2 per deg), from the given aero model (the controller's interpolation).
+    """
+    alpha_deg, beta_deg, p_hat, q_hat, r_hat, qbar = _aero_inputs(x, plant)
+    C, dC = aero.coefficients_and_jacobian(alpha_deg, beta_deg, delta_deg, p_hat, q_hat, r_hat)
+    scale = qbar * plant.ac.mg.S_ft2 * plant.ref_len_ft
+    g2 = plant.J_inv @ (scale * C[3:6])
+    G = plant.J_inv @ (scale[:, None] * dC[3:6, :])
+    return g2, G
