@@ -17,7 +17,7 @@ from icelab.sim.eom import rigid_body_derivative
 RAD2DEG = 180.0 / np.pi
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # identity hash: plants are cached per config
 class Plant:
     """Frozen plant parameters: aircraft, its aero model (the plant's interpolation) and derived arrays."""
 

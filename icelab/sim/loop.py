@@ -1,0 +1,132 @@
+"""The one simulation loop: it alone advances time and assigns the next state."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+from omegaconf import OmegaConf
+
+from icelab import schema
+from icelab.control.base import Measurement, Reference
+from icelab.result import RunResult
+from icelab.sim.metrics import compute_metrics
+from icelab.sim.plant import Plant, forces_moments, plant_derivative
+from icelab.sim.setup import build_plant, initial_state, to_config, trim_plant
+
+RAD2DEG = 180.0 / np.pi
+COL = {c: i for i, c in enumerate(schema.TIMESERIES_COLUMNS)}
+
+
+def rk4_step(x, u, thrust, d_fn, t, dt, plant: Plant, k1=None):
+    """One classical RK4 step (ode4) with the command u held over the step; k1 may be given."""
+    f = plant_derivative
+    k1 = f(x, u, thrust, d_fn(t), plant) if k1 is None else k1
+    k2 = f(x + 0.5 * dt * k1, u, thrust, d_fn(t + 0.5 * dt), plant)
+    k3 = f(x + 0.5 * dt * k2, u, thrust, d_fn(t + 0.5 * dt), plant)
+    k4 = f(x + dt * k3, u, thrust, d_fn(t + dt), plant)
+    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def loss_of_control(x: np.ndarray, plant: Plant, max_rate_rps: float) -> str:
+    """'' while the state is healthy, else the reason the run has diverged."""
+    if not np.all(np.isfinite(x)):
+        return "non-finite state"
+    a_lo, a_hi = plant.aero.alpha_range_deg
+    b_lo, b_hi = plant.aero.beta_range_deg
+    alpha, beta = x[1] * RAD2DEG, x[2] * RAD2DEG
+    if not (a_lo <= alpha <= a_hi):
+        return f"alpha {alpha:.1f} deg left the aero table [{a_lo:g}, {a_hi:g}]"
+    if not (b_lo <= beta <= b_hi):
+        return f"beta {beta:.1f} deg left the aero table [{b_lo:g}, {b_hi:g}]"
+    rate = np.max(np.abs(x[6:9]))
+    if rate > max_rate_rps:
+        return f"body rate {rate * RAD2DEG:.0f} deg/s beyond {max_rate_rps * RAD2DEG:.0f} deg/s"
+    if x[0] <= 0.0 or x[11] < 0.0:
+        return "airspeed or altitude non-positive"
+    return ""
+
+
+def _thrust(cfg, tp, V_fps: float) -> float:
+    if cfg.aircraft.thrust_mode == "hold":
+        return tp.thrust_lbf
+    if cfg.aircraft.thrust_mode == "autothrottle":
+        return max(0.0, tp.thrust_lbf + cfg.aircraft.autothrottle_gain_lbf_per_fps * (tp.V_fps - V_fps))
+    raise ValueError(f"aircraft.thrust_mode must be 'hold' or 'autothrottle', not {cfg.aircraft.thrust_mode!r}")
+
+
+def simulate(cfg: Any, progress: Any = None) -> RunResult:
+    """Fly one closed-loop run of a resolved config and return its RunResult.
+
+    A run that loses control ends with status 'diverged' and keeps its data up to that time.
+    ``progress``, if given, is called as progress(k, n_steps) every 500 steps.
+    """
+    from icelab.control.factory import make_controller
+    from icelab.scenario.commands import attitude_commands
+    from icelab.scenario.disturbance import make_disturbance
+
+    cfg = to_config(cfg)
+    dt, n = float(cfg.sim.dt_s), int(round(cfg.sim.duration_s / cfg.sim.dt_s))
+    plant, ctrl_aero = build_plant(cfg)
+    tp = trim_plant(plant, cfg)
+    x = initial_state(cfg, tp)
+    t_grid = np.arange(n) * dt
+    x1_c, x1_c_dot = attitude_commands(cfg.command, tp.alpha_deg, t_grid, cfg.sim.seed)
+    d_fn = make_disturbance(cfg.disturbance)
+    ctrl = make_controller(cfg, plant, ctrl_aero, tp, dt)
+    cstate = ctrl.reset()
+    R = float(cfg.controller.adp.R)
+    cost_scale = 1.0 if cfg.controller.adp.delta_units == "deg" else (np.pi / 180.0)
+    max_rate = cfg.sim.max_rate_dps / RAD2DEG
+
+    rows = np.full((n, len(schema.TIMESERIES_COLUMNS)), np.nan)
+    status, reason, t_fail, k_end = "completed", "", None, n
+    with np.errstate(all="ignore"):
+        for k in range(n):
+            t = t_grid[k]
+            thrust = _thrust(cfg, tp, x[0])
+            d = d_fn(t)
+            xdot = plant_derivative(x, x[schema.ACT_POS], thrust, d, plant)
+            meas = Measurement(x=x, xdot=xdot, thrust_lbf=thrust)
+            t0 = time.perf_counter()
+            u, cstate, info = ctrl.step(cstate, t, meas, Reference(x1_c[k], x1_c_dot[k]))
+            ctrl_us = (time.perf_counter() - t0) * 1e6
+            _record(rows[k], t, x, x1_c[k], info, d, u, thrust, plant, R, cost_scale, ctrl_us)
+            k1 = xdot.copy()
+            k1[schema.N_RIGID :] = plant_derivative(x, u, thrust, d, plant)[schema.N_RIGID :]
+            x_next = rk4_step(x, u, thrust, d_fn, t, dt, plant, k1=k1)
+            why = loss_of_control(x_next, plant, max_rate)
+            if why:
+                status, reason, t_fail, k_end = "diverged", why, float(t + dt), k + 1
+                break
+            x = x_next
+            if progress is not None and k % 500 == 0:
+                progress(k, n)
+    data = {c: rows[:k_end, i].copy() for c, i in COL.items()}
+    result = RunResult(data=data, status=status, t_fail_s=t_fail, reason=reason,
+                       config=OmegaConf.to_container(OmegaConf.structured(cfg), resolve=True),
+                       label=f"{cfg.experiment}:{cfg.controller.name}")
+    result.metrics = compute_metrics(result, cfg, tp)
+    return result
+
+
+def _record(row, t, x, x1_c, info, d, u, thrust, plant, R, cost_scale, ctrl_us) -> None:
+    row[COL["t_s"]] = t
+    state_deg = (x[0], x[1] * RAD2DEG, x[2] * RAD2DEG, x[3] * RAD2DEG, x[5] * RAD2DEG, x[4] * RAD2DEG,
+                 x[6] * RAD2DEG, x[7] * RAD2DEG, x[8] * RAD2DEG, x[11])
+    for name, v in zip(schema.TS_STATE, state_deg):
+        row[COL[name]] = v
+    row[COL["mu_c_deg"]], row[COL["alpha_c_deg"]], row[COL["beta_c_deg"]] = x1_c * RAD2DEG
+    for name in ("p_c_dps", "q_c_dps", "r_c_dps", *schema.TS_CRITIC):
+        if name in info:
+            row[COL[name]] = info[name]
+    _, M_b = forces_moments(x, thrust, plant)
+    row[[COL[c] for c in schema.TS_MOMENT]] = M_b
+    row[[COL[c] for c in schema.TS_DISTURBANCE]] = d
+    row[[COL[c] for c in schema.TS_DELTA_CMD]] = u
+    delta = x[schema.ACT_POS]
+    row[[COL[c] for c in schema.TS_DELTA]] = delta
+    row[COL["thrust_lbf"]] = thrust
+    row[COL["effector_cost"]] = R * float(np.sum((delta * cost_scale) ** 2))
+    row[COL["ctrl_time_us"]] = ctrl_us

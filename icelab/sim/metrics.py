@@ -1,0 +1,100 @@
+"""Run metrics (issue 3): tracking, effector use, critic convergence, controller time.
+
+Definitions (also in docs/interpretation.md, "Experiments and metrics"):
+- tracking errors: x - x_c for alpha, beta, mu (deg) and p, q, r against x2_c (deg/s), RMS and max |.|;
+- effector_cost_integral: the integral over the run of delta^T R delta (deg^2 s by default);
+- per effector: peak |delta| (deg) and the fraction of time at a limit (position within 0.05 deg of a limit
+  with the command beyond it);
+- n_effectors_active: effectors whose deflection departs from its initial value by more than 1 deg for
+  more than 10 % of the run;
+- critic: final W, the time after which ||dW/dt|| stays below controller.adp.converge_tol, and
+  converged = that time exists, lies within the first 80 % of the run, and the run completed.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from icelab import schema
+
+AT_LIMIT_TOL_DEG = 0.05
+ACTIVE_DEG, ACTIVE_FRACTION = 1.0, 0.10
+SETTLE_FRACTION = 0.8
+
+
+def _rms(e: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
+
+
+def _max(e: np.ndarray) -> float:
+    return float(np.max(np.abs(e))) if e.size else float("nan")
+
+
+def tracking_metrics(data: dict[str, np.ndarray]) -> dict[str, float]:
+    out = {}
+    pairs = [("alpha", "deg"), ("beta", "deg"), ("mu", "deg"), ("p", "dps"), ("q", "dps"), ("r", "dps")]
+    for name, unit in pairs:
+        e = data[f"{name}_{unit}"] - data[f"{name}_c_{unit}"]
+        e = e[np.isfinite(e)]
+        out[f"rms_{name}_err_{unit}"] = _rms(e)
+        out[f"max_{name}_err_{unit}"] = _max(e)
+    return out
+
+
+def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float) -> dict[str, Any]:
+    delta = np.column_stack([data[c] for c in schema.TS_DELTA])
+    cmd = np.column_stack([data[c] for c in schema.TS_DELTA_CMD])
+    lo, hi = np.asarray(lo), np.asarray(hi)
+    at_hi = (delta >= hi - AT_LIMIT_TOL_DEG) & (cmd > hi)
+    at_lo = (delta <= lo + AT_LIMIT_TOL_DEG) & (cmd < lo)
+    frac_limit = (at_hi | at_lo).mean(axis=0) if len(delta) else np.full(schema.N_EFF, np.nan)
+    moved = np.abs(delta - delta[:1]) > ACTIVE_DEG if len(delta) else np.zeros((0, schema.N_EFF), bool)
+    active = moved.mean(axis=0) > ACTIVE_FRACTION if len(delta) else np.zeros(schema.N_EFF, bool)
+    out: dict[str, Any] = {
+        "effector_cost_integral": float(np.sum(data["effector_cost"]) * dt),
+        "effector_cost_mean": float(np.mean(data["effector_cost"])) if len(delta) else float("nan"),
+        "n_effectors_active": int(active.sum()),
+        "n_effectors_saturated": int(((frac_limit > 0.0) & active).sum()),
+        "effectors_active": [e for e, a in zip(schema.EFFECTORS, active) if a],
+    }
+    for i, e in enumerate(schema.EFFECTORS):
+        out[f"peak_abs_{e}_deg"] = float(np.max(np.abs(delta[:, i]))) if len(delta) else float("nan")
+        out[f"frac_at_limit_{e}"] = float(frac_limit[i])
+    return out
+
+
+def critic_metrics(data: dict[str, np.ndarray], dt: float, tol: float, completed: bool, duration: float):
+    W = np.column_stack([data[f"W{i}"] for i in range(1, 8)])
+    if not len(W) or not np.isfinite(W).all():
+        return {"critic": False}
+    w_dot = np.linalg.norm(np.diff(W, axis=0), axis=1) / dt
+    above = np.nonzero(w_dot >= tol)[0]
+    t_settle = 0.0 if above.size == 0 else float(data["t_s"][above[-1] + 1]) if above[-1] + 1 < len(W) else None
+    converged = completed and t_settle is not None and t_settle <= SETTLE_FRACTION * duration
+    return {
+        "critic": True,
+        "W_final": [float(v) for v in W[-1]],
+        "W_max_abs": float(np.max(np.abs(W))),
+        "W_settle_time_s": t_settle,
+        "W_converged": bool(converged),
+        "lambda_min_P_final": float(data["lambda_min_P"][-1]),
+    }
+
+
+def compute_metrics(result, cfg, tp) -> dict[str, Any]:
+    data, dt = result.data, float(cfg.sim.dt_s)
+    from icelab.sim.setup import aircraft_from_config
+
+    act = aircraft_from_config(cfg.aircraft).act
+    m: dict[str, Any] = {"status": result.status, "t_end_s": float(data["t_s"][-1] + dt) if len(data["t_s"]) else 0.0}
+    m["t_fail_s"] = result.t_fail_s
+    m.update(tracking_metrics(data))
+    m.update(effector_metrics(data, act.min_deg, act.max_deg, dt))
+    m.update(critic_metrics(data, dt, float(cfg.controller.adp.converge_tol), result.status == "completed",
+                            float(cfg.sim.duration_s)))
+    ct = data["ctrl_time_us"]
+    m["ctrl_time_mean_us"] = float(np.mean(ct)) if len(ct) else float("nan")
+    m["trim_alpha_deg"] = tp.alpha_deg
+    return m

@@ -1,0 +1,94 @@
+"""From a resolved config to frozen simulation objects: aircraft, plant, controller model, trim, x0."""
+
+from __future__ import annotations
+
+import functools
+import os
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from icelab import schema
+from icelab.aircraft.params import Actuators, Aircraft, MassGeometry
+from icelab.config import AircraftConfig, Config
+from icelab.sim.plant import Plant
+from icelab.sim.trim import DEG, TrimPoint, make_state, trim
+
+INTERPOLATIONS = ("linear", "cubic")
+
+
+def to_config(cfg: Any) -> Config:
+    """Accept a Config, a DictConfig or a plain dict; validate it against the schema."""
+    if isinstance(cfg, Config):
+        return cfg
+    merged = OmegaConf.merge(OmegaConf.structured(Config), cfg if isinstance(cfg, DictConfig) else dict(cfg))
+    return OmegaConf.to_object(merged)
+
+
+def aircraft_from_config(a: AircraftConfig) -> Aircraft:
+    mg = MassGeometry(
+        weight_lbf=a.weight_lbf, Ixx_slugft2=a.Ixx_slugft2, Iyy_slugft2=a.Iyy_slugft2, Izz_slugft2=a.Izz_slugft2,
+        Ixz_slugft2=a.Ixz_slugft2, span_ft=a.span_ft, mac_ft=a.mac_ft, S_ft2=a.S_ft2, x_cg_mac=a.x_cg_mac,
+        x_ac_mac=a.x_ac_mac,
+    )
+    gain = tuple(a.actuator_le_gain if le else a.actuator_fast_gain for le in schema.LEADING_EDGE)
+    return Aircraft(mg=mg, act=replace(Actuators(), gain=gain))
+
+
+@functools.lru_cache(maxsize=8)
+def _aero_models(source: str, mtime: float, kinds: tuple[str, ...]) -> dict[str, Any]:
+    from icelab.aero import load_tables, make_aero_model
+
+    tables = load_tables(source)
+    return {k: make_aero_model(tables, k) for k in kinds}
+
+
+def aero_models(source: str) -> dict[str, Any]:
+    """Linear and cubic models over one table file, cached per process (keyed on path and mtime)."""
+    mtime = os.path.getmtime(source) if source != "surrogate" and os.path.exists(source) else 0.0
+    return _aero_models(source, mtime, INTERPOLATIONS)
+
+
+def build_plant(cfg: Config) -> tuple[Plant, Any]:
+    """(plant with the plant's interpolation, the controller's aero model)."""
+    for role in ("plant", "controller"):
+        kind = getattr(cfg.interpolation, role)
+        if kind not in INTERPOLATIONS:
+            raise ValueError(f"interpolation.{role} must be one of {INTERPOLATIONS}, not {kind!r}")
+    models = aero_models(cfg.aircraft.aero_db)
+    plant = _plant(aircraft_from_config(cfg.aircraft), models[cfg.interpolation.plant])
+    return plant, models[cfg.interpolation.controller]
+
+
+@functools.lru_cache(maxsize=16)
+def _plant(ac: Aircraft, aero: Any) -> Plant:
+    return Plant.build(ac, aero)
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_trim(plant: Plant, V_fps: float, h_ft: float, gamma_deg: float) -> TrimPoint:
+    return trim(plant, V_fps, h_ft, gamma_deg)
+
+
+def trim_plant(plant: Plant, cfg: Config) -> TrimPoint:
+    return _cached_trim(plant, float(cfg.trim.V_fps), float(cfg.trim.h_ft), float(cfg.trim.gamma_deg))
+
+
+def trim_from_config(cfg: Any) -> TrimPoint:
+    cfg = to_config(cfg)
+    plant, _ = build_plant(cfg)
+    return trim_plant(plant, cfg)
+
+
+def initial_state(cfg: Config, tp: TrimPoint) -> np.ndarray:
+    """The trimmed state, or the explicit initial condition with the trim deflections (initial.mode)."""
+    if cfg.initial.mode == "trim":
+        return tp.state()
+    if cfg.initial.mode != "explicit":
+        raise ValueError(f"initial.mode must be 'trim' or 'explicit', not {cfg.initial.mode!r}")
+    i = cfg.initial
+    pqr = np.array([i.p_dps, i.q_dps, i.r_dps]) * DEG
+    return make_state(i.V_fps, i.alpha_deg * DEG, i.beta_deg * DEG, i.mu_deg * DEG, i.gamma_deg * DEG,
+                      i.chi_deg * DEG, pqr, i.h_ft, tp.delta)
