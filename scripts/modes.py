@@ -21,6 +21,9 @@ def render() -> str:
         f"spline) at V = {tp.V_fps:g} ft/s, h = {tp.h_ft:g} ft, level flight: trim alpha = {tp.alpha_deg:.3f} deg,",
         f"thrust = {tp.thrust_lbf:.0f} lbf. Deflections and thrust are held; states V, alpha, beta, mu, gamma, p, q, r.",
         "",
+        "Unstable entries are properties of the surrogate (c.g. 0.84 % MAC aft of the aerodynamic centre,",
+        "C_n_beta < 0 with strong C_l_beta): the open-loop airframe needs its controller, as the ICE does.",
+        "",
         "| mode | eigenvalue (1/s) | natural frequency (rad/s) | damping ratio | stable |",
         "|---|---|---|---|---|",
     ]

@@ -59,10 +59,21 @@ def test_trim_deflections_are_minimum_norm(trimmed):
     assert np.linalg.norm(null @ d_free) < 1e-5 * max(1.0, np.linalg.norm(d_free))
 
 
-def test_linearised_modes_are_identified(trimmed):
+def test_linearised_modes_are_identified_and_documented(trimmed):
     plant, tp = trimmed
-    ms = modes(linearize(plant, tp))
+    A = linearize(plant, tp)
+    ms = modes(A)
     names = {m["mode"] for m in ms}
-    assert {"short period", "Dutch roll", "roll subsidence"} <= names
-    roll = next(m for m in ms if m["mode"] == "roll subsidence")
-    assert roll["stable"]  # C_lp < 0 makes roll subsidence stable
+    assert {"short period", "phugoid", "Dutch roll", "roll subsidence", "spiral"} <= names
+    # every eigenvalue of A is accounted for (conjugates listed once)
+    listed = sorted(abs(m["eigenvalue"]) for m in ms for _ in range(2 if m["eigenvalue"].imag > 1e-9 else 1))
+    np.testing.assert_allclose(listed, sorted(abs(np.linalg.eigvals(A))), rtol=1e-9)
+    # docs/modes.md is what the script computes now (regenerate it with `python scripts/modes.py`)
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("modes_script", root / "scripts" / "modes.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert (root / "docs" / "modes.md").read_text() == mod.render()

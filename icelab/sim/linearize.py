@@ -29,45 +29,41 @@ def linearize(plant: Plant, tp: TrimPoint, eps: float = 1e-6) -> np.ndarray:
     return A
 
 
-def modes(A: np.ndarray) -> list[dict]:
-    """Eigenvalues of A, each labelled by its dominant states and classified.
+LON = (0, 1, 4, 6)  # V, alpha, gamma, q within LIN_STATES
+LAT = (2, 3, 5, 7)  # beta, mu, p, r
 
-    Labels: short period (oscillatory, alpha/q), phugoid (oscillatory, V/gamma), Dutch roll
-    (oscillatory, beta/r), roll subsidence (real, p-dominant), spiral (real, mu-dominant), else 'other'.
+
+def modes(A: np.ndarray) -> list[dict]:
+    """Eigenvalues of A by block (symmetric trim decouples them), labelled and classified.
+
+    Longitudinal (V, alpha, gamma, q): the two fastest are the short period, the two slowest the phugoid.
+    Lateral (beta, mu, p, r): a complex pair is the Dutch roll; of the real ones the fastest is the roll
+    mode (roll subsidence when stable) and the slowest the spiral.
     """
-    w, v = np.linalg.eig(A)
-    scale = np.array([1.0 / 1240.0, 1, 1, 1, 1, 1, 1, 1])  # V relative to cruise speed
     out = []
-    for lam, vec in zip(w, v.T):
-        if lam.imag < -1e-9:
-            continue
-        mag = np.abs(vec * scale)
-        mag /= mag.max()
-        part = {LIN_NAMES[i]: float(mag[i]) for i in range(len(mag))}
-        osc = abs(lam.imag) > 1e-6
-        lon = part["alpha_rad"] + part["q_rps"]
-        ph = part["V_fps"] + part["gamma_rad"]
-        lat = part["beta_rad"] + part["r_rps"]
-        if osc and lat > max(lon, ph):
-            name = "Dutch roll"
-        elif osc and lon >= ph:
-            name = "short period"
-        elif osc:
-            name = "phugoid"
-        elif part["p_rps"] >= max(part["mu_rad"], part["beta_rad"], 0.5) and abs(lam.real) > 0.2:
-            name = "roll subsidence"
-        elif part["mu_rad"] >= 0.5:
-            name = "spiral"
+    for block, labels in ((LON, None), (LAT, None)):
+        w = np.linalg.eigvals(A[np.ix_(block, block)])
+        w = w[np.argsort(-np.abs(w))]
+        if block == LON:
+            names = ["short period", "short period", "phugoid", "phugoid"]
         else:
-            name = "other"
-        wn = abs(lam)
-        out.append(
-            {
-                "mode": name,
-                "eigenvalue": complex(lam),
-                "wn_rps": float(wn),
-                "zeta": float(-lam.real / wn) if wn > 0 else float("nan"),
-                "stable": bool(lam.real < 0),
-            }
-        )
-    return sorted(out, key=lambda m: m["mode"])
+            cplx = [lam for lam in w if abs(lam.imag) > 1e-9]
+            real = [lam for lam in w if abs(lam.imag) <= 1e-9]
+            w = np.array(cplx + real)
+            names = ["Dutch roll"] * len(cplx) + ["roll subsidence", "spiral", "lateral (other)"][: len(real)]
+            if not cplx:
+                names = ["roll subsidence", "Dutch roll (real)", "Dutch roll (real)", "spiral"]
+        for lam, name in zip(w, names):
+            if lam.imag < -1e-9:
+                continue
+            wn = abs(lam)
+            out.append(
+                {
+                    "mode": name,
+                    "eigenvalue": complex(lam),
+                    "wn_rps": float(wn),
+                    "zeta": float(-lam.real / wn) if wn > 0 else float("nan"),
+                    "stable": bool(lam.real < 0),
+                }
+            )
+    return out
