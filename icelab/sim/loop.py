@@ -63,7 +63,7 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
     ``progress``, if given, is called as progress(k, n_steps) every 500 steps.
     """
     from icelab.control.factory import make_controller
-    from icelab.scenario.commands import attitude_commands
+    from icelab.scenario.commands import build_commands
     from icelab.scenario.disturbance import make_disturbance
 
     cfg = to_config(cfg)
@@ -72,9 +72,12 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
     tp = trim_plant(plant, cfg)
     x = initial_state(cfg, tp)
     t_grid = np.arange(n) * dt
-    x1_c, x1_c_dot = attitude_commands(cfg.command, tp.alpha_deg, t_grid, cfg.sim.seed)
+    cmds = build_commands(cfg.command, t_grid, np.radians(tp.alpha_deg), cfg.sim.seed)
+    x1_c, x1_c_dot = cmds.x1_c, cmds.x1_c_dot
     d_fn = make_disturbance(cfg.disturbance)
-    ctrl = make_controller(cfg, plant, ctrl_aero, tp, dt)
+    if cfg.controller.name == "indipi" and cfg.interpolation.indipi_uses_plant_model:
+        ctrl_aero = plant.aero  # sim1: INDIPI gets the accurate model (paper section 5.1)
+    ctrl = make_controller(cfg.controller, plant, ctrl_aero, tp.delta, dt)
     cstate = ctrl.reset()
     R = float(cfg.controller.adp.R)
     cost_scale = 1.0 if cfg.controller.adp.delta_units == "deg" else (np.pi / 180.0)
