@@ -1,0 +1,1 @@
+"""The fast path: the closed loop compiled with numba, checked against the readable reference path."""
