@@ -8,7 +8,8 @@ Definitions (also in docs/interpretation.md, "Experiments and metrics"):
 - n_effectors_active: effectors whose deflection departs from its initial value by more than 1 deg for
   more than 10 % of the run;
 - critic: final W, the time after which ||dW/dt|| stays below controller.adp.converge_tol, and
-  converged = that time exists, lies within the first 80 % of the run, and the run completed.
+  converged = that time exists, lies within the first 80 % of the run, and the run completed;
+  the time and size of the largest ||dW/dt||.
 """
 
 from __future__ import annotations
@@ -79,6 +80,8 @@ def critic_metrics(data: dict[str, np.ndarray], dt: float, tol: float, completed
         "W_max_abs": float(np.max(np.abs(W))),
         "W_settle_time_s": t_settle,
         "W_converged": bool(converged),
+        "W_peak_rate_time_s": float(data["t_s"][int(np.argmax(w_dot))]) if w_dot.size else None,
+        "W_peak_rate": float(np.max(w_dot)) if w_dot.size else None,
         "lambda_min_P_final": float(data["lambda_min_P"][-1]),
     }
 
