@@ -122,6 +122,7 @@ class SimConfig:
     duration_s: float = 50.0
     seed: int = 0
     max_rate_dps: float = 400.0  # |p|,|q|,|r| beyond this: diverged
+    engine: str = "fast"  # fast: the compiled loop (icelab.fast) | reference: the readable Python loop
 
 
 @dataclass

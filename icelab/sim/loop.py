@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from omegaconf import OmegaConf
@@ -56,12 +56,30 @@ def _thrust(cfg, tp, V_fps: float) -> float:
     raise ValueError(f"aircraft.thrust_mode must be 'hold' or 'autothrottle', not {cfg.aircraft.thrust_mode!r}")
 
 
-def simulate(cfg: Any, progress: Any = None) -> RunResult:
-    """Fly one closed-loop run of a resolved config and return its RunResult.
+class RunSetup(NamedTuple):
+    """Everything one run needs, built once from the config; both engines read it."""
 
-    A run that loses control ends with status 'diverged' and keeps its data up to that time.
-    ``progress``, if given, is called as progress(k, n_steps) every 500 steps.
-    """
+    cfg: Any
+    dt: float
+    n: int
+    plant: Plant
+    tp: Any
+    x0: np.ndarray
+    t_grid: np.ndarray
+    x1_c: np.ndarray
+    x1_c_dot: np.ndarray
+    d_fn: Any
+    ctrl: Any
+    R: float
+    cost_scale: float
+    max_rate: float
+
+
+ENGINES = ("fast", "reference")
+
+
+def setup_run(cfg: Any) -> RunSetup:
+    """Plant, trim, initial state, commands, disturbance and controller of a resolved config."""
     from icelab.control.factory import make_controller
     from icelab.scenario.commands import build_commands
     from icelab.scenario.disturbance import make_disturbance
@@ -73,16 +91,76 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
     x = initial_state(cfg, tp)
     t_grid = np.arange(n) * dt
     cmds = build_commands(cfg.command, t_grid, np.radians(tp.alpha_deg), cfg.sim.seed)
-    x1_c, x1_c_dot = cmds.x1_c, cmds.x1_c_dot
     d_fn = make_disturbance(cfg.disturbance)
     if cfg.controller.name == "indipi" and cfg.interpolation.indipi_uses_plant_model:
         ctrl_aero = plant.aero  # sim1: INDIPI gets the accurate model (paper section 5.1)
     ctrl = make_controller(cfg.controller, plant, ctrl_aero, tp.delta, dt)
-    cstate = ctrl.reset()
-    R = float(cfg.controller.adp.R)
-    cost_scale = 1.0 if cfg.controller.adp.delta_units == "deg" else (np.pi / 180.0)
-    max_rate = cfg.sim.max_rate_dps / RAD2DEG
+    return RunSetup(
+        cfg=cfg,
+        dt=dt,
+        n=n,
+        plant=plant,
+        tp=tp,
+        x0=x,
+        t_grid=t_grid,
+        x1_c=cmds.x1_c,
+        x1_c_dot=cmds.x1_c_dot,
+        d_fn=d_fn,
+        ctrl=ctrl,
+        R=float(cfg.controller.adp.R),
+        cost_scale=1.0 if cfg.controller.adp.delta_units == "deg" else (np.pi / 180.0),
+        max_rate=cfg.sim.max_rate_dps / RAD2DEG,
+    )
 
+
+def simulate(cfg: Any, progress: Any = None) -> RunResult:
+    """Fly one closed-loop run of a resolved config and return its RunResult.
+
+    A run that loses control ends with status 'diverged' and keeps its data up to that time.
+    ``sim.engine`` picks the compiled kernel ("fast", icelab.fast.loop_nb) or this module's loop
+    ("reference"); both give the same time series (tests/test_fast_path.py).
+    ``progress``, if given, is called as progress(k, n_steps) every 500 steps (the fast engine calls it
+    once, at the end).
+    """
+    s = setup_run(cfg)
+    cfg = s.cfg
+    engine = getattr(cfg.sim, "engine", "reference")
+    if engine == "fast":
+        from icelab.fast.loop_nb import fast_loop
+
+        rows, k_end, code, x_fail = fast_loop(s)
+        status, reason, t_fail = "completed", "", None
+        if code:
+            status, reason, t_fail = (
+                "diverged",
+                loss_of_control(x_fail, s.plant, s.max_rate),
+                float(s.t_grid[k_end - 1] + s.dt),
+            )
+        if progress is not None:
+            progress(k_end, s.n)
+    elif engine == "reference":
+        rows, k_end, status, reason, t_fail = _reference_loop(s, progress)
+    else:
+        raise ValueError(f"sim.engine must be one of {ENGINES}, not {engine!r}")
+    data = {c: rows[:k_end, i].copy() for c, i in COL.items()}
+    result = RunResult(
+        data=data,
+        status=status,
+        t_fail_s=t_fail,
+        reason=reason,
+        config=OmegaConf.to_container(OmegaConf.structured(cfg), resolve=True),
+        label=f"{cfg.experiment}:{cfg.controller.name}",
+    )
+    result.metrics = compute_metrics(result, cfg, s.tp)
+    return result
+
+
+def _reference_loop(s: RunSetup, progress: Any):
+    """The readable loop: -> (rows, k_end, status, reason, t_fail)."""
+    cfg, plant, tp, dt, n = s.cfg, s.plant, s.tp, s.dt, s.n
+    x, t_grid, x1_c, x1_c_dot, d_fn, ctrl = s.x0, s.t_grid, s.x1_c, s.x1_c_dot, s.d_fn, s.ctrl
+    R, cost_scale, max_rate = s.R, s.cost_scale, s.max_rate
+    cstate = ctrl.reset()
     rows = np.full((n, len(schema.TIMESERIES_COLUMNS)), np.nan)
     status, reason, t_fail, k_end = "completed", "", None, n
     with np.errstate(all="ignore"):
@@ -106,12 +184,7 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
             x = x_next
             if progress is not None and k % 500 == 0:
                 progress(k, n)
-    data = {c: rows[:k_end, i].copy() for c, i in COL.items()}
-    result = RunResult(data=data, status=status, t_fail_s=t_fail, reason=reason,
-                       config=OmegaConf.to_container(OmegaConf.structured(cfg), resolve=True),
-                       label=f"{cfg.experiment}:{cfg.controller.name}")
-    result.metrics = compute_metrics(result, cfg, tp)
-    return result
+    return rows, k_end, status, reason, t_fail
 
 
 def _record(row, t, x, x1_c, info, d, u, thrust, plant, R, cost_scale, ctrl_us) -> None:

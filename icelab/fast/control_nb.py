@@ -1,0 +1,317 @@
+"""Compiled controllers on flat arrays: the NDI outer loop, the ADP / proportional rate loop with the critic
+update, and INDIPI with the pseudo-inverse allocator.
+
+The readable definitions are icelab.control.{ndi, adp, critic, indipi, allocation}; these kernels do the same
+arithmetic (closed forms replace a few 3x3 inverses and solves, so results agree to rounding, not bitwise).
+`pack_controller` reads the frozen parameters of a controller built by `make_controller`, so both engines fly
+exactly the same parameters. Layouts:
+
+- ``cp`` (float64): the controller parameters, offsets ``O_*`` below (one vector for every controller kind).
+- ``cs`` (float64): the controller state, offsets ``S_*``: x2_d (3), P (7x7), Q (7), W (7), a
+  started flag, the previous command (11) and the previous rate command (3).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from icelab import schema
+from icelab.aero.kernels import njit
+from icelab.fast.plant_nb import P_J, P_JI, aero_nb
+
+NE, NR, NW = schema.N_EFF, schema.N_RIGID, 7
+KIND_ADP, KIND_PROPORTIONAL, KIND_INDIPI = 0, 1, 2
+KINDS = {"adp": KIND_ADP, "proportional": KIND_PROPORTIONAL, "indipi": KIND_INDIPI}
+
+_FIELDS = (  # (name, size) of the parameter vector cp, in order
+    ("K1", 3),
+    ("lam", 1),
+    ("R", NE),
+    ("Q", 3),
+    ("v", 1),
+    ("W0", NW),
+    ("dbar", NE),
+    ("unit", 1),
+    ("origin", NE),
+    ("kf", 1),
+    ("Kd", NW),
+    ("h", 1),
+    ("learn", 1),
+    ("bw", 1),
+    ("lo", NE),
+    ("hi", NE),
+    ("Krate", 3),
+    ("ff", 1),
+    ("rate", NE),
+    ("dt", 1),
+)
+_OFF = {}
+_n = 0
+for _name, _size in _FIELDS:
+    _OFF[_name] = _n
+    _n += _size
+N_CP = _n
+(
+    O_K1,
+    O_LAM,
+    O_R,
+    O_Q,
+    O_V,
+    O_W0,
+    O_DBAR,
+    O_UNIT,
+    O_ORIGIN,
+    O_KF,
+    O_KD,
+    O_H,
+    O_LEARN,
+    O_BW,
+    O_LO,
+    O_HI,
+    O_KRATE,
+    O_FF,
+    O_RATE,
+    O_DT,
+) = (_OFF[f] for f, _ in _FIELDS)
+
+S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC = 0, 3, 52, 59, 66, 67, 78
+N_CS = 81
+RAD2DEG = 180.0 / np.pi
+
+
+def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
+    """(kind code, cp, exponents (7, 3) int64) from a controller made by icelab.control.factory."""
+    prm = ctrl.prm
+    cp = np.zeros(N_CP)
+    put = lambda name, v: cp.__setitem__(slice(_OFF[name], _OFF[name] + np.size(v)), v)  # noqa: E731
+    put("K1", prm.ndi.K1_per_s)
+    kind = KINDS[ctrl.name]
+    if kind == KIND_INDIPI:
+        if prm.allocate.__name__ != "pinv_allocate":
+            raise NotImplementedError(
+                f"the fast engine has only the pinv allocator, not {prm.allocate.__name__}"
+            )
+        put("Krate", prm.K_rate_per_s)
+        put("ff", float(prm.feedforward))
+        put("lo", prm.limits.lo_deg)
+        put("hi", prm.limits.hi_deg)
+        put("rate", prm.limits.rate_dps)
+        put("dt", prm.dt_s)
+        return kind, cp, np.zeros((NW, 3), dtype=np.int64)
+    put("lam", prm.lam_per_s)
+    put("R", prm.R_diag)
+    put("Q", prm.Q_diag)
+    put("v", prm.v_per_s)
+    put("W0", prm.W0)
+    put("dbar", prm.delta_bar)
+    put("unit", prm.unit_per_deg)
+    put("origin", prm.delta_origin_deg)
+    put("kf", prm.critic.k_per_s)
+    put("Kd", prm.critic.K_diag)
+    put("h", prm.critic.h_s)
+    put("learn", float(prm.learn))
+    put("bw", float(getattr(prm, "W0_bandwidth_rps", 0.0)))
+    put("lo", prm.lo_deg)
+    put("hi", prm.hi_deg)
+    E = np.ascontiguousarray(prm.basis.exponents, dtype=np.int64)
+    if E.shape != (NW, 3):
+        raise NotImplementedError(f"the fast engine needs a 7-term basis in e (3), not {E.shape}")
+    return kind, cp, E
+
+
+@njit(cache=True)
+def rate_command_nb(x, xdot, x1c, x1cd, cp, out):
+    """NDI eq. (14): x2_c = g1^-1 (x1d_dot - f1) = M x1d_dot + T_vb^T w_v, with M the matrix of eq. (2)."""
+    al, be, mu, ga = x[1], x[2], x[3], x[4]
+    chi_dot, ga_dot = xdot[5], xdot[4]
+    ca, sa, cb, sb = math.cos(al), math.sin(al), math.cos(be), math.sin(be)
+    cm, sm = math.cos(mu), math.sin(mu)
+    wv0, wv1, wv2 = -chi_dot * math.sin(ga), ga_dot, chi_dot * math.cos(ga)
+    t0 = ca * cb * wv0 + (-ca * sb * cm + sa * sm) * wv1 + (-ca * sb * sm - sa * cm) * wv2
+    t1 = sb * wv0 + cb * cm * wv1 + cb * sm * wv2
+    t2 = sa * cb * wv0 + (-sa * sb * cm - ca * sm) * wv1 + (-sa * sb * sm + ca * cm) * wv2
+    d0 = cp[O_K1] * (x1c[0] - mu) + x1cd[0]
+    d1 = cp[O_K1 + 1] * (x1c[1] - al) + x1cd[1]
+    d2 = cp[O_K1 + 2] * (x1c[2] - be) + x1cd[2]
+    out[0] = ca * cb * d0 + sa * d2 + t0
+    out[1] = sb * d0 + d1 + t1
+    out[2] = sa * cb * d0 - ca * d2 + t2
+
+
+@njit(cache=True)
+def moment_model_nb(x, prm, ak, C, Jc, g2, G):
+    """icelab.sim.plant.moment_model: g2 = J^-1 M_a (rad/s^2), G = d g2 / d delta (3 x 11, per deg)."""
+    qbar = aero_nb(x, prm, ak, C, Jc, True)
+    qS = qbar * prm[2]
+    s0, s1, s2 = qS * prm[3], qS * prm[4], qS * prm[3]
+    Ji = prm[P_JI : P_JI + 9]
+    m0, m1, m2 = s0 * C[3], s1 * C[4], s2 * C[5]
+    for i in range(3):
+        g2[i] = Ji[3 * i] * m0 + Ji[3 * i + 1] * m1 + Ji[3 * i + 2] * m2
+    for j in range(NE):
+        a0, a1, a2 = s0 * Jc[3, j], s1 * Jc[4, j], s2 * Jc[5, j]
+        for i in range(3):
+            G[i, j] = Ji[3 * i] * a0 + Ji[3 * i + 1] * a1 + Ji[3 * i + 2] * a2
+
+
+@njit(cache=True)
+def psi_grad_nb(E, z, psi, grad):
+    """Psi_j(z) = prod_i z_i^E[j, i] and grad[i, j] = d Psi_j / d z_i (icelab.control.critic)."""
+    for j in range(E.shape[0]):
+        p = 1.0
+        for i in range(3):
+            p *= z[i] ** E[j, i]
+        psi[j] = p
+        for i in range(3):
+            if E[j, i] > 0:
+                g = float(E[j, i])
+                for k in range(3):
+                    g *= z[k] ** (E[j, k] - 1 if k == i else E[j, k])
+                grad[i, j] = g
+            else:
+                grad[i, j] = 0.0
+
+
+@njit(cache=True)
+def phi_nb(x):
+    """(1 - e^-x)/x, finite at 0."""
+    return 1.0 - 0.5 * x if abs(x) < 1e-8 else -math.expm1(-x) / x
+
+
+@njit(cache=True)
+def critic_step_nb(cs, Y, Lam, cp):
+    """icelab.control.critic.critic_step in place on cs (P, Q, W): exact filter, exact W step."""
+    h, k = cp[O_H], cp[O_KF]
+    decay = math.exp(-k * h)
+    gain = h * phi_nb(k * h)
+    P0 = cs[S_P : S_P + NW * NW].reshape((NW, NW)).copy()
+    Q0 = cs[S_Q : S_Q + NW].copy()
+    P1 = decay * P0 + gain * np.outer(Y, Y)
+    Q1 = decay * Q0 + gain * Y * Lam
+    Pm, Qm = 0.5 * (P0 + P1), 0.5 * (Q0 + Q1)
+    sk = np.sqrt(cp[O_KD : O_KD + NW])
+    S = np.empty((NW, NW))
+    for i in range(NW):
+        for j in range(NW):
+            S[i, j] = sk[i] * Pm[i, j] * sk[j]
+    s, Vec = np.linalg.eigh(0.5 * (S + S.T))
+    W = cs[S_W : S_W + NW]
+    c = Vec.T @ (W / sk)
+    b = Vec.T @ (sk * Qm)
+    c1 = np.empty(NW)
+    for i in range(NW):
+        si = max(s[i], 0.0)
+        c1[i] = c[i] * math.exp(-si * h) - b[i] * h * phi_nb(si * h)
+    W1 = sk * (Vec @ c1)
+    cs[S_P : S_P + NW * NW] = P1.ravel()
+    cs[S_Q : S_Q + NW] = Q1
+    cs[S_W : S_W + NW] = W1
+
+
+@njit(cache=True)
+def lambda_min_nb(cs):
+    P = cs[S_P : S_P + NW * NW].reshape((NW, NW))
+    return np.linalg.eigvalsh(0.5 * (P + P.T))[0]
+
+
+@njit(cache=True)
+def adp_first_step_nb(cs, x, G_u, cp):
+    """First step: W0[0:3] by the bandwidth rule (if bw > 0), x2_d = x2 - e0 (policy at the trim moment)."""
+    R, unit = cp[O_R : O_R + NE], cp[O_UNIT]
+    W = cs[S_W : S_W + NW]
+    W[:] = cp[O_W0 : O_W0 + NW]
+    if cp[O_BW] > 0.0:
+        for i in range(3):
+            acc = 0.0
+            for j in range(NE):
+                acc += G_u[i, j] * G_u[i, j] / R[j]
+            W[i] = cp[O_BW] / acc
+    cs[S_P : S_Q + NW] = 0.0
+    target = (x[NR : NR + NE] - cp[O_ORIGIN : O_ORIGIN + NE]) * unit
+    e0 = np.zeros(3)
+    if np.any(target != 0.0):
+        D = np.diag(W[:3].copy())
+        A = -G_u @ (G_u.T / R.reshape((NE, 1))) @ D
+        e0 = np.linalg.lstsq(A, G_u @ target, rcond=3 * 2.220446049250313e-16)[0]
+    for i in range(3):
+        cs[S_X2D + i] = x[6 + i] - e0[i]
+    cs[S_STARTED] = 1.0
+
+
+@njit(cache=True)
+def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, learn, u, crit_out):
+    """icelab.control.adp.ADPController.step: command u (deg), W and lambda_min(P) into crit_out (8,)."""
+    g2_pos, G_deg = np.empty(3), np.empty((3, NE))
+    moment_model_nb(x, prm, ak, C, Jc, g2_pos, G_deg)
+    unit = cp[O_UNIT]
+    G_u = G_deg / unit
+    if cs[S_STARTED] == 0.0:
+        adp_first_step_nb(cs, x, G_u, cp)
+    x2 = x[6:9]
+    e = x2 - cs[S_X2D : S_X2D + 3]
+    psi, grad = np.empty(NW), np.empty((3, NW))
+    psi_grad_nb(E, e, psi, grad)
+    gW = grad @ cs[S_W : S_W + NW]
+    R = cp[O_R : O_R + NE]
+    pos = x[NR : NR + NE]
+    delta_u = np.empty(NE)
+    for j in range(NE):
+        delta_u[j] = -0.5 * (1.0 / R[j]) * (G_u[0, j] * gW[0] + G_u[1, j] * gW[1] + G_u[2, j] * gW[2])
+        total = cp[O_ORIGIN + j] + delta_u[j] / unit
+        u[j] = min(max(total, cp[O_LO + j]), cp[O_HI + j])  # delta_u stays unclipped (Remark 5)
+    lam = cp[O_LAM]
+    if learn:
+        g2 = g2_pos + G_deg @ (cp[O_ORIGIN : O_ORIGIN + NE] + delta_u / unit - pos)
+        Ji, Jm = prm[P_JI : P_JI + 9], prm[P_J : P_J + 9]
+        p, q, r = x2[0], x2[1], x2[2]
+        h0, h1, h2 = (
+            Jm[0] * p + Jm[1] * q + Jm[2] * r,
+            Jm[3] * p + Jm[4] * q + Jm[5] * r,
+            Jm[6] * p + Jm[7] * q + Jm[8] * r,
+        )
+        w0, w1, w2 = q * h2 - r * h1, r * h0 - p * h2, p * h1 - q * h0
+        e_dot = np.empty(3)
+        for i in range(3):
+            f2 = -(Ji[3 * i] * w0 + Ji[3 * i + 1] * w1 + Ji[3 * i + 2] * w2)
+            e_dot[i] = f2 + g2[i] - lam * (x2c[i] - x2[i])
+        Y = -cp[O_V] * psi + grad.T @ e_dot
+        Lam = 0.0
+        for j in range(NE):
+            Lam += cp[O_DBAR + j] * R[j] * cp[O_DBAR + j]
+        for i in range(3):
+            Lam += e[i] * cp[O_Q + i] * e[i]
+        for j in range(NE):
+            Lam += delta_u[j] * R[j] * delta_u[j]
+        critic_step_nb(cs, Y, Lam, cp)
+    for i in range(3):
+        cs[S_X2D + i] += cp[O_H] * lam * (x2c[i] - x2[i])
+    crit_out[:NW] = cs[S_W : S_W + NW]
+    crit_out[NW] = lambda_min_nb(cs)
+
+
+@njit(cache=True)
+def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, u):
+    """icelab.control.indipi.INDIPIController.step with pinv_allocate (icelab.control.allocation)."""
+    nu = np.empty(3)
+    for i in range(3):
+        nu[i] = cp[O_KRATE + i] * (x2c[i] - x[6 + i])
+    started = cs[S_STARTED] != 0.0
+    if cp[O_FF] != 0.0 and started:
+        for i in range(3):
+            nu[i] = nu[i] + (x2c[i] - cs[S_PREVC + i]) / cp[O_DT]
+    g2, B = np.empty(3), np.empty((3, NE))
+    moment_model_nb(x, prm, ak, C, Jc, g2, B)
+    pos = x[NR : NR + NE]
+    d_nu = nu - xdot[6:9]
+    step = np.linalg.pinv(B, rcond=1e-10) @ d_nu
+    dt = cp[O_DT]
+    for j in range(NE):
+        prev = cs[S_PREV + j] if started else pos[j]
+        lo = max(cp[O_LO + j], prev - cp[O_RATE + j] * dt)
+        hi = max(min(cp[O_HI + j], prev + cp[O_RATE + j] * dt), lo)
+        u[j] = min(max(pos[j] + step[j], lo), hi)
+        cs[S_PREV + j] = u[j]
+    cs[S_PREVC : S_PREVC + 3] = x2c
+    cs[S_STARTED] = 1.0
