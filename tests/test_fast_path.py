@@ -1,0 +1,104 @@
+"""The fast engine (icelab.fast, one compiled loop) against the reference loop (icelab.sim.loop).
+
+Source of truth: the reference engine. Tolerance: every column except ctrl_time_us agrees within
+RTOL = 1e-9 of that column's largest magnitude over the run. The engines are not bit-identical: the kernel
+uses closed forms for the 3x3 inverse / solve of the NDI loop and the cross products, numba's LAPACK for
+eigh / pinv, and the compiled aero kernel is built with fastmath (reassociation), so values differ at the
+1e-16 level per step and the closed loop carries that to about 1e-13 over a few seconds.
+lambda_min_P is the smallest eigenvalue of a filter matrix that starts rank one: eigvalsh resolves it only to
+eps * lambda_max(P), so while P is near singular it is rounding noise in both engines; it gets the looser
+LAMBDA_RTOL (same column-scaled form) for that reason.
+"""
+
+import numpy as np
+import pytest
+
+from icelab import schema
+from icelab.config import Config
+from icelab.fast.loop_nb import disturbance_table
+from icelab.scenario.disturbance import disturbance_rps2
+from icelab.sim.loop import simulate
+
+CONTROLLERS = ("adp", "indipi", "proportional")
+RTOL = 1e-9
+LAMBDA_RTOL = 1e-6
+DURATION_S = 2.5
+
+
+def _cfg(controller, engine, **over) -> Config:
+    cfg = Config()
+    cfg.controller.name = controller
+    cfg.sim.duration_s = DURATION_S
+    cfg.sim.engine = engine
+    for key, value in over.items():
+        obj = cfg
+        *path, leaf = key.split(".")
+        for p in path:
+            obj = getattr(obj, p)
+        setattr(obj, leaf, value)
+    return cfg
+
+
+def _pair(controller, **over):
+    return simulate(_cfg(controller, "fast", **over)), simulate(_cfg(controller, "reference", **over))
+
+
+def _drift_table(fast, ref) -> list[tuple[str, float, float]]:
+    """(column, max |fast - ref| / column scale, tolerance) for the columns beyond tolerance."""
+    bad = []
+    for c in schema.TIMESERIES_COLUMNS:
+        if c == "ctrl_time_us":
+            continue
+        a, b = fast[c], ref[c]
+        if not np.array_equal(np.isnan(a), np.isnan(b)):
+            bad.append((c, float("inf"), 0.0))
+            continue
+        ok = ~np.isnan(b)
+        if not ok.any():
+            continue
+        scale = max(float(np.max(np.abs(b[ok]))), np.finfo(float).tiny)
+        err = float(np.max(np.abs(a[ok] - b[ok]))) / scale
+        tol = LAMBDA_RTOL if c == "lambda_min_P" else RTOL
+        if not err <= tol:
+            bad.append((c, err, tol))
+    return bad
+
+
+def _assert_same(fast, ref):
+    assert fast.status == ref.status, (fast.status, fast.reason, ref.status, ref.reason)
+    assert fast.reason == ref.reason
+    assert fast.t_fail_s == ref.t_fail_s
+    assert len(fast.t) == len(ref.t)
+    bad = _drift_table(fast, ref)
+    table = "\n".join(f"  {c:28s} {e:10.3g} > {t:g}" for c, e, t in bad)
+    assert not bad, f"columns that drifted (relative to the column's scale):\n{table}"
+    assert np.all(np.isfinite(fast["ctrl_time_us"])) and np.all(fast["ctrl_time_us"] >= 0.0)
+
+
+@pytest.mark.parametrize("disturbance", ["none", "sinusoidal"])
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_fast_engine_matches_reference(controller, disturbance):
+    fast, ref = _pair(controller, **{"disturbance.kind": disturbance})
+    _assert_same(fast, ref)
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_forced_divergence_ends_at_the_same_step_with_the_same_reason(controller):
+    fast, ref = _pair(controller, **{"sim.max_rate_dps": 0.5})
+    assert ref.status == "diverged" and "body rate" in ref.reason
+    _assert_same(fast, ref)
+
+
+def test_disturbance_table_matches_the_closure_at_rk4_stage_times():
+    cfg = Config().disturbance
+    cfg.kind = "sinusoidal"
+    dt, t = 0.01, np.arange(50) * 0.01
+    D = disturbance_table(cfg, None, t, dt)
+    for k in (0, 7, 49):
+        for j, tt in enumerate((t[k], t[k] + 0.5 * dt, t[k] + dt)):
+            np.testing.assert_allclose(D[k, j], disturbance_rps2(tt, cfg), rtol=1e-15, atol=1e-17)
+
+
+def test_unknown_engine_is_an_error():
+    with pytest.raises(ValueError, match="sim.engine"):
+        simulate(_cfg("adp", "warp", **{"sim.duration_s": 0.05}))
