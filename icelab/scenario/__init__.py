@@ -1,0 +1,1 @@
+"""Scenarios: attitude commands and external disturbances (paper section 5)."""
