@@ -68,9 +68,13 @@ class ADPConfig:
     v_per_s: float = 1.0  # discount, eq. (18)
     W0: list[float] = field(default_factory=lambda: [1000.0, 1000.0, 1500.0, 0.0, 0.0, 0.0, 0.0])
     W0_scale: float = 1.0  # multiplies W0 (see docs/interpretation.md)
+    # > 0: replace W0[0:3] by the weights that give each rate axis this initial bandwidth at trim,
+    # W0_i = bw / (G R^-1 G^T)_ii (Remark 8, docs/interpretation.md); <= 0: W0 * W0_scale as printed.
+    W0_bandwidth_rps: float = 10.0
     delta_bar: float = 5.6  # one value for all 11 effectors, in delta_units
     k_filter_per_s: float = 1.0  # filter constant k, eq. (34)
     delta_units: str = "deg"  # units of delta in the cost: deg | rad
+    delta_origin: str = "trim"  # delta in the cost and eq. (29) is the deviation from: trim | zero (absolute)
     learn: bool = True  # False: proportional control (frozen W0)
     converge_tol: float = 1.0  # ||W_dot|| threshold for "converged"
 
@@ -79,6 +83,7 @@ class ADPConfig:
 class INDIPIConfig:
     K_rate_per_s: list[float] = field(default_factory=lambda: [10.0, 10.0, 10.0])  # p, q, r
     allocator: str = "pinv"
+    feedforward: bool = False  # add x2_c_dot (backward difference) to nu
 
 
 @dataclass

@@ -1,0 +1,111 @@
+"""NDI + critic-only ADP rate loop, He et al. eqs. (15)-(39); with learning off it is the proportional law.
+
+Per step (h = dt, inputs held over the step):
+1. x2_c from the NDI loop, eq. (14) (icelab.control.ndi).
+2. e = x2 - x2_d; delta = -1/2 R^-1 G_delta^T nabla Psi(e) W, eq. (29), G_delta (rad/s^2 per deg, in
+   cost units) from the controller's aero model at the current actuator positions. delta is the deviation
+   from the trim deflections (`delta_origin="trim"`) or the absolute deflection (`"zero"`).
+3. Y, eq. (32): from the model e_dot = f2(x2) + g2(x, delta) - lambda (x2_c - x2) (disturbance-free, under the
+   policy's own, unclipped delta, Remark 5); g2 is linearised about the current positions with G_delta.
+   Lambda, eq. (31): delta_bar^T R delta_bar + e^T Q e + delta^T R delta.
+4. Critic: exact filter/update step (icelab.control.critic), skipped when learn = False.
+5. x2_d <- x2_d + h lambda (x2_c - x2): eq. (16) integrated exactly for x2_c, x2 held over the step.
+The command sent is clip(delta_origin + delta) to the position limits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from icelab import schema
+from icelab.control import critic as C
+from icelab.control.base import Measurement, Reference
+from icelab.control.ndi import NDIParams, rate_command
+from icelab.sim.plant import moment_model
+
+RAD2DEG = 180.0 / np.pi
+
+
+@dataclass(frozen=True)
+class ADPParams:
+    ndi: NDIParams
+    basis: C.PolynomialBasis
+    lam_per_s: float
+    R_diag: np.ndarray  # (11,) in cost units^-2
+    Q_diag: np.ndarray  # (3,) on e in rad/s
+    v_per_s: float
+    W0: np.ndarray  # (7,), already multiplied by W0_scale
+    delta_bar: np.ndarray  # (11,) in cost units
+    unit_per_deg: float  # 1 (cost in deg) or pi/180 (cost in rad)
+    delta_origin_deg: np.ndarray  # (11,) trim deflections or zeros
+    critic: C.CriticParams
+    learn: bool
+    lo_deg: np.ndarray
+    hi_deg: np.ndarray
+    aero: Any  # the controller's aero model
+    plant: Any  # for reference lengths, inertia and the aero-input conversion
+
+
+class ADPState(NamedTuple):
+    x2_d: np.ndarray | None  # None until the first step (then x2_d = x2 - e0)
+    critic: C.CriticState
+
+
+def _f2(x2: np.ndarray, plant) -> np.ndarray:
+    """f2(x2) = -J^-1 (x2 x J x2), the gyroscopic term with the sign of eq. (5)."""
+    return -plant.J_inv @ np.cross(x2, plant.J @ x2)
+
+
+def initial_error(prm: ADPParams, G_u: np.ndarray, target_u: np.ndarray) -> np.ndarray:
+    """e0 whose (quadratic-part) policy gives the moment of target_u: G (-R^-1 G^T D e0) = G target.
+
+    Used with delta_origin = "zero", so the absolute-deflection policy starts at the trim moment.
+    """
+    D = np.diag(prm.W0[:3])  # nabla(W1 e1^2 + W2 e2^2 + W3 e3^2) = 2 D e; delta = -R^-1 G^T D e
+    A = -G_u @ (G_u.T / prm.R_diag[:, None]) @ D
+    return np.linalg.lstsq(A, G_u @ target_u, rcond=None)[0]
+
+
+class ADPController:
+    """Controller interface (icelab.control.base) for ADP (learn=True) and proportional (learn=False)."""
+
+    def __init__(self, prm: ADPParams, name: str = "adp"):
+        self.prm = prm
+        self.name = name
+
+    def reset(self) -> ADPState:
+        return ADPState(x2_d=None, critic=C.critic_init(self.prm.W0))
+
+    def step(self, state: ADPState, t: float, meas: Measurement, ref: Reference):
+        prm, x = self.prm, meas.x
+        x2 = x[6:9]
+        x2_c = rate_command(prm.ndi, meas, ref)
+        pos = x[schema.ACT_POS]
+        g2_pos, G_deg = moment_model(x, pos, prm.aero, prm.plant)
+        G_u = G_deg / prm.unit_per_deg
+        if state.x2_d is None:  # first step: start with the policy at the trim moment
+            target = (pos - prm.delta_origin_deg) * prm.unit_per_deg
+            e0 = initial_error(prm, G_u, target) if np.any(target != 0) else np.zeros(3)
+            state = state._replace(x2_d=x2 - e0)
+        e = x2 - state.x2_d
+        W = state.critic.W
+        delta_u = C.policy(prm.basis, e, W, G_u, np.diag(1.0 / prm.R_diag))
+        delta_total_deg = prm.delta_origin_deg + delta_u / prm.unit_per_deg
+        cmd = np.minimum(np.maximum(delta_total_deg, prm.lo_deg), prm.hi_deg)
+        crit = state.critic
+        W_dot = np.zeros_like(W)
+        if prm.learn:
+            g2 = g2_pos + G_deg @ (delta_total_deg - pos)
+            e_dot = _f2(x2, prm.plant) + g2 - prm.lam_per_s * (x2_c - x2)
+            Y = C.regressor(prm.basis, e, e_dot, prm.v_per_s)
+            Lam = C.running_cost(e, np.diag(prm.Q_diag), delta_u, np.diag(prm.R_diag), prm.delta_bar)
+            crit, W_dot = C.critic_step(crit, Y, Lam, prm.critic)
+        x2_d = state.x2_d + prm.critic.h_s * prm.lam_per_s * (x2_c - x2)
+        info = {"p_c_dps": x2_c[0] * RAD2DEG, "q_c_dps": x2_c[1] * RAD2DEG, "r_c_dps": x2_c[2] * RAD2DEG}
+        info.update({f"W{i + 1}": float(w) for i, w in enumerate(crit.W)})
+        info["lambda_min_P"] = C.lambda_min(crit.P)
+        info["W_dot_norm"] = float(np.linalg.norm(W_dot))
+        return cmd, ADPState(x2_d=x2_d, critic=crit), info

@@ -1,0 +1,118 @@
+"""make_controller: config data in, a controller with frozen parameters out."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from icelab import schema
+from icelab.cfgutil import coerce
+from icelab.config import ControllerConfig
+from icelab.control import critic as C
+from icelab.control.adp import ADPController, ADPParams
+from icelab.control.allocation import EffectorLimits, get_allocator
+from icelab.control.indipi import INDIPIController, INDIPIParams
+from icelab.control.ndi import NDIParams
+from icelab.sim.plant import moment_model
+
+CONTROLLERS = ("adp", "proportional", "indipi")
+DEG = np.pi / 180.0
+
+
+def _trim_delta(trim: Any) -> np.ndarray:
+    d = trim.delta if hasattr(trim, "delta") else trim
+    d = np.zeros(schema.N_EFF) if d is None else np.asarray(d, dtype=float)
+    if d.shape != (schema.N_EFF,):
+        raise ValueError(f"trim deflections must have shape ({schema.N_EFF},), not {d.shape}")
+    return d
+
+
+def make_controller(
+    cfg: Any, plant: Any, ctrl_aero: Any, trim: Any, dt_s: float, indipi_uses_plant_model: bool | None = None
+):
+    """A Controller (icelab.control.base) from config.
+
+    cfg: the whole Config (its `controller` and `interpolation` groups are read) or a ControllerConfig / dict.
+    ctrl_aero: the controller's aero model (linear interpolation by default). trim: a TrimPoint or the 11 trim
+    deflections, deg. INDIPI uses plant.aero instead when `interpolation.indipi_uses_plant_model`.
+    """
+    if hasattr(cfg, "controller") or (isinstance(cfg, dict) and "controller" in cfg):
+        get = (lambda k: getattr(cfg, k, None)) if hasattr(cfg, "controller") else cfg.get
+        ccfg = coerce(ControllerConfig, get("controller"))
+        interp = get("interpolation")
+        if indipi_uses_plant_model is None and interp is not None:
+            interp_get = interp.get if isinstance(interp, dict) else lambda k, d=None: getattr(interp, k, d)
+            indipi_uses_plant_model = bool(interp_get("indipi_uses_plant_model", True))
+    else:
+        ccfg = coerce(ControllerConfig, cfg)
+    if indipi_uses_plant_model is None:
+        indipi_uses_plant_model = True
+    ndi = NDIParams(K1_per_s=np.asarray(ccfg.ndi.K1_per_s, dtype=float))
+    limits = EffectorLimits.from_schema()
+    if ccfg.name in ("adp", "proportional"):
+        return ADPController(_adp_params(ccfg, ndi, plant, ctrl_aero, trim, dt_s, limits), name=ccfg.name)
+    if ccfg.name == "indipi":
+        c = ccfg.indipi
+        prm = INDIPIParams(
+            ndi=ndi,
+            K_rate_per_s=np.asarray(c.K_rate_per_s, dtype=float),
+            feedforward=bool(c.feedforward),
+            allocate=get_allocator(c.allocator),
+            limits=limits,
+            dt_s=float(dt_s),
+            aero=plant.aero if indipi_uses_plant_model else ctrl_aero,
+            plant=plant,
+        )
+        return INDIPIController(prm)
+    raise ValueError(f"controller.name must be one of {CONTROLLERS}, not {ccfg.name!r}")
+
+
+def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limits) -> ADPParams:
+    a = ccfg.adp
+    if a.delta_units not in ("deg", "rad"):
+        raise ValueError(f"controller.adp.delta_units must be 'deg' or 'rad', not {a.delta_units!r}")
+    if a.delta_origin not in ("trim", "zero"):
+        raise ValueError(f"controller.adp.delta_origin must be 'trim' or 'zero', not {a.delta_origin!r}")
+    unit = 1.0 if a.delta_units == "deg" else DEG
+    n = schema.N_EFF
+    origin = _trim_delta(trim) if a.delta_origin == "trim" else np.zeros(n)
+    basis = C.PAPER_BASIS
+    W0 = float(a.W0_scale) * np.asarray(a.W0, dtype=float)
+    if a.W0_bandwidth_rps > 0:
+        W0[:3] = bandwidth_weights(float(a.W0_bandwidth_rps), plant, ctrl_aero, trim, unit, float(a.R))
+    return ADPParams(
+        ndi=ndi,
+        basis=basis,
+        lam_per_s=float(a.lam_per_s),
+        R_diag=np.full(n, float(a.R)),
+        Q_diag=np.full(3, float(a.Q)),
+        v_per_s=float(a.v_per_s),
+        W0=W0,
+        delta_bar=np.full(n, float(a.delta_bar)),
+        unit_per_deg=unit,
+        delta_origin_deg=origin,
+        critic=C.CriticParams(
+            k_per_s=float(a.k_filter_per_s), K_diag=np.full(basis.n_features, float(a.K)), h_s=float(dt_s)
+        ),
+        learn=bool(a.learn) and ccfg.name == "adp",
+        lo_deg=limits.lo_deg,
+        hi_deg=limits.hi_deg,
+        aero=ctrl_aero,
+        plant=plant,
+    )
+
+
+def bandwidth_weights(bw_rps: float, plant, ctrl_aero, trim, unit_per_deg: float, R: float) -> np.ndarray:
+    """(W1, W2, W3) giving the proportional law of eq. (29) the loop gain bw on each rate axis at trim.
+
+    With V = sum W_i e_i^2, delta = -R^-1 G^T diag(W) e and e_dot = G delta, the loop matrix is
+    G R^-1 G^T diag(W); its diagonal is set to bw (cross-coupling ignored). G in rad/s^2 per cost unit.
+    """
+    if not hasattr(trim, "state"):
+        raise ValueError(
+            "controller.adp.W0_bandwidth_rps > 0 needs the TrimPoint (its state), not bare deflections"
+        )
+    _, G_deg = moment_model(trim.state(), trim.delta, ctrl_aero, plant)
+    G = G_deg / unit_per_deg
+    return bw_rps * R / np.sum(G * G, axis=1)
