@@ -65,6 +65,8 @@ class ADPConfig:
     R: float = 1.0  # R = R * I11
     Q: float = 5.0  # Q = Q * I3
     K: float = 500.0  # K = K * I7, eq. (39)
+    # True: K is multiplied by W0_eff[0] / W0[0] when the bandwidth rule rescales W0 (docs/interpretation.md)
+    K_scale_with_W0: bool = True
     v_per_s: float = 1.0  # discount, eq. (18)
     W0: list[float] = field(default_factory=lambda: [1000.0, 1000.0, 1500.0, 0.0, 0.0, 0.0, 0.0])
     W0_scale: float = 1.0  # multiplies W0 (see docs/interpretation.md)

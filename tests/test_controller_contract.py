@@ -89,7 +89,9 @@ def test_contract(setup, variant):
         if ccfg["name"] != "indipi":
             assert {f"W{i}" for i in range(1, 8)} | {"lambda_min_P"} <= set(info)
     # determinism: a fresh controller on the same seeded inputs gives bitwise-identical outputs
-    outs2, _, _ = _roll(make_controller({"controller": ccfg}, plant, ctrl_aero, tp, DT), mr)
+    outs2, _, _ = _roll(
+        make_controller({"controller": ccfg, "interpolation": {}}, plant, ctrl_aero, tp, DT), mr
+    )
     for (u1, i1), (u2, i2) in zip(outs, outs2, strict=True):
         np.testing.assert_array_equal(u1, u2)
         assert i1 == i2
@@ -108,9 +110,16 @@ def _leaves(state):
 
 def test_proportional_never_learns(setup):
     cfg, plant, ctrl_aero, tp = setup
-    ctrl = make_controller({"name": "proportional", "adp": {"learn": True}}, plant, ctrl_aero, tp, DT)
+    ctrl = make_controller({"name": "proportional", "adp": {"learn": True}}, plant, ctrl_aero, tp.delta, DT)
     _, states, _ = _roll(ctrl, _measurements(plant, tp, seed=3, n=10))
-    np.testing.assert_array_equal(states[-1].critic.W, ctrl.prm.W0)
+    np.testing.assert_array_equal(states[-1].critic.W, states[0].critic.W)
+
+
+def _first_step_W(ctrl, tp):
+    x = tp.state()
+    m = Measurement(x, np.zeros_like(x), tp.thrust_lbf)
+    ref = Reference(np.array([0.0, tp.alpha_deg * np.pi / 180, 0.0]), np.zeros(3))
+    return ctrl.step(ctrl.reset(), 0.0, m, ref)[1].critic.W
 
 
 def test_paper_W0_bandwidth_rule(setup):
@@ -118,11 +127,25 @@ def test_paper_W0_bandwidth_rule(setup):
     cfg, plant, ctrl_aero, tp = setup
     from icelab.sim.plant import moment_model
 
-    ctrl = make_controller({"name": "adp"}, plant, ctrl_aero, tp, DT)
+    W0 = _first_step_W(make_controller({"name": "proportional"}, plant, ctrl_aero, tp.delta, DT), tp)
     _, G = moment_model(tp.state(), tp.delta, ctrl_aero, plant)
-    np.testing.assert_allclose(np.sum(G * G, axis=1) * ctrl.prm.W0[:3], 10.0, rtol=1e-12)
-    paper = make_controller({"name": "adp", "adp": {"W0_bandwidth_rps": 0.0}}, plant, ctrl_aero, tp, DT)
-    np.testing.assert_array_equal(paper.prm.W0, [1000, 1000, 1500, 0, 0, 0, 0])
+    np.testing.assert_allclose(np.sum(G * G, axis=1) * W0[:3], 10.0, rtol=1e-12)
+    np.testing.assert_array_equal(W0[3:], 0.0)
+    ctrl = make_controller(
+        {"name": "proportional", "adp": {"W0_bandwidth_rps": 0.0}}, plant, ctrl_aero, tp, DT
+    )
+    np.testing.assert_array_equal(_first_step_W(ctrl, tp), [1000, 1000, 1500, 0, 0, 0, 0])
+
+
+def test_indipi_model_choice(setup):
+    """Whole Config: interpolation.indipi_uses_plant_model picks plant.aero; a bare ControllerConfig keeps
+    the model handed in (the loop then passes plant.aero itself)."""
+    cfg, plant, ctrl_aero, tp = setup
+    full = make_controller({"controller": {"name": "indipi"}, "interpolation": {}}, plant, ctrl_aero, tp, DT)
+    assert full.prm.aero is plant.aero
+    off = {"controller": {"name": "indipi"}, "interpolation": {"indipi_uses_plant_model": False}}
+    assert make_controller(off, plant, ctrl_aero, tp, DT).prm.aero is ctrl_aero
+    assert make_controller({"name": "indipi"}, plant, ctrl_aero, tp.delta, DT).prm.aero is ctrl_aero
 
 
 def test_unknown_controller_fails(setup):

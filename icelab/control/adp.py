@@ -43,6 +43,8 @@ class ADPParams:
     delta_origin_deg: np.ndarray  # (11,) trim deflections or zeros
     critic: C.CriticParams
     learn: bool
+    W0_bandwidth_rps: float  # > 0: W0[0:3] set at the first step by bandwidth_weights (Remark 8)
+    K_scale_with_W0: bool  # then K is scaled by W0_eff[0] / W0[0]
     lo_deg: np.ndarray
     hi_deg: np.ndarray
     aero: Any  # the controller's aero model
@@ -52,6 +54,7 @@ class ADPParams:
 class ADPState(NamedTuple):
     x2_d: np.ndarray | None  # None until the first step (then x2_d = x2 - e0)
     critic: C.CriticState
+    K_diag: np.ndarray  # the learning gain in use (eq. 39), set with W0 at the first step
 
 
 def _f2(x2: np.ndarray, plant) -> np.ndarray:
@@ -59,12 +62,21 @@ def _f2(x2: np.ndarray, plant) -> np.ndarray:
     return -plant.J_inv @ np.cross(x2, plant.J @ x2)
 
 
-def initial_error(prm: ADPParams, G_u: np.ndarray, target_u: np.ndarray) -> np.ndarray:
+def bandwidth_weights(bw_rps: float, G_u: np.ndarray, R_diag: np.ndarray) -> np.ndarray:
+    """(W1, W2, W3) giving the proportional law of eq. (29) the loop gain bw on each rate axis.
+
+    With V = sum W_i e_i^2, delta = -R^-1 G^T diag(W) e and e_dot = G delta, the loop matrix is
+    G R^-1 G^T diag(W); its diagonal is set to bw (cross-coupling ignored). G_u: rad/s^2 per cost unit.
+    """
+    return bw_rps / np.sum(G_u * G_u / R_diag[None, :], axis=1)
+
+
+def initial_error(prm: ADPParams, W0: np.ndarray, G_u: np.ndarray, target_u: np.ndarray) -> np.ndarray:
     """e0 whose (quadratic-part) policy gives the moment of target_u: G (-R^-1 G^T D e0) = G target.
 
     Used with delta_origin = "zero", so the absolute-deflection policy starts at the trim moment.
     """
-    D = np.diag(prm.W0[:3])  # nabla(W1 e1^2 + W2 e2^2 + W3 e3^2) = 2 D e; delta = -R^-1 G^T D e
+    D = np.diag(W0[:3])  # nabla(W1 e1^2 + W2 e2^2 + W3 e3^2) = 2 D e; delta = -R^-1 G^T D e
     A = -G_u @ (G_u.T / prm.R_diag[:, None]) @ D
     return np.linalg.lstsq(A, G_u @ target_u, rcond=None)[0]
 
@@ -77,7 +89,7 @@ class ADPController:
         self.name = name
 
     def reset(self) -> ADPState:
-        return ADPState(x2_d=None, critic=C.critic_init(self.prm.W0))
+        return ADPState(x2_d=None, critic=C.critic_init(self.prm.W0), K_diag=self.prm.critic.K_diag)
 
     def step(self, state: ADPState, t: float, meas: Measurement, ref: Reference):
         prm, x = self.prm, meas.x
@@ -86,9 +98,16 @@ class ADPController:
         pos = x[schema.ACT_POS]
         g2_pos, G_deg = moment_model(x, pos, prm.aero, prm.plant)
         G_u = G_deg / prm.unit_per_deg
-        if state.x2_d is None:  # first step: start with the policy at the trim moment
+        if (
+            state.x2_d is None
+        ):  # first step (the trimmed start): W0 by the bandwidth rule, x2_d at the trim moment
+            if prm.W0_bandwidth_rps > 0:
+                W0 = state.critic.W.copy()
+                W0[:3] = bandwidth_weights(prm.W0_bandwidth_rps, G_u, prm.R_diag)
+                K = prm.critic.K_diag * (W0[0] / prm.W0[0] if prm.K_scale_with_W0 and prm.W0[0] else 1.0)
+                state = state._replace(critic=C.critic_init(W0), K_diag=K)
             target = (pos - prm.delta_origin_deg) * prm.unit_per_deg
-            e0 = initial_error(prm, G_u, target) if np.any(target != 0) else np.zeros(3)
+            e0 = initial_error(prm, state.critic.W, G_u, target) if np.any(target != 0) else np.zeros(3)
             state = state._replace(x2_d=x2 - e0)
         e = x2 - state.x2_d
         W = state.critic.W
@@ -102,10 +121,12 @@ class ADPController:
             e_dot = _f2(x2, prm.plant) + g2 - prm.lam_per_s * (x2_c - x2)
             Y = C.regressor(prm.basis, e, e_dot, prm.v_per_s)
             Lam = C.running_cost(e, np.diag(prm.Q_diag), delta_u, np.diag(prm.R_diag), prm.delta_bar)
-            crit, W_dot = C.critic_step(crit, Y, Lam, prm.critic)
+            cprm = C.CriticParams(k_per_s=prm.critic.k_per_s, K_diag=state.K_diag, h_s=prm.critic.h_s)
+            crit, W_dot = C.critic_step(crit, Y, Lam, cprm)
         x2_d = state.x2_d + prm.critic.h_s * prm.lam_per_s * (x2_c - x2)
         info = {"p_c_dps": x2_c[0] * RAD2DEG, "q_c_dps": x2_c[1] * RAD2DEG, "r_c_dps": x2_c[2] * RAD2DEG}
         info.update({f"W{i + 1}": float(w) for i, w in enumerate(crit.W)})
         info["lambda_min_P"] = C.lambda_min(crit.P)
         info["W_dot_norm"] = float(np.linalg.norm(W_dot))
-        return cmd, ADPState(x2_d=x2_d, critic=crit), info
+        info["K_eff"] = float(state.K_diag[0])
+        return cmd, ADPState(x2_d=x2_d, critic=crit, K_diag=state.K_diag), info

@@ -14,7 +14,6 @@ from icelab.control.adp import ADPController, ADPParams
 from icelab.control.allocation import EffectorLimits, get_allocator
 from icelab.control.indipi import INDIPIController, INDIPIParams
 from icelab.control.ndi import NDIParams
-from icelab.sim.plant import moment_model
 
 CONTROLLERS = ("adp", "proportional", "indipi")
 DEG = np.pi / 180.0
@@ -35,7 +34,8 @@ def make_controller(
 
     cfg: the whole Config (its `controller` and `interpolation` groups are read) or a ControllerConfig / dict.
     ctrl_aero: the controller's aero model (linear interpolation by default). trim: a TrimPoint or the 11 trim
-    deflections, deg. INDIPI uses plant.aero instead when `interpolation.indipi_uses_plant_model`.
+    deflections, deg. INDIPI uses plant.aero instead when `interpolation.indipi_uses_plant_model` (read from
+    the whole Config, or passed explicitly); given only a ControllerConfig, it uses ctrl_aero as handed in.
     """
     if hasattr(cfg, "controller") or (isinstance(cfg, dict) and "controller" in cfg):
         get = (lambda k: getattr(cfg, k, None)) if hasattr(cfg, "controller") else cfg.get
@@ -46,8 +46,8 @@ def make_controller(
             indipi_uses_plant_model = bool(interp_get("indipi_uses_plant_model", True))
     else:
         ccfg = coerce(ControllerConfig, cfg)
-    if indipi_uses_plant_model is None:
-        indipi_uses_plant_model = True
+    if indipi_uses_plant_model is None:  # no interpolation group given: use the aero model handed in
+        indipi_uses_plant_model = False
     ndi = NDIParams(K1_per_s=np.asarray(ccfg.ndi.K1_per_s, dtype=float))
     limits = EffectorLimits.from_schema()
     if ccfg.name in ("adp", "proportional"):
@@ -79,8 +79,6 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limit
     origin = _trim_delta(trim) if a.delta_origin == "trim" else np.zeros(n)
     basis = C.PAPER_BASIS
     W0 = float(a.W0_scale) * np.asarray(a.W0, dtype=float)
-    if a.W0_bandwidth_rps > 0:
-        W0[:3] = bandwidth_weights(float(a.W0_bandwidth_rps), plant, ctrl_aero, trim, unit, float(a.R))
     return ADPParams(
         ndi=ndi,
         basis=basis,
@@ -96,23 +94,10 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limit
             k_per_s=float(a.k_filter_per_s), K_diag=np.full(basis.n_features, float(a.K)), h_s=float(dt_s)
         ),
         learn=bool(a.learn) and ccfg.name == "adp",
+        W0_bandwidth_rps=float(a.W0_bandwidth_rps),
+        K_scale_with_W0=bool(a.K_scale_with_W0),
         lo_deg=limits.lo_deg,
         hi_deg=limits.hi_deg,
         aero=ctrl_aero,
         plant=plant,
     )
-
-
-def bandwidth_weights(bw_rps: float, plant, ctrl_aero, trim, unit_per_deg: float, R: float) -> np.ndarray:
-    """(W1, W2, W3) giving the proportional law of eq. (29) the loop gain bw on each rate axis at trim.
-
-    With V = sum W_i e_i^2, delta = -R^-1 G^T diag(W) e and e_dot = G delta, the loop matrix is
-    G R^-1 G^T diag(W); its diagonal is set to bw (cross-coupling ignored). G in rad/s^2 per cost unit.
-    """
-    if not hasattr(trim, "state"):
-        raise ValueError(
-            "controller.adp.W0_bandwidth_rps > 0 needs the TrimPoint (its state), not bare deflections"
-        )
-    _, G_deg = moment_model(trim.state(), trim.delta, ctrl_aero, plant)
-    G = G_deg / unit_per_deg
-    return bw_rps * R / np.sum(G * G, axis=1)
