@@ -75,9 +75,11 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     def c2(adp, ind):
         a, b = adp["effector_cost_integral"], ind["effector_cost_integral"]
         ratio = a / b if b > 0 else float("inf")
+        aa, ba = adp["effector_cost_abs_integral"], ind["effector_cost_abs_integral"]
         return ratio <= COST_RATIO and _completed(adp) and _completed(ind), (
-            f"integral of delta^T R delta: ADP {a:.4g}, INDIPI {b:.4g} deg^2 s (ratio {ratio:.3f})"), (
-            f"criterion: ratio <= {COST_RATIO:g}")
+            f"integral of delta^T R delta, delta from the ADP's cost origin: ADP {a:.4g}, INDIPI {b:.4g} deg^2 s "
+            f"(ratio {ratio:.3f}); on absolute deflections {aa:.4g} vs {ba:.4g} (ratio {aa / ba:.3f})"), (
+            f"criterion: ratio <= {COST_RATIO:g} on the cost the ADP minimises (controller.adp.delta_origin)")
 
     claim(2, "ADP's weighted quadratic sum of deflections is much smaller than INDIPI's", "Fig. 13",
           ["sim1_adp", "sim1_indipi"], c2)
@@ -85,8 +87,12 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     def c3(adp, ind):
         na, ni = adp["n_effectors_active"], ind["n_effectors_active"]
         return na > ni, (f"active effectors: ADP {na} {adp['effectors_active']}, INDIPI {ni} "
-                         f"{ind['effectors_active']} ({ind['n_effectors_saturated']} of them reach a limit)"), (
-            "active: moves > 1 deg from its initial deflection for > 10 % of the run")
+                         f"{ind['effectors_active']} ({ind['n_effectors_saturated']} of them reach a limit); "
+                         f"sharing the work (RMS >= 10 % of the largest): ADP {adp['n_effectors_sharing']}, "
+                         f"INDIPI {ind['n_effectors_sharing']}; peak deviation ADP "
+                         f"{adp['peak_dev_deg']:.2f} deg, INDIPI {ind['peak_dev_deg']:.2f} deg"), (
+            "criterion: more active effectors under ADP; active = moves > 1 deg from its initial deflection "
+            "for > 10 % of the run")
 
     claim(3, "More effectors take part under ADP; INDIPI uses about three, some saturated", "Figs. 15-16",
           ["sim1_adp", "sim1_indipi"], c3)
@@ -116,11 +122,15 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     claim(6, "In sim2 (delta_bar 17.8) the disturbance does not spoil tracking and the weights converge",
           "Figs. 18-25", ["sim2_db17.8", "sim1_adp"], c6)
 
-    def c7(s):
+    def c7(s, s1):
         conv = s.get("W_converged", False)
-        return not conv, f"converged {conv}; {_status(s)}", "criterion: the weights do not converge"
+        note = "criterion: the weights do not converge"
+        if not s1.get("W_converged", False):
+            note += "; sim1's ADP does not converge either, so this is no evidence of the disturbance's effect"
+        return not conv, f"converged {conv} (settled at {s.get('W_settle_time_s')} s); {_status(s)}", note
 
-    claim(7, "With delta_bar 5.6 and the disturbance, the weights do not converge", "Fig. 26", ["sim2_db5.6"], c7)
+    claim(7, "With delta_bar 5.6 and the disturbance, the weights do not converge", "Fig. 26",
+          ["sim2_db5.6", "sim1_adp"], c7)
 
     def c8(s):
         t = s.get("t_fail_s")

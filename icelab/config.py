@@ -78,7 +78,7 @@ class ADPConfig:
     delta_units: str = "deg"  # units of delta in the cost: deg | rad
     delta_origin: str = "trim"  # delta in the cost and eq. (29) is the deviation from: trim | zero (absolute)
     learn: bool = True  # False: proportional control (frozen W0)
-    converge_tol: float = 1.0  # ||W_dot|| threshold for "converged"
+    converge_band: float = 0.05  # "converged": every weight settles within this fraction of its final value
 
 
 @dataclass

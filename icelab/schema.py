@@ -82,9 +82,11 @@ TS_DISTURBANCE = ("d_p_rps2", "d_q_rps2", "d_r_rps2")
 TS_DELTA_CMD = tuple(f"delta_c_{e}_deg" for e in EFFECTORS)
 TS_DELTA = tuple(f"delta_{e}_deg" for e in EFFECTORS)
 TS_CRITIC = tuple(f"W{i}" for i in range(1, 8)) + ("lambda_min_P",)
-TS_OTHER = ("thrust_lbf", "effector_cost", "ctrl_time_us")
+TS_OTHER = ("thrust_lbf", "effector_cost", "effector_cost_abs", "ctrl_time_us")
 TIMESERIES_COLUMNS = (
     ("t_s",) + TS_STATE + TS_COMMAND + TS_MOMENT + TS_DISTURBANCE + TS_DELTA_CMD + TS_DELTA + TS_CRITIC + TS_OTHER
 )
-# effector_cost is delta^T R delta with delta in the ADP's cost units (deg by default), for every controller.
+# effector_cost is delta^T R delta with delta in the ADP's cost units (deg by default) measured from the ADP's
+# cost origin (controller.adp.delta_origin: the trim deflections by default), for every controller;
+# effector_cost_abs is the same sum on the absolute deflections.
 # W1..W7 and lambda_min_P are NaN for controllers without a critic.

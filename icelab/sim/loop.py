@@ -81,6 +81,7 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
     cstate = ctrl.reset()
     R = float(cfg.controller.adp.R)
     cost_scale = 1.0 if cfg.controller.adp.delta_units == "deg" else (np.pi / 180.0)
+    cost_origin = tp.delta if cfg.controller.adp.delta_origin == "trim" else np.zeros(schema.N_EFF)
     max_rate = cfg.sim.max_rate_dps / RAD2DEG
 
     rows = np.full((n, len(schema.TIMESERIES_COLUMNS)), np.nan)
@@ -95,7 +96,7 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
             t0 = time.perf_counter()
             u, cstate, info = ctrl.step(cstate, t, meas, Reference(x1_c[k], x1_c_dot[k]))
             ctrl_us = (time.perf_counter() - t0) * 1e6
-            _record(rows[k], t, x, x1_c[k], info, d, u, thrust, plant, R, cost_scale, ctrl_us)
+            _record(rows[k], t, x, x1_c[k], info, d, u, thrust, plant, R * cost_scale**2, cost_origin, ctrl_us)
             k1 = xdot.copy()
             k1[schema.N_RIGID :] = plant_derivative(x, u, thrust, d, plant)[schema.N_RIGID :]
             x_next = rk4_step(x, u, thrust, d_fn, t, dt, plant, k1=k1)
@@ -114,7 +115,7 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
     return result
 
 
-def _record(row, t, x, x1_c, info, d, u, thrust, plant, R, cost_scale, ctrl_us) -> None:
+def _record(row, t, x, x1_c, info, d, u, thrust, plant, R_units, cost_origin, ctrl_us) -> None:
     row[COL["t_s"]] = t
     state_deg = (x[0], x[1] * RAD2DEG, x[2] * RAD2DEG, x[3] * RAD2DEG, x[5] * RAD2DEG, x[4] * RAD2DEG,
                  x[6] * RAD2DEG, x[7] * RAD2DEG, x[8] * RAD2DEG, x[11])
@@ -131,5 +132,6 @@ def _record(row, t, x, x1_c, info, d, u, thrust, plant, R, cost_scale, ctrl_us) 
     delta = x[schema.ACT_POS]
     row[[COL[c] for c in schema.TS_DELTA]] = delta
     row[COL["thrust_lbf"]] = thrust
-    row[COL["effector_cost"]] = R * float(np.sum((delta * cost_scale) ** 2))
+    row[COL["effector_cost"]] = R_units * float(np.sum((delta - cost_origin) ** 2))
+    row[COL["effector_cost_abs"]] = R_units * float(np.sum(delta**2))
     row[COL["ctrl_time_us"]] = ctrl_us

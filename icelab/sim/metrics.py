@@ -7,9 +7,12 @@ Definitions (also in docs/interpretation.md, "Experiments and metrics"):
   with the command beyond it);
 - n_effectors_active: effectors whose deflection departs from its initial value by more than 1 deg for
   more than 10 % of the run;
-- critic: final W, the time after which ||dW/dt|| stays below controller.adp.converge_tol, and
-  converged = that time exists, lies within the first 80 % of the run, and the run completed;
-  the time and size of the largest ||dW/dt||.
+- n_effectors_sharing: effectors whose RMS deviation from the initial deflection is at least 10 % of the
+  largest effector's (a scale-free count of who shares the work);
+- critic: final W; the settling time, after which every weight stays within a band of
+  controller.adp.converge_band (5 %) of its final value (band floor: that fraction of ||W_final||);
+  converged = the run completed and settled within the first 80 % of the run; the time and size of the
+  largest ||dW/dt||.
 """
 
 from __future__ import annotations
@@ -55,9 +58,12 @@ def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float) -> dict[str
     active = moved.mean(axis=0) > ACTIVE_FRACTION if len(delta) else np.zeros(schema.N_EFF, bool)
     out: dict[str, Any] = {
         "effector_cost_integral": float(np.sum(data["effector_cost"]) * dt),
+        "effector_cost_abs_integral": float(np.sum(data["effector_cost_abs"]) * dt),
         "effector_cost_mean": float(np.mean(data["effector_cost"])) if len(delta) else float("nan"),
         "n_effectors_active": int(active.sum()),
         "n_effectors_saturated": int(((frac_limit > 0.0) & active).sum()),
+        "n_effectors_sharing": _sharing(delta),
+        "peak_dev_deg": float(np.max(np.abs(delta - delta[:1]))) if len(delta) else float("nan"),
         "effectors_active": [e for e, a in zip(schema.EFFECTORS, active) if a],
     }
     for i, e in enumerate(schema.EFFECTORS):
@@ -66,13 +72,33 @@ def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float) -> dict[str
     return out
 
 
-def critic_metrics(data: dict[str, np.ndarray], dt: float, tol: float, completed: bool, duration: float):
+SHARE_FRACTION = 0.10
+
+
+def _sharing(delta: np.ndarray) -> int:
+    if not len(delta):
+        return 0
+    rms = np.sqrt(np.mean((delta - delta[:1]) ** 2, axis=0))
+    return int(np.sum(rms >= SHARE_FRACTION * rms.max())) if rms.max() > 0 else 0
+
+
+def settling_time(t: np.ndarray, W: np.ndarray, band: float) -> float | None:
+    """First time after which every weight stays within band*max(|W_i,final|, ||W_final||*band) of its final value."""
+    final = W[-1]
+    tol = band * np.maximum(np.abs(final), band * np.linalg.norm(final))
+    outside = np.any(np.abs(W - final) > tol, axis=1)
+    idx = np.nonzero(outside)[0]
+    if idx.size == 0:
+        return float(t[0])
+    return float(t[idx[-1] + 1]) if idx[-1] + 1 < len(t) else None
+
+
+def critic_metrics(data: dict[str, np.ndarray], dt: float, band: float, completed: bool, duration: float):
     W = np.column_stack([data[f"W{i}"] for i in range(1, 8)])
     if not len(W) or not np.isfinite(W).all():
         return {"critic": False}
     w_dot = np.linalg.norm(np.diff(W, axis=0), axis=1) / dt
-    above = np.nonzero(w_dot >= tol)[0]
-    t_settle = 0.0 if above.size == 0 else float(data["t_s"][above[-1] + 1]) if above[-1] + 1 < len(W) else None
+    t_settle = settling_time(data["t_s"], W, band)
     converged = completed and t_settle is not None and t_settle <= SETTLE_FRACTION * duration
     return {
         "critic": True,
@@ -95,7 +121,7 @@ def compute_metrics(result, cfg, tp) -> dict[str, Any]:
     m["t_fail_s"] = result.t_fail_s
     m.update(tracking_metrics(data))
     m.update(effector_metrics(data, act.min_deg, act.max_deg, dt))
-    m.update(critic_metrics(data, dt, float(cfg.controller.adp.converge_tol), result.status == "completed",
+    m.update(critic_metrics(data, dt, float(cfg.controller.adp.converge_band), result.status == "completed",
                             float(cfg.sim.duration_s)))
     ct = data["ctrl_time_us"]
     m["ctrl_time_mean_us"] = float(np.mean(ct)) if len(ct) else float("nan")
