@@ -8,7 +8,7 @@ exactly the same parameters. Layouts:
 
 - ``cp`` (float64): the controller parameters, offsets ``O_*`` below (one vector for every controller kind).
 - ``cs`` (float64): the controller state, offsets ``S_*``: x2_d (3), P (7x7), Q (7), W (7), a
-  started flag, the previous command (11) and the previous rate command (3).
+  started flag, the previous command (11), the previous rate command (3) and the learning gain K (7).
 """
 
 from __future__ import annotations
@@ -68,6 +68,7 @@ N_CP = _n
     O_H,
     O_LEARN,
     O_BW,
+    O_KSCALE,
     O_LO,
     O_HI,
     O_KRATE,
@@ -76,8 +77,8 @@ N_CP = _n
     O_DT,
 ) = (_OFF[f] for f, _ in _FIELDS)
 
-S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC = 0, 3, 52, 59, 66, 67, 78
-N_CS = 81
+S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K = 0, 3, 52, 59, 66, 67, 78, 81
+N_CS = 88
 RAD2DEG = 180.0 / np.pi
 
 
@@ -113,6 +114,7 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
     put("h", prm.critic.h_s)
     put("learn", float(prm.learn))
     put("bw", float(getattr(prm, "W0_bandwidth_rps", 0.0)))
+    put("Kscale", float(getattr(prm, "K_scale_with_W0", False)))
     put("lo", prm.lo_deg)
     put("hi", prm.hi_deg)
     E = np.ascontiguousarray(prm.basis.exponents, dtype=np.int64)
@@ -191,7 +193,7 @@ def critic_step_nb(cs, Y, Lam, cp):
     P1 = decay * P0 + gain * np.outer(Y, Y)
     Q1 = decay * Q0 + gain * Y * Lam
     Pm, Qm = 0.5 * (P0 + P1), 0.5 * (Q0 + Q1)
-    sk = np.sqrt(cp[O_KD : O_KD + NW])
+    sk = np.sqrt(cs[S_K : S_K + NW])
     S = np.empty((NW, NW))
     for i in range(NW):
         for j in range(NW):
@@ -218,16 +220,20 @@ def lambda_min_nb(cs):
 
 @njit(cache=True)
 def adp_first_step_nb(cs, x, G_u, cp):
-    """First step: W0[0:3] by the bandwidth rule (if bw > 0), x2_d = x2 - e0 (policy at the trim moment)."""
+    """First step: W0[0:3] by the bandwidth rule (if bw > 0, with K scaled alike if asked), x2_d = x2 - e0."""
     R, unit = cp[O_R : O_R + NE], cp[O_UNIT]
     W = cs[S_W : S_W + NW]
     W[:] = cp[O_W0 : O_W0 + NW]
+    cs[S_K : S_K + NW] = cp[O_KD : O_KD + NW]
     if cp[O_BW] > 0.0:
         for i in range(3):
             acc = 0.0
             for j in range(NE):
                 acc += G_u[i, j] * G_u[i, j] / R[j]
             W[i] = cp[O_BW] / acc
+        w00 = cp[O_W0]
+        if cp[O_KSCALE] != 0.0 and w00 != 0.0:
+            cs[S_K : S_K + NW] = cp[O_KD : O_KD + NW] * (W[0] / w00)
     cs[S_P : S_Q + NW] = 0.0
     target = (x[NR : NR + NE] - cp[O_ORIGIN : O_ORIGIN + NE]) * unit
     e0 = np.zeros(3)

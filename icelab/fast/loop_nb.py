@@ -33,9 +33,9 @@ SLOTS = (
     + schema.TS_DISTURBANCE
     + schema.TS_DELTA_CMD
     + schema.TS_DELTA
-    + ("thrust_lbf", "effector_cost", "ctrl_time_us")
+    + ("thrust_lbf", "effector_cost", "effector_cost_abs", "ctrl_time_us")
 )
-C_T, C_STATE, C_X1C, C_X2C, C_CRIT, C_M, C_D, C_U, C_DEL, C_THR, C_COST, C_CT = (
+C_T, C_STATE, C_X1C, C_X2C, C_CRIT, C_M, C_D, C_U, C_DEL, C_THR, C_COST, C_CT = (  # C_COST + 1: abs cost
     0,
     1,
     11,
@@ -52,6 +52,7 @@ C_T, C_STATE, C_X1C, C_X2C, C_CRIT, C_M, C_D, C_U, C_DEL, C_THR, C_COST, C_CT = 
 N_SLOTS = 56
 STATE_ORDER = (0, 1, 2, 3, 5, 4, 6, 7, 8, 11)  # TS_STATE from x: chi (5) is stored before gamma (4)
 DEG_SCALE = (1.0, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, 1.0)
+SP_DT, SP_THR, SP_ENV, SP_MAX_RATE, SP_R, SP_CYC = 0, 1, 5, 9, 10, 11  # scalar vector sp
 REASONS = ("", "non-finite state", "alpha", "beta", "body rate", "airspeed or altitude")
 
 
@@ -74,33 +75,15 @@ def loss_code_nb(x, env, max_rate):
 
 
 @njit(cache=True)
-def run_loop_nb(
-    x0,
-    t_grid,
-    dt,
-    x1c,
-    x1cd,
-    D,
-    thr,
-    prm,
-    akp,
-    kind,
-    cp,
-    E,
-    akc,
-    env,
-    max_rate,
-    cost,
-    ci,
-    rows,
-    cyc_per_us,
-    x_fail,
-):
+def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E, akc, ci, rows, x_fail):
     """Fly len(t_grid) steps from x0, writing rows; returns (k_end, reason code). See the module docstring.
 
-    D (n, 3, 3): disturbance at (t, t + dt/2, t + dt). thr: (mode 0 hold / 1 autothrottle, T0, V0, gain).
-    cost: (R, cost_scale) of effector_cost. ci: the column index of every slot of SLOTS.
+    D (n, 3, 3): disturbance at (t, t + dt/2, t + dt). sp: scalars, offsets SP_* (dt, thrust law, envelope,
+    max rate, R_units, counter rate). effector_cost = R_units |delta - cost_origin|^2. prm, akp: plant and
+    its aero kernel args; kind, cp, E, akc: the controller (icelab.fast.control_nb). ci: column of each slot.
     """
+    dt, max_rate, R_units, cyc_per_us = sp[SP_DT], sp[SP_MAX_RATE], sp[SP_R], sp[SP_CYC]
+    thr, env = sp[SP_THR : SP_THR + 4], sp[SP_ENV : SP_ENV + 4]
     n = t_grid.shape[0]
     x = x0.copy()
     C, Jc, Fv, Mb = np.zeros(6), np.zeros((6, NE)), np.zeros(3), np.zeros(3)
@@ -139,13 +122,15 @@ def run_loop_nb(
             for i in range(8):
                 row[ci[C_CRIT + i]] = crit[i]
         row[ci[C_M]], row[ci[C_M + 1]], row[ci[C_M + 2]] = m0, m1, m2
-        acc = 0.0
+        acc = acc_abs = 0.0
         for j in range(NE):
             row[ci[C_U + j]] = u[j]
             row[ci[C_DEL + j]] = x[NR + j]
-            acc += (x[NR + j] * cost[1]) ** 2
+            acc += (x[NR + j] - cost_origin[j]) ** 2
+            acc_abs += x[NR + j] ** 2
         row[ci[C_THR]] = thrust
-        row[ci[C_COST]] = cost[0] * acc
+        row[ci[C_COST]] = R_units * acc
+        row[ci[C_COST + 1]] = R_units * acc_abs
         row[ci[C_CT]] = (c1 - c0) / cyc_per_us if cyc_per_us > 0.0 else np.nan
         # RK4 (ode4), u held over the step; k1's rigid part is the measurement derivative
         k1[:NR] = xdot[:NR]
@@ -190,34 +175,20 @@ def fast_loop(s) -> tuple[np.ndarray, int, int, np.ndarray]:
         raise ValueError(
             f"aircraft.thrust_mode must be 'hold' or 'autothrottle', not {cfg.aircraft.thrust_mode!r}"
         )
-    thr = np.array([mode, tp.thrust_lbf, tp.V_fps, cfg.aircraft.autothrottle_gain_lbf_per_fps], dtype=float)
-    env = np.array([*plant.aero.alpha_range_deg, *plant.aero.beta_range_deg], dtype=float)
+    thr = (mode, tp.thrust_lbf, tp.V_fps, cfg.aircraft.autothrottle_gain_lbf_per_fps)
+    env = (*plant.aero.alpha_range_deg, *plant.aero.beta_range_deg)
     col = {c: i for i, c in enumerate(schema.TIMESERIES_COLUMNS)}
     ci = np.array([col[c] for c in SLOTS], dtype=np.int64)
     rows = np.full((s.n, len(schema.TIMESERIES_COLUMNS)), np.nan)
     D = disturbance_table(cfg.disturbance, s.d_fn, s.t_grid, s.dt)
     x_fail = np.zeros(NS)
+    sp = np.array([s.dt, *thr, *env, s.max_rate, s.R_units, cycles_per_us()])
+    origin = np.ascontiguousarray(s.cost_origin, dtype=float)
+    x0 = np.ascontiguousarray(s.x0, dtype=float)
+    x1c, x1cd = np.ascontiguousarray(s.x1_c), np.ascontiguousarray(s.x1_c_dot)
+    akp = plant.aero.kernel_args
     k_end, code = run_loop_nb(
-        np.ascontiguousarray(s.x0, dtype=float),
-        s.t_grid,
-        s.dt,
-        np.ascontiguousarray(s.x1_c),
-        np.ascontiguousarray(s.x1_c_dot),
-        D,
-        thr,
-        _packed_plant(plant),
-        plant.aero.kernel_args,
-        kind,
-        cp,
-        E,
-        akc,
-        env,
-        s.max_rate,
-        np.array([s.R, s.cost_scale]),
-        ci,
-        rows,
-        cycles_per_us(),
-        x_fail,
+        x0, s.t_grid, x1c, x1cd, D, sp, origin, _packed_plant(plant), akp, kind, cp, E, akc, ci, rows, x_fail
     )
     return rows, int(k_end), int(code), x_fail
 

@@ -70,8 +70,8 @@ class RunSetup(NamedTuple):
     x1_c_dot: np.ndarray
     d_fn: Any
     ctrl: Any
-    R: float
-    cost_scale: float
+    R_units: float  # R of effector_cost in the ADP's cost units (deg^-2 by default)
+    cost_origin: np.ndarray  # effector_cost is measured from these deflections (trim or zero), deg
     max_rate: float
 
 
@@ -95,6 +95,7 @@ def setup_run(cfg: Any) -> RunSetup:
     if cfg.controller.name == "indipi" and cfg.interpolation.indipi_uses_plant_model:
         ctrl_aero = plant.aero  # sim1: INDIPI gets the accurate model (paper section 5.1)
     ctrl = make_controller(cfg.controller, plant, ctrl_aero, tp.delta, dt)
+    cost_scale = 1.0 if cfg.controller.adp.delta_units == "deg" else (np.pi / 180.0)
     return RunSetup(
         cfg=cfg,
         dt=dt,
@@ -107,8 +108,8 @@ def setup_run(cfg: Any) -> RunSetup:
         x1_c_dot=cmds.x1_c_dot,
         d_fn=d_fn,
         ctrl=ctrl,
-        R=float(cfg.controller.adp.R),
-        cost_scale=1.0 if cfg.controller.adp.delta_units == "deg" else (np.pi / 180.0),
+        R_units=float(cfg.controller.adp.R) * cost_scale**2,
+        cost_origin=tp.delta if cfg.controller.adp.delta_origin == "trim" else np.zeros(schema.N_EFF),
         max_rate=cfg.sim.max_rate_dps / RAD2DEG,
     )
 
@@ -159,7 +160,7 @@ def _reference_loop(s: RunSetup, progress: Any):
     """The readable loop: -> (rows, k_end, status, reason, t_fail)."""
     cfg, plant, tp, dt, n = s.cfg, s.plant, s.tp, s.dt, s.n
     x, t_grid, x1_c, x1_c_dot, d_fn, ctrl = s.x0, s.t_grid, s.x1_c, s.x1_c_dot, s.d_fn, s.ctrl
-    R, cost_scale, max_rate = s.R, s.cost_scale, s.max_rate
+    R_units, cost_origin, max_rate = s.R_units, s.cost_origin, s.max_rate
     cstate = ctrl.reset()
     rows = np.full((n, len(schema.TIMESERIES_COLUMNS)), np.nan)
     status, reason, t_fail, k_end = "completed", "", None, n
@@ -173,7 +174,7 @@ def _reference_loop(s: RunSetup, progress: Any):
             t0 = time.perf_counter()
             u, cstate, info = ctrl.step(cstate, t, meas, Reference(x1_c[k], x1_c_dot[k]))
             ctrl_us = (time.perf_counter() - t0) * 1e6
-            _record(rows[k], t, x, x1_c[k], info, d, u, thrust, plant, R, cost_scale, ctrl_us)
+            _record(rows[k], t, x, x1_c[k], info, d, u, thrust, plant, R_units, cost_origin, ctrl_us)
             k1 = xdot.copy()
             k1[schema.N_RIGID :] = plant_derivative(x, u, thrust, d, plant)[schema.N_RIGID :]
             x_next = rk4_step(x, u, thrust, d_fn, t, dt, plant, k1=k1)
@@ -187,7 +188,7 @@ def _reference_loop(s: RunSetup, progress: Any):
     return rows, k_end, status, reason, t_fail
 
 
-def _record(row, t, x, x1_c, info, d, u, thrust, plant, R, cost_scale, ctrl_us) -> None:
+def _record(row, t, x, x1_c, info, d, u, thrust, plant, R_units, cost_origin, ctrl_us) -> None:
     row[COL["t_s"]] = t
     state_deg = (x[0], x[1] * RAD2DEG, x[2] * RAD2DEG, x[3] * RAD2DEG, x[5] * RAD2DEG, x[4] * RAD2DEG,
                  x[6] * RAD2DEG, x[7] * RAD2DEG, x[8] * RAD2DEG, x[11])
@@ -204,5 +205,6 @@ def _record(row, t, x, x1_c, info, d, u, thrust, plant, R, cost_scale, ctrl_us) 
     delta = x[schema.ACT_POS]
     row[[COL[c] for c in schema.TS_DELTA]] = delta
     row[COL["thrust_lbf"]] = thrust
-    row[COL["effector_cost"]] = R * float(np.sum((delta * cost_scale) ** 2))
+    row[COL["effector_cost"]] = R_units * float(np.sum((delta - cost_origin) ** 2))
+    row[COL["effector_cost_abs"]] = R_units * float(np.sum(delta**2))
     row[COL["ctrl_time_us"]] = ctrl_us
