@@ -1,13 +1,16 @@
 """The fast engine (icelab.fast, one compiled loop) against the reference loop (icelab.sim.loop).
 
 Source of truth: the reference engine. Tolerance: every column except ctrl_time_us agrees within
-RTOL = 1e-9 of that column's largest magnitude over the run. The engines are not bit-identical: the kernel
-uses closed forms for the 3x3 inverse / solve of the NDI loop and the cross products, numba's LAPACK for
-eigh / pinv, and the compiled aero kernel is built with fastmath (reassociation), so values differ at the
-1e-16 level per step and the closed loop carries that to about 1e-13 over a few seconds.
-lambda_min_P is the smallest eigenvalue of a filter matrix that starts rank one: eigvalsh resolves it only to
-eps * lambda_max(P), so while P is near singular it is rounding noise in both engines; it gets the looser
-LAMBDA_RTOL (same column-scaled form) for that reason.
+RTOL = 1e-9 of that column's largest magnitude over the run; the critic weights W1..W7 are one vector (one
+eigenbasis rotates all seven in the exact step of icelab.control.critic), so their scale is max |W| over all
+seven. The engines are not bit-identical: the kernel uses closed forms for the 3x3 inverse / solve of the NDI
+loop and the cross products, numba's LAPACK (scipy's) for eigh / pinv where numpy has its own, and a
+different summation order, so values differ at the 1e-16 level per step and the closed loop carries that to
+about 1e-13 over a few seconds (W: 2e-14 of max |W|).
+lambda_min_P is the smallest eigenvalue of a filter matrix that starts rank one. eigvalsh resolves it only to
+about eps * lambda_max(P), and on these short runs lambda_min / lambda_max is 1e-14 (2.5 s) to 1e-19 (the
+forced divergence, 0.18 s): it is rounding noise in both engines. It is compared with LAMBDA_RTOL on the
+2.5 s runs (measured agreement 2e-10) and only for finiteness on the forced divergence.
 """
 
 import numpy as np
@@ -43,11 +46,16 @@ def _pair(controller, **over):
     return simulate(_cfg(controller, "fast", **over)), simulate(_cfg(controller, "reference", **over))
 
 
-def _drift_table(fast, ref) -> list[tuple[str, float, float]]:
-    """(column, max |fast - ref| / column scale, tolerance) for the columns beyond tolerance."""
+def _scale(ref, c: str, ok: np.ndarray) -> float:
+    cols = schema.TS_CRITIC[:7] if c in schema.TS_CRITIC[:7] else (c,)
+    return max(max(float(np.max(np.abs(ref[k][ok]))) for k in cols), np.finfo(float).tiny)
+
+
+def _drift_table(fast, ref, lambda_min: bool = True) -> list[tuple[str, float, float]]:
+    """(column, max |fast - ref| / scale, tolerance) for the columns beyond tolerance (module docstring)."""
     bad = []
     for c in schema.TIMESERIES_COLUMNS:
-        if c == "ctrl_time_us":
+        if c == "ctrl_time_us" or (c == "lambda_min_P" and not lambda_min):
             continue
         a, b = fast[c], ref[c]
         if not np.array_equal(np.isnan(a), np.isnan(b)):
@@ -56,20 +64,19 @@ def _drift_table(fast, ref) -> list[tuple[str, float, float]]:
         ok = ~np.isnan(b)
         if not ok.any():
             continue
-        scale = max(float(np.max(np.abs(b[ok]))), np.finfo(float).tiny)
-        err = float(np.max(np.abs(a[ok] - b[ok]))) / scale
+        err = float(np.max(np.abs(a[ok] - b[ok]))) / _scale(ref, c, ok)
         tol = LAMBDA_RTOL if c == "lambda_min_P" else RTOL
         if not err <= tol:
             bad.append((c, err, tol))
     return bad
 
 
-def _assert_same(fast, ref):
+def _assert_same(fast, ref, lambda_min: bool = True):
     assert fast.status == ref.status, (fast.status, fast.reason, ref.status, ref.reason)
     assert fast.reason == ref.reason
     assert fast.t_fail_s == ref.t_fail_s
     assert len(fast.t) == len(ref.t)
-    bad = _drift_table(fast, ref)
+    bad = _drift_table(fast, ref, lambda_min)
     table = "\n".join(f"  {c:28s} {e:10.3g} > {t:g}" for c, e, t in bad)
     assert not bad, f"columns that drifted (relative to the column's scale):\n{table}"
     assert np.all(np.isfinite(fast["ctrl_time_us"])) and np.all(fast["ctrl_time_us"] >= 0.0)
@@ -86,7 +93,8 @@ def test_fast_engine_matches_reference(controller, disturbance):
 def test_forced_divergence_ends_at_the_same_step_with_the_same_reason(controller):
     fast, ref = _pair(controller, **{"sim.max_rate_dps": 0.5})
     assert ref.status == "diverged" and "body rate" in ref.reason
-    _assert_same(fast, ref)
+    _assert_same(fast, ref, lambda_min=False)
+    assert np.array_equal(np.isfinite(fast["lambda_min_P"]), np.isfinite(ref["lambda_min_P"]))
 
 
 def test_disturbance_table_matches_the_closure_at_rk4_stage_times():

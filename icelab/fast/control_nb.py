@@ -25,57 +25,35 @@ NE, NR, NW = schema.N_EFF, schema.N_RIGID, 7
 KIND_ADP, KIND_PROPORTIONAL, KIND_INDIPI = 0, 1, 2
 KINDS = {"adp": KIND_ADP, "proportional": KIND_PROPORTIONAL, "indipi": KIND_INDIPI}
 
-_FIELDS = (  # (name, size) of the parameter vector cp, in order
-    ("K1", 3),
-    ("lam", 1),
-    ("R", NE),
-    ("Q", 3),
-    ("v", 1),
-    ("W0", NW),
-    ("dbar", NE),
-    ("unit", 1),
-    ("origin", NE),
-    ("kf", 1),
-    ("Kd", NW),
-    ("h", 1),
-    ("learn", 1),
-    ("bw", 1),
-    ("lo", NE),
-    ("hi", NE),
-    ("Krate", 3),
-    ("ff", 1),
-    ("rate", NE),
-    ("dt", 1),
-)
-_OFF = {}
-_n = 0
-for _name, _size in _FIELDS:
-    _OFF[_name] = _n
-    _n += _size
-N_CP = _n
-(
-    O_K1,
-    O_LAM,
-    O_R,
-    O_Q,
-    O_V,
-    O_W0,
-    O_DBAR,
-    O_UNIT,
-    O_ORIGIN,
-    O_KF,
-    O_KD,
-    O_H,
-    O_LEARN,
-    O_BW,
-    O_KSCALE,
-    O_LO,
-    O_HI,
-    O_KRATE,
-    O_FF,
-    O_RATE,
-    O_DT,
-) = (_OFF[f] for f, _ in _FIELDS)
+# The parameter vector cp as name:size in order; ADP / proportional read K1 .. hi, INDIPI K1 and lo .. dt.
+_LAYOUT = (
+    "K1:3 lam:1 R:11 Q:3 v:1 W0:7 dbar:11 unit:1 origin:11 kf:1 Kd:7 h:1 learn:1 bw:1 Kscale:1 lo:11 hi:11 "
+    "Krate:3 ff:1 rate:11 dt:1"
+).split()
+_SIZES = [int(item.split(":")[1]) for item in _LAYOUT]
+_OFF = {item.split(":")[0]: sum(_SIZES[:i]) for i, item in enumerate(_LAYOUT)}
+N_CP = sum(_SIZES)
+O_K1 = _OFF["K1"]
+O_LAM = _OFF["lam"]
+O_R = _OFF["R"]
+O_Q = _OFF["Q"]
+O_V = _OFF["v"]
+O_W0 = _OFF["W0"]
+O_DBAR = _OFF["dbar"]
+O_UNIT = _OFF["unit"]
+O_ORIGIN = _OFF["origin"]
+O_KF = _OFF["kf"]
+O_KD = _OFF["Kd"]
+O_H = _OFF["h"]
+O_LEARN = _OFF["learn"]
+O_BW = _OFF["bw"]
+O_KSCALE = _OFF["Kscale"]
+O_LO = _OFF["lo"]
+O_HI = _OFF["hi"]
+O_KRATE = _OFF["Krate"]
+O_FF = _OFF["ff"]
+O_RATE = _OFF["rate"]
+O_DT = _OFF["dt"]
 
 S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K = 0, 3, 52, 59, 66, 67, 78, 81
 N_CS = 88

@@ -35,21 +35,23 @@ SLOTS = (
     + schema.TS_DELTA
     + ("thrust_lbf", "effector_cost", "effector_cost_abs", "ctrl_time_us")
 )
-C_T, C_STATE, C_X1C, C_X2C, C_CRIT, C_M, C_D, C_U, C_DEL, C_THR, C_COST, C_CT = (  # C_COST + 1: abs cost
-    0,
-    1,
-    11,
-    14,
-    17,
-    25,
-    28,
-    31,
-    42,
-    53,
-    54,
-    55,
+C_T, C_STATE, C_X1C, C_X2C = (
+    SLOTS.index("t_s"),
+    SLOTS.index("V_fps"),
+    SLOTS.index("mu_c_deg"),
+    SLOTS.index("p_c_dps"),
 )
-N_SLOTS = 56
+C_CRIT, C_M, C_D = SLOTS.index("W1"), SLOTS.index("l_ftlbf"), SLOTS.index("d_p_rps2")
+C_U, C_DEL, C_THR = (
+    SLOTS.index(schema.TS_DELTA_CMD[0]),
+    SLOTS.index(schema.TS_DELTA[0]),
+    SLOTS.index("thrust_lbf"),
+)
+C_COST, C_COST_ABS, C_CT = (
+    SLOTS.index("effector_cost"),
+    SLOTS.index("effector_cost_abs"),
+    SLOTS.index("ctrl_time_us"),
+)
 STATE_ORDER = (0, 1, 2, 3, 5, 4, 6, 7, 8, 11)  # TS_STATE from x: chi (5) is stored before gamma (4)
 DEG_SCALE = (1.0, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, RAD2DEG, 1.0)
 SP_DT, SP_THR, SP_ENV, SP_MAX_RATE, SP_R, SP_CYC = 0, 1, 5, 9, 10, 11  # scalar vector sp
@@ -130,7 +132,7 @@ def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E
             acc_abs += x[NR + j] ** 2
         row[ci[C_THR]] = thrust
         row[ci[C_COST]] = R_units * acc
-        row[ci[C_COST + 1]] = R_units * acc_abs
+        row[ci[C_COST_ABS]] = R_units * acc_abs
         row[ci[C_CT]] = (c1 - c0) / cyc_per_us if cyc_per_us > 0.0 else np.nan
         # RK4 (ode4), u held over the step; k1's rigid part is the measurement derivative
         k1[:NR] = xdot[:NR]
