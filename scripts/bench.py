@@ -1,0 +1,279 @@
+"""Benchmarks of issue 6: real-time factor per controller and engine, per-step cost split, sweep throughput,
+bytes per stored run, report render time, memory of a long run, and JSBSim's F-16 for comparison.
+
+    python scripts/bench.py --out reports/bench.json [--quick]
+
+The machine is shared: every timing is the median of several repeats, with the JIT warm (numba's cache,
+plus one untimed run). Real-time factor = simulated seconds / wall seconds of `simulate(cfg)` (setup,
+commands, metrics included); `kernel_rtf` times the compiled loop alone (the fast engine's inner loop).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from icelab import schema  # noqa: E402
+from icelab.config import Config  # noqa: E402
+from icelab.sim.loop import setup_run, simulate  # noqa: E402
+
+CONTROLLERS = ("adp", "indipi", "proportional")
+ENGINES = ("fast", "reference")
+
+
+def sim1_config(controller: str, engine: str = "fast", duration_s: float = 50.0, seed: int = 0) -> Config:
+    """Simulation 1 of the paper (section 5.1): cubic plant, linear-table controller, no disturbance."""
+    cfg = Config()
+    cfg.experiment = "sim1"
+    cfg.controller.name = controller
+    cfg.sim.engine = engine
+    cfg.sim.duration_s = duration_s
+    cfg.sim.seed = seed
+    return cfg
+
+
+def median_time(fn, repeats: int) -> tuple[float, list[float]]:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), times
+
+
+def bench_rtf(repeats: dict[str, int], duration_s: float) -> dict:
+    """simulate() wall time per controller and engine; for the fast engine also the kernel alone."""
+    from icelab.fast.loop_nb import fast_loop
+
+    out: dict = {}
+    for name in CONTROLLERS:
+        out[name] = {}
+        for engine in ENGINES:
+            cfg = sim1_config(name, engine, duration_s)
+            r = simulate(cfg)  # warm: JIT cache, trim and aero caches
+            med, times = median_time(lambda cfg=cfg: simulate(cfg), repeats[engine])
+            row = {
+                "status": r.status,
+                "sim_s": float(len(r.t) * cfg.sim.dt_s),
+                "median_wall_s": med,
+                "repeats": len(times),
+                "rtf": len(r.t) * cfg.sim.dt_s / med,
+                "ctrl_time_us_mean": float(np.mean(r["ctrl_time_us"])),
+            }
+            if engine == "fast":
+                s = setup_run(cfg)
+                k_med, _ = median_time(lambda s=s: fast_loop(s), repeats[engine])
+                setup_med, _ = median_time(lambda cfg=cfg: setup_run(cfg), repeats[engine])
+                row.update(
+                    kernel_median_s=k_med,
+                    kernel_rtf=row["sim_s"] / k_med,
+                    kernel_us_per_step=k_med / len(r.t) * 1e6,
+                    setup_median_s=setup_med,
+                )
+            out[name][engine] = row
+    return out
+
+
+def bench_step_split() -> dict:
+    """Per-step cost split (us): plant derivative, aero lookup, controller, for both engines."""
+    from bench_kernels import fast_split, reference_split
+
+    return {"fast": fast_split(sim1_config("adp")), "reference": reference_split(sim1_config("adp"))}
+
+
+def _sweep_run(seed: int) -> float:
+    r = simulate(sim1_config("adp", seed=seed))
+    return float(r.metrics.get("rms_alpha_err_deg", float("nan")))  # a sweep keeps metrics, not series
+
+
+def _warm(_: int) -> int:
+    simulate(sim1_config("adp", duration_s=0.5))
+    return os.getpid()
+
+
+def bench_sweep(n_runs: int) -> dict:
+    """Runs per minute of n_runs sim1 ADP runs (different seeds) with 1 and 2 worker processes."""
+    out = {"n_runs": n_runs, "runner": "ProcessPoolExecutor over simulate (fast engine)"}
+    for workers in (1, 2):
+        with ProcessPoolExecutor(max_workers=workers, initializer=_warm, initargs=(0,)) as pool:
+            list(pool.map(_warm, range(2 * workers)))
+            t0 = time.perf_counter()
+            list(pool.map(_sweep_run, range(n_runs)))
+            wall = time.perf_counter() - t0
+        out[f"workers_{workers}"] = {"wall_s": wall, "runs_per_min": 60.0 * n_runs / wall}
+    out["ratio_2_over_1"] = out["workers_2"]["runs_per_min"] / out["workers_1"]["runs_per_min"]
+    return out
+
+
+def bench_bytes() -> dict:
+    """Bytes of one stored 50 s ADP run: the run store if it exists, else Parquet (zstd) of to_frame()."""
+    r = simulate(sim1_config("adp"))
+    buf = io.BytesIO()
+    r.to_frame().to_parquet(buf, compression="zstd")
+    return {
+        "method": "parquet zstd of RunResult.to_frame() (no run store on main yet)",
+        "rows": len(r.t),
+        "columns": len(r.data),
+        "bytes": buf.getbuffer().nbytes,
+        "target_bytes": 2_000_000,
+    }
+
+
+def bench_report() -> dict:
+    try:
+        import icelab.report  # noqa: F401
+    except ImportError:
+        return {"seconds": None, "reason": "icelab.report has not landed on main"}
+    return {"seconds": None, "reason": "icelab.report has no render entry point known to the bench yet"}
+
+
+def bench_memory(duration_s: float) -> dict:
+    """Memory of one long ADP run in a child process: tracemalloc's peak during simulate, and peak RSS."""
+    code = (
+        "import resource, sys, tracemalloc; sys.path.insert(0, {root!r}); "
+        "from scripts.bench import sim1_config; "
+        "from icelab.sim.loop import simulate; simulate(sim1_config('adp', duration_s=1.0)); "
+        "tracemalloc.start(); simulate(sim1_config('adp', duration_s={d})); "
+        "print(tracemalloc.get_traced_memory()[1], resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code.format(root=str(ROOT), d=duration_s)],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=ROOT,
+    )
+    peak, rss_kb = (int(v) for v in res.stdout.strip().splitlines()[-1].split())
+    n = int(round(duration_s / 0.01))
+    return {
+        "duration_s": duration_s,
+        "steps": n,
+        "traced_peak_bytes": peak,
+        "peak_rss_bytes": rss_kb * 1024,
+        "time_series_bytes": n * len(schema.TIMESERIES_COLUMNS) * 8,
+        "note": "traced peak: Python/numpy allocations during simulate (rows, the data dict, metrics)",
+    }
+
+
+def bench_jsbsim(steps: int, repeats: int) -> dict:
+    """JSBSim's F-16, trimmed at 10000 ft and 400 kt, for `steps` steps of its default dt."""
+    try:
+        import jsbsim
+    except ImportError:
+        return {"installed": False}
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model("f16")
+    fdm["ic/h-sl-ft"], fdm["ic/vc-kts"], fdm["ic/gamma-deg"] = 10000.0, 400.0, 0.0
+    fdm.run_ic()
+    fdm["propulsion/engine/set-running"] = 1
+    fdm["simulation/do_simple_trim"] = 1
+
+    def fly():
+        for _ in range(steps):
+            fdm.run()
+
+    med, _ = median_time(fly, repeats)
+    dt = fdm.get_delta_t()
+    return {
+        "installed": True,
+        "version": jsbsim.__version__,
+        "model": "f16",
+        "steps": steps,
+        "dt_s": dt,
+        "median_wall_s": med,
+        "us_per_step": med / steps * 1e6,
+        "rtf": steps * dt / med,
+    }
+
+
+def machine() -> dict:
+    import numba
+
+    return {
+        "python": platform.python_version(),
+        "numba": numba.__version__,
+        "numpy": np.__version__,
+        "cpu": platform.processor() or platform.machine(),
+        "cores": os.cpu_count(),
+        "load_avg_1min": os.getloadavg()[0],
+    }
+
+
+def print_table(res: dict) -> None:
+    print(f"\n{'controller':14s}{'engine':11s}{'status':11s}{'RTF':>8s}{'kernel RTF':>12s}{'us/step':>9s}")
+    for name, by_engine in res["rtf"].items():
+        for engine, r in by_engine.items():
+            k = r.get("kernel_rtf")
+            us = r.get("kernel_us_per_step", r["median_wall_s"] / r["sim_s"] * 1e4)
+            print(
+                f"{name:14s}{engine:11s}{r['status']:11s}{r['rtf']:8.0f}{(f'{k:.0f}' if k else '-'):>12s}"
+                f"{us:9.1f}"
+            )
+    for engine, split in res["step_split_us"].items():
+        print(f"per step ({engine}): " + ", ".join(f"{k} {v:.1f}" for k, v in split.items() if k != "note"))
+    sw = res["sweep"]
+    print(
+        f"sweep: {sw['workers_1']['runs_per_min']:.0f} runs/min (1 worker), "
+        f"{sw['workers_2']['runs_per_min']:.0f} (2), ratio {sw['ratio_2_over_1']:.2f}"
+    )
+    print(f"bytes per stored 50 s run: {res['bytes_per_run']['bytes']:,}")
+    print(
+        f"memory: one {res['memory']['duration_s']:.0f} s run adds "
+        f"{res['memory']['extra_over_1s_run_bytes'] / 1e6:.0f} MB peak RSS"
+    )
+    js = res["jsbsim"]
+    if js.get("installed"):
+        ours = res["rtf"]["adp"]["fast"]
+        print(
+            f"JSBSim f16: {js['us_per_step']:.1f} us/step, RTF {js['rtf']:.0f}x; icelab ADP fast / JSBSim: "
+            f"{ours['rtf'] / js['rtf']:.2f} (simulate), {ours['kernel_rtf'] / js['rtf']:.2f} (kernel)"
+        )
+    print(f"report render: {res['report_render']}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="reports/bench.json")
+    ap.add_argument("--quick", action="store_true", help="fewer repeats and a shorter sweep (smoke test)")
+    a = ap.parse_args(argv)
+    reps = {"fast": 3, "reference": 1} if a.quick else {"fast": 7, "reference": 3}
+    res = {
+        "machine": machine(),
+        "rtf": bench_rtf(reps, 50.0),
+        "step_split_us": bench_step_split(),
+        "sweep": bench_sweep(4 if a.quick else 12),
+        "bytes_per_run": bench_bytes(),
+        "report_render": bench_report(),
+        "memory": bench_memory(200.0 if a.quick else 1000.0),
+        "jsbsim": bench_jsbsim(5000, 3 if a.quick else 7),
+    }
+    if res["jsbsim"].get("installed"):
+        res["jsbsim"]["icelab_adp_fast_rtf_over_jsbsim"] = (
+            res["rtf"]["adp"]["fast"]["rtf"] / res["jsbsim"]["rtf"]
+        )
+    res["max_rss_bytes"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    print_table(res)
+    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(a.out).write_text(json.dumps(res, indent=2))
+    print(f"wrote {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
