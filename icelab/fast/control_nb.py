@@ -8,7 +8,8 @@ exactly the same parameters. Layouts:
 
 - ``cp`` (float64): the controller parameters, offsets ``O_*`` below (one vector for every controller kind).
 - ``cs`` (float64): the controller state, offsets ``S_*``: x2_d (3), P (7x7), Q (7), W (7), a
-  started flag, the previous command (11), the previous rate command (3) and the learning gain K (7).
+  started flag, the previous command (11), the previous rate command (3), the learning gain K (7) and
+  lambda_min(P) (kept while P does not change, i.e. without learning).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 
 from icelab import schema
 from icelab.aero.kernels import njit
-from icelab.fast.plant_nb import P_J, P_JI, aero_nb
+from icelab.fast.plant_nb import P_J, P_JI, aero_nb, qbar_nb
 
 NE, NR, NW = schema.N_EFF, schema.N_RIGID, 7
 KIND_ADP, KIND_PROPORTIONAL, KIND_INDIPI = 0, 1, 2
@@ -55,8 +56,8 @@ O_FF = _OFF["ff"]
 O_RATE = _OFF["rate"]
 O_DT = _OFF["dt"]
 
-S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K = 0, 3, 52, 59, 66, 67, 78, 81
-N_CS = 88
+S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K, S_LMIN = 0, 3, 52, 59, 66, 67, 78, 81, 88
+N_CS = 89
 RAD2DEG = 180.0 / np.pi
 
 
@@ -121,9 +122,11 @@ def rate_command_nb(x, xdot, x1c, x1cd, cp, out):
 
 
 @njit(cache=True)
-def moment_model_nb(x, prm, ak, C, Jc, g2, G):
-    """icelab.sim.plant.moment_model: g2 = J^-1 M_a (rad/s^2), G = d g2 / d delta (3 x 11, per deg)."""
-    qbar = aero_nb(x, prm, ak, C, Jc, True)
+def moment_model_nb(x, prm, ak, C, Jc, g2, G, have):
+    """icelab.sim.plant.moment_model: g2 = J^-1 M_a (rad/s^2), G = d g2 / d delta (3 x 11, per deg).
+
+    have: C and Jc already hold this model's evaluation at x (the plant's, when the controller uses it)."""
+    qbar = qbar_nb(x) if have else aero_nb(x, prm, ak, C, Jc, True)
     qS = qbar * prm[2]
     s0, s1, s2 = qS * prm[3], qS * prm[4], qS * prm[3]
     Ji = prm[P_JI : P_JI + 9]
@@ -166,34 +169,48 @@ def critic_step_nb(cs, Y, Lam, cp):
     h, k = cp[O_H], cp[O_KF]
     decay = math.exp(-k * h)
     gain = h * phi_nb(k * h)
-    P0 = cs[S_P : S_P + NW * NW].reshape((NW, NW)).copy()
-    Q0 = cs[S_Q : S_Q + NW].copy()
-    P1 = decay * P0 + gain * np.outer(Y, Y)
-    Q1 = decay * Q0 + gain * Y * Lam
-    Pm, Qm = 0.5 * (P0 + P1), 0.5 * (Q0 + Q1)
+    P = cs[S_P : S_P + NW * NW].reshape((NW, NW))
+    Q, W = cs[S_Q : S_Q + NW], cs[S_W : S_W + NW]
     sk = np.sqrt(cs[S_K : S_K + NW])
-    S = np.empty((NW, NW))
+    S, qm = np.empty((NW, NW)), np.empty(NW)
     for i in range(NW):
+        q1 = decay * Q[i] + gain * Y[i] * Lam
+        qm[i] = sk[i] * (0.5 * (Q[i] + q1))
+        Q[i] = q1
         for j in range(NW):
-            S[i, j] = sk[i] * Pm[i, j] * sk[j]
-    s, Vec = np.linalg.eigh(0.5 * (S + S.T))
-    W = cs[S_W : S_W + NW]
-    c = Vec.T @ (W / sk)
-    b = Vec.T @ (sk * Qm)
+            p1 = decay * P[i, j] + gain * (Y[i] * Y[j])
+            S[i, j] = sk[i] * (0.5 * (P[i, j] + p1)) * sk[j]
+            P[i, j] = p1
+    for i in range(NW):  # symmetrise as the reference does: 0.5 (S + S^T)
+        for j in range(i + 1, NW):
+            v = 0.5 * (S[i, j] + S[j, i])
+            S[i, j] = v
+            S[j, i] = v
+    s, V = np.linalg.eigh(S)
     c1 = np.empty(NW)
     for i in range(NW):
+        c, b = 0.0, 0.0
+        for j in range(NW):
+            c += V[j, i] * (W[j] / sk[j])
+            b += V[j, i] * qm[j]
         si = max(s[i], 0.0)
-        c1[i] = c[i] * math.exp(-si * h) - b[i] * h * phi_nb(si * h)
-    W1 = sk * (Vec @ c1)
-    cs[S_P : S_P + NW * NW] = P1.ravel()
-    cs[S_Q : S_Q + NW] = Q1
-    cs[S_W : S_W + NW] = W1
+        c1[i] = c * math.exp(-si * h) - b * h * phi_nb(si * h)
+    for i in range(NW):
+        acc = 0.0
+        for j in range(NW):
+            acc += V[i, j] * c1[j]
+        W[i] = sk[i] * acc
 
 
 @njit(cache=True)
 def lambda_min_nb(cs):
+    """Smallest eigenvalue of the symmetrised filter matrix P."""
     P = cs[S_P : S_P + NW * NW].reshape((NW, NW))
-    return np.linalg.eigvalsh(0.5 * (P + P.T))[0]
+    Ps = np.empty((NW, NW))
+    for i in range(NW):
+        for j in range(NW):
+            Ps[i, j] = 0.5 * (P[i, j] + P[j, i])
+    return np.linalg.eigvalsh(Ps)[0]
 
 
 @njit(cache=True)
@@ -225,59 +242,83 @@ def adp_first_step_nb(cs, x, G_u, cp):
 
 
 @njit(cache=True)
-def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, learn, u, crit_out):
-    """icelab.control.adp.ADPController.step: command u (deg), W and lambda_min(P) into crit_out (8,)."""
+def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, have, learn, u, crit_out):
+    """icelab.control.adp.ADPController.step: command u (deg), W and lambda_min(P) into crit_out (8,).
+
+    have: C, Jc hold the model at x already (matched interpolation: the plant's evaluation)."""
     g2_pos, G_deg = np.empty(3), np.empty((3, NE))
-    moment_model_nb(x, prm, ak, C, Jc, g2_pos, G_deg)
+    moment_model_nb(x, prm, ak, C, Jc, g2_pos, G_deg, have)
     unit = cp[O_UNIT]
     G_u = G_deg / unit
-    if cs[S_STARTED] == 0.0:
+    first = cs[S_STARTED] == 0.0
+    if first:
         adp_first_step_nb(cs, x, G_u, cp)
-    x2 = x[6:9]
-    e = x2 - cs[S_X2D : S_X2D + 3]
+    e = np.empty(3)
+    for i in range(3):
+        e[i] = x[6 + i] - cs[S_X2D + i]
     psi, grad = np.empty(NW), np.empty((3, NW))
     psi_grad_nb(E, e, psi, grad)
-    gW = grad @ cs[S_W : S_W + NW]
-    R = cp[O_R : O_R + NE]
-    pos = x[NR : NR + NE]
-    delta_u = np.empty(NE)
-    for j in range(NE):
-        delta_u[j] = -0.5 * (1.0 / R[j]) * (G_u[0, j] * gW[0] + G_u[1, j] * gW[1] + G_u[2, j] * gW[2])
-        total = cp[O_ORIGIN + j] + delta_u[j] / unit
-        u[j] = min(max(total, cp[O_LO + j]), cp[O_HI + j])  # delta_u stays unclipped (Remark 5)
-    lam = cp[O_LAM]
-    if learn:
-        g2 = g2_pos + G_deg @ (cp[O_ORIGIN : O_ORIGIN + NE] + delta_u / unit - pos)
-        Ji, Jm = prm[P_JI : P_JI + 9], prm[P_J : P_J + 9]
-        p, q, r = x2[0], x2[1], x2[2]
-        h0, h1, h2 = (
-            Jm[0] * p + Jm[1] * q + Jm[2] * r,
-            Jm[3] * p + Jm[4] * q + Jm[5] * r,
-            Jm[6] * p + Jm[7] * q + Jm[8] * r,
-        )
-        w0, w1, w2 = q * h2 - r * h1, r * h0 - p * h2, p * h1 - q * h0
-        e_dot = np.empty(3)
-        for i in range(3):
-            f2 = -(Ji[3 * i] * w0 + Ji[3 * i + 1] * w1 + Ji[3 * i + 2] * w2)
-            e_dot[i] = f2 + g2[i] - lam * (x2c[i] - x2[i])
-        Y = -cp[O_V] * psi + grad.T @ e_dot
-        Lam = 0.0
-        for j in range(NE):
-            Lam += cp[O_DBAR + j] * R[j] * cp[O_DBAR + j]
-        for i in range(3):
-            Lam += e[i] * cp[O_Q + i] * e[i]
-        for j in range(NE):
-            Lam += delta_u[j] * R[j] * delta_u[j]
-        critic_step_nb(cs, Y, Lam, cp)
+    W = cs[S_W : S_W + NW]
+    gW = np.zeros(3)
     for i in range(3):
-        cs[S_X2D + i] += cp[O_H] * lam * (x2c[i] - x2[i])
+        for j in range(NW):
+            gW[i] += grad[i, j] * W[j]
+    delta_u, step = np.empty(NE), np.empty(NE)
+    for j in range(NE):  # eq. (29); u is clipped, delta_u stays unclipped (Remark 5)
+        delta_u[j] = -0.5 * (1.0 / cp[O_R + j]) * (G_u[0, j] * gW[0] + G_u[1, j] * gW[1] + G_u[2, j] * gW[2])
+        total = cp[O_ORIGIN + j] + delta_u[j] / unit
+        u[j] = min(max(total, cp[O_LO + j]), cp[O_HI + j])
+        step[j] = total - x[NR + j]
+    if learn:
+        Y = np.empty(NW)
+        regressor_nb(x, x2c, e, psi, grad, g2_pos, G_deg, step, prm, cp, Y)
+        critic_step_nb(cs, Y, running_cost_nb(e, delta_u, cp), cp)
+    for i in range(3):
+        cs[S_X2D + i] += cp[O_H] * cp[O_LAM] * (x2c[i] - x[6 + i])
+    if learn or first:
+        cs[S_LMIN] = lambda_min_nb(cs)
     crit_out[:NW] = cs[S_W : S_W + NW]
-    crit_out[NW] = lambda_min_nb(cs)
+    crit_out[NW] = cs[S_LMIN]
 
 
 @njit(cache=True)
-def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, u):
-    """icelab.control.indipi.INDIPIController.step with pinv_allocate (icelab.control.allocation)."""
+def regressor_nb(x, x2c, e, psi, grad, g2_pos, G_deg, step, prm, cp, Y):
+    """Y = -v Psi(e) + grad Psi^T e_dot, eq. (32), e_dot = f2 + g2 - lam (x2_c - x2), g2 linearised at x."""
+    Ji, Jm = prm[P_JI : P_JI + 9], prm[P_J : P_J + 9]
+    p, q, r = x[6], x[7], x[8]
+    h0 = Jm[0] * p + Jm[1] * q + Jm[2] * r
+    h1 = Jm[3] * p + Jm[4] * q + Jm[5] * r
+    h2 = Jm[6] * p + Jm[7] * q + Jm[8] * r
+    w0, w1, w2 = q * h2 - r * h1, r * h0 - p * h2, p * h1 - q * h0
+    e_dot = np.empty(3)
+    for i in range(3):
+        g2 = g2_pos[i]
+        for j in range(NE):
+            g2 += G_deg[i, j] * step[j]
+        f2 = -(Ji[3 * i] * w0 + Ji[3 * i + 1] * w1 + Ji[3 * i + 2] * w2)
+        e_dot[i] = f2 + g2 - cp[O_LAM] * (x2c[i] - x[6 + i])
+    for j in range(NW):
+        Y[j] = -cp[O_V] * psi[j] + (grad[0, j] * e_dot[0] + grad[1, j] * e_dot[1] + grad[2, j] * e_dot[2])
+
+
+@njit(cache=True)
+def running_cost_nb(e, delta_u, cp):
+    """Lambda = delta_bar^T R delta_bar + e^T Q e + delta^T R delta, eq. (31)."""
+    lam = 0.0
+    for j in range(NE):
+        lam += cp[O_DBAR + j] * cp[O_R + j] * cp[O_DBAR + j]
+    for i in range(3):
+        lam += e[i] * cp[O_Q + i] * e[i]
+    for j in range(NE):
+        lam += delta_u[j] * cp[O_R + j] * delta_u[j]
+    return lam
+
+
+@njit(cache=True)
+def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
+    """icelab.control.indipi.INDIPIController.step with pinv_allocate (icelab.control.allocation).
+
+    have: C, Jc hold the model at x already (sim1: INDIPI uses the plant's model, evaluated for the plant)."""
     nu = np.empty(3)
     for i in range(3):
         nu[i] = cp[O_KRATE + i] * (x2c[i] - x[6 + i])
@@ -286,16 +327,16 @@ def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, u):
         for i in range(3):
             nu[i] = nu[i] + (x2c[i] - cs[S_PREVC + i]) / cp[O_DT]
     g2, B = np.empty(3), np.empty((3, NE))
-    moment_model_nb(x, prm, ak, C, Jc, g2, B)
+    moment_model_nb(x, prm, ak, C, Jc, g2, B, have)
     pos = x[NR : NR + NE]
-    d_nu = nu - xdot[6:9]
-    step = np.linalg.pinv(B, rcond=1e-10) @ d_nu
+    Bp = np.linalg.pinv(B, rcond=1e-10)
+    d0, d1, d2 = nu[0] - xdot[6], nu[1] - xdot[7], nu[2] - xdot[8]
     dt = cp[O_DT]
     for j in range(NE):
         prev = cs[S_PREV + j] if started else pos[j]
         lo = max(cp[O_LO + j], prev - cp[O_RATE + j] * dt)
         hi = max(min(cp[O_HI + j], prev + cp[O_RATE + j] * dt), lo)
-        u[j] = min(max(pos[j] + step[j], lo), hi)
+        u[j] = min(max(pos[j] + (Bp[j, 0] * d0 + Bp[j, 1] * d1 + Bp[j, 2] * d2), lo), hi)
         cs[S_PREV + j] = u[j]
     cs[S_PREVC : S_PREVC + 3] = x2c
     cs[S_STARTED] = 1.0

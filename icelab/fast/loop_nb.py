@@ -77,12 +77,15 @@ def loss_code_nb(x, env, max_rate):
 
 
 @njit(cache=True)
-def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E, akc, ci, rows, x_fail):
+def run_loop_nb(
+    x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E, akc, shared, ci, rows, x_fail
+):
     """Fly len(t_grid) steps from x0, writing rows; returns (k_end, reason code). See the module docstring.
 
     D (n, 3, 3): disturbance at (t, t + dt/2, t + dt). sp: scalars, offsets SP_* (dt, thrust law, envelope,
     max rate, R_units, counter rate). effector_cost = R_units |delta - cost_origin|^2. prm, akp: plant and
-    its aero kernel args; kind, cp, E, akc: the controller (icelab.fast.control_nb). ci: column of each slot.
+    its aero kernel args; kind, cp, E, akc: the controller (icelab.fast.control_nb); shared: the controller's
+    aero model is the plant's (its Jacobian at x comes with the measurement). ci: column of each slot.
     """
     dt, max_rate, R_units, cyc_per_us = sp[SP_DT], sp[SP_MAX_RATE], sp[SP_R], sp[SP_CYC]
     thr, env = sp[SP_THR : SP_THR + 4], sp[SP_ENV : SP_ENV + 4]
@@ -99,18 +102,19 @@ def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E
     )
     u, x2c, crit, cs = np.zeros(NE), np.zeros(3), np.full(8, np.nan), np.zeros(cn.N_CS)
     learn = kind == cn.KIND_ADP
+    share = shared  # the measurement's evaluation then carries the Jacobian for the controller
     for k in range(n):
         t = t_grid[k]
         thrust = thr[1] if thr[0] == 0.0 else max(0.0, thr[1] + thr[3] * (thr[2] - x[0]))
         d0, dh, d1 = D[k, 0], D[k, 1], D[k, 2]
-        plant_deriv_nb(x, x[NR : NR + NE], thrust, d0, prm, akp, C, Jc, Fv, Mb, xdot)
+        plant_deriv_nb(x, x[NR : NR + NE], thrust, d0, prm, akp, C, Jc, Fv, Mb, xdot, share)
         m0, m1, m2 = Mb[0], Mb[1], Mb[2]
         c0 = cycles()
         cn.rate_command_nb(x, xdot, x1c[k], x1cd[k], cp, x2c)
         if kind == cn.KIND_INDIPI:
-            cn.indipi_step_nb(cs, x, xdot, x2c, cp, prm, akc, C, Jc, u)
+            cn.indipi_step_nb(cs, x, xdot, x2c, cp, prm, akc, C, Jc, share, u)
         else:
-            cn.adp_step_nb(cs, x, x2c, cp, E, prm, akc, C, Jc, learn, u, crit)
+            cn.adp_step_nb(cs, x, x2c, cp, E, prm, akc, C, Jc, share, learn, u, crit)
         c1 = cycles()
         row = rows[k]
         row[ci[C_T]] = t
@@ -190,7 +194,23 @@ def fast_loop(s) -> tuple[np.ndarray, int, int, np.ndarray]:
     x1c, x1cd = np.ascontiguousarray(s.x1_c), np.ascontiguousarray(s.x1_c_dot)
     akp = plant.aero.kernel_args
     k_end, code = run_loop_nb(
-        x0, s.t_grid, x1c, x1cd, D, sp, origin, _packed_plant(plant), akp, kind, cp, E, akc, ci, rows, x_fail
+        x0,
+        s.t_grid,
+        x1c,
+        x1cd,
+        D,
+        sp,
+        origin,
+        _packed_plant(plant),
+        akp,
+        kind,
+        cp,
+        E,
+        akc,
+        s.ctrl.prm.aero is plant.aero,
+        ci,
+        rows,
+        x_fail,
     )
     return rows, int(k_end), int(code), x_fail
 

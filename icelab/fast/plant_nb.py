@@ -15,6 +15,7 @@ from icelab import schema
 from icelab.aero.kernels import evaluate, njit
 from icelab.aircraft.atmosphere import H_TROPOPAUSE_FT, LAPSE_R_PER_FT, RHO0_SLUGFT3, T0_R
 from icelab.aircraft.params import G0_FPS2
+from icelab.fast.aero_values import evaluate_values
 
 NE = schema.N_EFF
 NR = schema.N_RIGID
@@ -50,31 +51,24 @@ def density_nb(h):
 
 @njit(cache=True)
 def aero_nb(x, prm, ak, C, Jc, want_jac):
-    """Coefficients at the state x (deflections = actuator positions); returns q_bar."""
+    """Coefficients at the state x (deflections = actuator positions), dC/ddelta into Jc if want_jac;
+    returns q_bar."""
     V = x[0]
     b, c = prm[3], prm[4]
-    evaluate(
-        x[1] * 57.29577951308232,
-        x[2] * 57.29577951308232,
-        x[NR : NR + NE],
-        x[6] * b / (2 * V),
-        x[7] * c / (2 * V),
-        x[8] * b / (2 * V),
-        ak[0],
-        ak[1],
-        ak[2],
-        ak[3],
-        ak[4],
-        ak[5],
-        ak[6],
-        ak[7],
-        ak[8],
-        ak[9],
-        ak[10],
-        C,
-        Jc,
-    )
-    return 0.5 * density_nb(x[11]) * V * V
+    al, be, dl = x[1] * 57.29577951308232, x[2] * 57.29577951308232, x[NR : NR + NE]
+    ph, qh, rh = x[6] * b / (2 * V), x[7] * c / (2 * V), x[8] * b / (2 * V)
+    k, kn, ko, nc, co, tb, do, B, dB, st, tmp = ak
+    if want_jac:
+        evaluate(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, C, Jc)
+    else:
+        evaluate_values(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, C)
+    return qbar_nb(x)
+
+
+@njit(cache=True)
+def qbar_nb(x):
+    """Dynamic pressure 0.5 rho(h) V^2, lbf/ft^2."""
+    return 0.5 * density_nb(x[11]) * x[0] * x[0]
 
 
 @njit(cache=True)
@@ -156,8 +150,9 @@ def actuators_nb(x, u, prm, out):
 
 
 @njit(cache=True)
-def plant_deriv_nb(x, u, thrust, d, prm, ak, C, Jc, Fv, Mb, out):
-    qbar = aero_nb(x, prm, ak, C, Jc, False)
+def plant_deriv_nb(x, u, thrust, d, prm, ak, C, Jc, Fv, Mb, out, want_jac=False):
+    """plant_derivative (icelab.sim.plant) into out; C (and Jc if want_jac) hold the coefficients at x."""
+    qbar = aero_nb(x, prm, ak, C, Jc, want_jac)
     forces_moments_nb(x, thrust, prm, C, qbar, Fv, Mb)
     rigid_nb(x, Fv, Mb, d, prm, out)
     actuators_nb(x, u, prm, out)

@@ -1,0 +1,124 @@
+"""Coefficients without the Jacobian: `icelab.aero.kernels.evaluate` for the plant's RK4 stages.
+
+The plant needs only C (6,) at each RK4 stage; the deflection Jacobian is for controllers. This is the same
+tensor-product B-spline sum on the same packed arrays (layout in icelab.aero.kernels), with the derivative
+of the basis and the J accumulation left out, and each table's six channels summed in registers. Sums run
+in another order than in `evaluate`, so C agrees to rounding (tests/test_fast_kernels.py), about 30 %
+faster for the cubic plant model.
+"""
+
+from __future__ import annotations
+
+from icelab.aero.kernels import N_AX_FIXED, njit
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def basis_values(x, t, t0, k, n, B, row):
+    """B[row, 0..k]: the nonzero B-spline basis values of degree k at x (clipped); returns the first index."""
+    lo, hi = t[t0 + k], t[t0 + n]
+    if x < lo:
+        x = lo
+    elif x > hi:
+        x = hi
+    if x >= hi:
+        mu = n - 1
+    else:
+        a, b = k, n - 1
+        while a < b:  # largest mu with t[mu] <= x
+            m = (a + b + 1) // 2
+            if t[t0 + m] <= x:
+                a = m
+            else:
+                b = m - 1
+        mu = a
+    B[row, 0] = 1.0
+    for j in range(1, k + 1):  # Cox-de Boor (Piegl & Tiller A2.2)
+        saved = 0.0
+        for r in range(j):
+            rr = t[t0 + mu + r + 1] - x
+            ll = x - t[t0 + mu + 1 - j + r]
+            temp = B[row, r] / (rr + ll)
+            B[row, r] = saved + rr * temp
+            saved = ll * temp
+        B[row, j] = saved
+    return mu - k
+
+
+@njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _add(C, c0, c1, c2, c3, c4, c5):
+    C[0] += c0
+    C[1] += c1
+    C[2] += c2
+    C[3] += c3
+    C[4] += c4
+    C[5] += c5
+
+
+@njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _table2(kp, a0, a1, off, B, st, ncoef, coefs, C):
+    s0, s1, n1 = st[a0], st[a1], ncoef[a1]
+    c0 = c1 = c2 = c3 = c4 = c5 = 0.0
+    for i in range(kp):
+        for j in range(kp):
+            w = B[a0, i] * B[a1, j]
+            base = off + ((s0 + i) * n1 + s1 + j) * 6
+            c0 += w * coefs[base]
+            c1 += w * coefs[base + 1]
+            c2 += w * coefs[base + 2]
+            c3 += w * coefs[base + 3]
+            c4 += w * coefs[base + 4]
+            c5 += w * coefs[base + 5]
+    _add(C, c0, c1, c2, c3, c4, c5)
+
+
+@njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+def _table3(kp, a0, a1, a2, off, B, st, ncoef, coefs, C):
+    s0, s1, s2, n1, n2 = st[a0], st[a1], st[a2], ncoef[a1], ncoef[a2]
+    c0 = c1 = c2 = c3 = c4 = c5 = 0.0
+    for i in range(kp):
+        for j in range(kp):
+            wij = B[a0, i] * B[a1, j]
+            base = off + (((s0 + i) * n1 + s1 + j) * n2 + s2) * 6
+            for l in range(kp):
+                w = wij * B[a2, l]
+                b = base + 6 * l
+                c0 += w * coefs[b]
+                c1 += w * coefs[b + 1]
+                c2 += w * coefs[b + 2]
+                c3 += w * coefs[b + 3]
+                c4 += w * coefs[b + 4]
+                c5 += w * coefs[b + 5]
+    _add(C, c0, c1, c2, c3, c4, c5)
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def evaluate_values(
+    alpha, beta, delta, p_hat, q_hat, r_hat, k, knots, koff, ncoef, coefs, tabs, damp_off, B, dB, st, tmp, C
+):
+    """C (6,) in schema.COEFFS order, written in place; arguments as for kernels.evaluate without J."""
+    for a in range(koff.shape[0]):
+        x = alpha if a == 0 else (beta if a == 1 else delta[a - N_AX_FIXED])
+        st[a] = basis_values(x, knots, koff[a], k, ncoef[a], B, a)
+    C[:] = 0.0
+    for it in range(tabs.shape[0]):
+        nd, a0, a1, a2, off = tabs[it, 0], tabs[it, 1], tabs[it, 2], tabs[it, 3], tabs[it, 4]
+        if nd == 2:
+            if k == 3:  # literal loop bounds let the compiler unroll
+                _table2(4, a0, a1, off, B, st, ncoef, coefs, C)
+            else:
+                _table2(2, a0, a1, off, B, st, ncoef, coefs, C)
+        elif k == 3:
+            _table3(4, a0, a1, a2, off, B, st, ncoef, coefs, C)
+        else:
+            _table3(2, a0, a1, a2, off, B, st, ncoef, coefs, C)
+    d0 = d1 = d2 = d3 = d4 = 0.0  # rate damping (Clp, Cmq, Cnr, Clr, Cnp)(alpha)
+    for i in range(k + 1):
+        w, base = B[0, i], damp_off + (st[0] + i) * 5
+        d0 += w * coefs[base]
+        d1 += w * coefs[base + 1]
+        d2 += w * coefs[base + 2]
+        d3 += w * coefs[base + 3]
+        d4 += w * coefs[base + 4]
+    C[3] += d0 * p_hat + d3 * r_hat
+    C[4] += d1 * q_hat
+    C[5] += d2 * r_hat + d4 * p_hat
