@@ -233,9 +233,10 @@ def print_table(res: dict) -> None:
         f"{sw['workers_2']['runs_per_min']:.0f} (2), ratio {sw['ratio_2_over_1']:.2f}"
     )
     print(f"bytes per stored 50 s run: {res['bytes_per_run']['bytes']:,}")
+    m = res["memory"]
     print(
-        f"memory: one {res['memory']['duration_s']:.0f} s run adds "
-        f"{res['memory']['extra_over_1s_run_bytes'] / 1e6:.0f} MB peak RSS"
+        f"memory: one {m['duration_s']:.0f} s run: {m['traced_peak_bytes'] / 1e6:.0f} MB traced peak "
+        f"({m['time_series_bytes'] / 1e6:.0f} MB of time series), {m['peak_rss_bytes'] / 1e6:.0f} MB RSS"
     )
     js = res["jsbsim"]
     if js.get("installed"):

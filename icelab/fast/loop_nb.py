@@ -76,6 +76,13 @@ def loss_code_nb(x, env, max_rate):
     return 0
 
 
+@njit(cache=True, inline="always")
+def stage_nb(x, h, k, out):
+    """out = x + h k (an RK4 stage state), without a temporary."""
+    for i in range(x.shape[0]):
+        out[i] = x[i] + h * k[i]
+
+
 @njit(cache=True)
 def run_loop_nb(
     x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E, akc, shared, ci, rows, x_fail
@@ -141,13 +148,15 @@ def run_loop_nb(
         # RK4 (ode4), u held over the step; k1's rigid part is the measurement derivative
         k1[:NR] = xdot[:NR]
         actuators_nb(x, u, prm, k1)
-        xs[:] = x + 0.5 * dt * k1
+        stage_nb(x, 0.5 * dt, k1, xs)
         plant_deriv_nb(xs, u, thrust, dh, prm, akp, C, Jc, Fv, Mb, k2)
-        xs[:] = x + 0.5 * dt * k2
+        stage_nb(x, 0.5 * dt, k2, xs)
         plant_deriv_nb(xs, u, thrust, dh, prm, akp, C, Jc, Fv, Mb, k3)
-        xs[:] = x + dt * k3
+        stage_nb(x, dt, k3, xs)
         plant_deriv_nb(xs, u, thrust, d1, prm, akp, C, Jc, Fv, Mb, k4)
-        xs[:] = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        h6 = dt / 6.0
+        for i in range(NS):
+            xs[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         code = loss_code_nb(xs, env, max_rate)
         if code != 0:
             x_fail[:] = xs
