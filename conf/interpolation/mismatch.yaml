@@ -1,0 +1,7 @@
+# Paper Remark 9: the plant flies the cubic spline, the controller knows the linear interpolant.
+# INDIPI gets the plant's model (Simulation 1: "INDIPI could obtain accurate model information").
+defaults:
+  - /schema/interpolation@_here_
+plant: cubic
+controller: linear
+indipi_uses_plant_model: true

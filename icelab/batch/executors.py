@@ -1,0 +1,64 @@
+"""Executors for the batch runner: a process pool (default), in-process, or a dask.distributed cluster.
+
+Each factory returns a zero-argument callable that makes a fresh executor: the runner needs one to
+replace a process pool broken by a worker that died.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from typing import Any
+
+from icelab.batch.worker import init_worker
+
+EXECUTORS = ("process", "serial", "dask")
+
+
+class SerialExecutor(Executor):
+    """Runs each task in the calling process when it is submitted (debugging, tests, --executor serial)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        fut: Future = Future()
+        try:
+            fut.set_result(fn(*args, **kwargs))
+        except BaseException as exc:
+            if isinstance(exc, KeyboardInterrupt | SystemExit):
+                raise
+            fut.set_exception(exc)
+        return fut
+
+
+def process_pool(jobs: int) -> Callable[[], Executor]:
+    """Spawned workers (a clean interpreter: no inherited threads, BLAS limited before numpy loads)."""
+    ctx = multiprocessing.get_context("spawn")
+    return lambda: ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=init_worker)
+
+
+class DaskExecutor:
+    """Owns a distributed.Client and hands out its executor; close() closes the client."""
+
+    def __init__(self, address: str) -> None:
+        from distributed import Client
+
+        self.client = Client(address, set_as_default=False)
+
+    def __call__(self) -> Executor:
+        return self.client.get_executor(pure=False)
+
+    def n_workers(self) -> int:
+        return max(1, sum(w.get("nthreads", 1) for w in self.client.scheduler_info()["workers"].values()))
+
+    def close(self) -> None:
+        self.client.close()
+
+
+def terminate_workers(executor: Executor) -> None:
+    """Stop a process pool's workers now (after Ctrl-C); a no-op for other executors."""
+    procs = getattr(executor, "_processes", None) or {}
+    for proc in list(procs.values()):
+        try:
+            proc.terminate()
+        except Exception:  # already gone
+            pass

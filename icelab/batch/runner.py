@@ -1,0 +1,289 @@
+"""The batch runner: many runs on any concurrent.futures.Executor, stored as they finish.
+
+- Tasks are importable functions ``task(config: dict) -> RunResult`` (default: icelab.sim.loop.simulate);
+  workers run them through icelab.batch.worker.execute, so an exception becomes a 'failed' run.
+- A completed or diverged run already stored with the same config hash is reused unless ``force``.
+- A worker process that dies breaks a ProcessPoolExecutor and every future in flight with it. The runner
+  then reruns each of those runs alone on a fresh executor (only the culprit fails again, and is stored
+  as failed) and carries on with a fresh pool. This needs an executor *factory*; with a bare Executor
+  instance, the runs in flight and the rest are marked failed instead.
+- Ctrl-C (KeyboardInterrupt) cancels what has not finished, stops pool workers, and returns a report
+  with ``interrupted=True``: finished runs are stored, the rest are not, and a rerun continues.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections import deque
+from collections.abc import Callable, Iterable
+from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, CancelledError, Executor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from icelab.batch.executors import process_pool, terminate_workers
+from icelab.batch.worker import Outcome, execute
+from icelab.store import SweepDir, config_hash, make_run_id, read_run, write_run
+from icelab.store.provenance import environment, host, utc_now
+from icelab.store.runs import find_finished, remove_stale_tmp
+
+Task = Callable[[dict[str, Any]], Any]
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run to do: its resolved config and the overrides that produced it."""
+
+    run_id: str
+    config: dict[str, Any]
+    overrides: tuple[str, ...]
+    experiment: str | None
+    config_hash: str
+
+
+def make_spec(experiment: str | None, overrides: Iterable[str], config: dict[str, Any]) -> RunSpec:
+    digest = config_hash(config)
+    return RunSpec(make_run_id(config, digest), config, tuple(overrides), experiment, digest)
+
+
+@dataclass
+class RunRecord:
+    spec: RunSpec
+    status: str
+    reason: str = ""
+    path: Path | None = None
+    reused: bool = False
+    wall_s: float = 0.0
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class BatchReport:
+    records: list[RunRecord]
+    total: int
+    interrupted: bool = False
+
+    @property
+    def problems(self) -> list[RunRecord]:
+        return [r for r in self.records if r.status != "completed"]
+
+    @property
+    def n_missing(self) -> int:
+        return self.total - len(self.records)
+
+
+def default_task() -> Task:
+    from icelab.sim.loop import simulate
+
+    return simulate
+
+
+def store_outcome(root: Path, spec: RunSpec, out: Outcome) -> Path:
+    """Write one finished task to the store (in the parent process)."""
+    result = out.result
+    meta = {
+        **environment(),
+        "run_id": spec.run_id,
+        "experiment": spec.experiment,
+        "label": getattr(result, "label", "") or spec.run_id,
+        "seed": spec.config.get("sim", {}).get("seed"),
+        "config_hash": spec.config_hash,
+        "host": out.host,
+        "pid": out.pid,
+        "started_at": out.started_at,
+        "ended_at": out.ended_at,
+        "wall_s": round(out.wall_s, 6),
+    }
+    status = {
+        "status": out.status,
+        "reason": out.reason,
+        "t_fail_s": out.t_fail_s,
+        "finished_at": out.ended_at,
+    }
+    log = f"run {spec.run_id} on {out.host} pid {out.pid}: {out.status} {out.reason}\n{out.log}"
+    return write_run(
+        root,
+        spec.run_id,
+        config=spec.config,
+        overrides={"experiment": spec.experiment, "overrides": list(spec.overrides)},
+        meta=meta,
+        status=status,
+        log=log,
+        result=result,
+    )
+
+
+def _crashed(spec: RunSpec, exc: BaseException) -> Outcome:
+    now = utc_now()
+    why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    return Outcome("failed", f"worker process died: {why}", None, None, now, now, 0.0, host(), 0, "")
+
+
+class _Batch:
+    def __init__(self, root: Path, task: Task, sweep: SweepDir | None, on_record: Callable | None) -> None:
+        self.root, self.task, self.sweep, self.on_record = Path(root), task, sweep, on_record
+        self.records: list[RunRecord] = []
+
+    def finish(self, spec: RunSpec, out: Outcome) -> None:
+        path = store_outcome(self.root, spec, out)
+        metrics = getattr(out.result, "metrics", {}) or {}
+        self._add(RunRecord(spec, out.status, out.reason, path, False, out.wall_s, metrics), read_run(path))
+
+    def reuse(self, spec: RunSpec, stored: Any) -> None:
+        rec = RunRecord(
+            spec,
+            stored.status["status"],
+            stored.status.get("reason", ""),
+            stored.path,
+            True,
+            0.0,
+            stored.metrics,
+        )
+        self._add(rec, stored)
+
+    def _add(self, rec: RunRecord, stored: Any) -> None:
+        self.records.append(rec)
+        if self.sweep is not None:
+            self.sweep.record(rec.spec.run_id, list(rec.spec.overrides), stored)
+        if self.on_record is not None:
+            self.on_record(rec)
+
+    def drive(self, todo: list[RunSpec], make: Callable[[], Executor], window: int, renewable: bool) -> None:
+        queue, suspects = deque(todo), deque()
+        while queue or suspects:
+            if suspects:
+                spec = suspects.popleft()
+                self._run_alone(spec, make) if renewable else self.finish(
+                    spec, _crashed(spec, BrokenExecutor())
+                )
+                continue
+            ex = make()
+            try:
+                broken = self._drain(ex, queue, suspects, window)
+            finally:
+                if not isinstance(ex, _Borrowed):
+                    ex.shutdown(wait=True, cancel_futures=True)
+            if broken and not renewable:
+                while queue:
+                    spec = queue.popleft()
+                    self.finish(spec, _crashed(spec, BrokenExecutor("the executor broke earlier")))
+
+    def _drain(self, ex: Executor, queue: deque, suspects: deque, window: int) -> bool:
+        inflight: dict[Any, RunSpec] = {}
+        try:
+            while queue or inflight:
+                while queue and len(inflight) < window:
+                    spec = queue.popleft()
+                    inflight[ex.submit(execute, self.task, spec.config)] = spec
+                done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    spec = inflight.pop(fut)
+                    try:
+                        out = fut.result()
+                    except BrokenExecutor:
+                        suspects.append(spec)
+                        continue
+                    except CancelledError:
+                        queue.appendleft(spec)
+                        continue
+                    except Exception as exc:  # e.g. dask KilledWorker, or an unpicklable result
+                        out = _crashed(spec, exc)
+                    self.finish(spec, out)
+                if suspects:  # the pool is broken: every future still in flight is lost with it
+                    suspects.extend(inflight.values())
+                    return True
+        except BaseException:
+            for fut in inflight:
+                fut.cancel()
+            terminate_workers(ex)
+            raise
+        return False
+
+    def _run_alone(self, spec: RunSpec, make: Callable[[], Executor]) -> None:
+        ex = make()
+        try:
+            out = ex.submit(execute, self.task, spec.config).result()
+        except Exception as exc:  # BrokenExecutor: this run is the one that kills its worker
+            out = _crashed(spec, exc)
+        except BaseException:
+            terminate_workers(ex)
+            raise
+        finally:
+            ex.shutdown(wait=True, cancel_futures=True)
+        self.finish(spec, out)
+
+
+class _Borrowed:
+    """Marks an executor the caller owns: the runner never shuts it down."""
+
+
+def _factory(executor: Executor | Callable[[], Executor] | None, jobs: int) -> tuple[Callable, bool]:
+    if executor is None:
+        return process_pool(jobs), True
+    if isinstance(executor, Executor):
+        return (lambda: _BorrowedProxy(executor)), False
+    return executor, True
+
+
+class _BorrowedProxy(_Borrowed, Executor):
+    def __init__(self, inner: Executor) -> None:
+        self.inner = inner
+
+    def submit(self, fn, /, *args, **kwargs):
+        return self.inner.submit(fn, *args, **kwargs)
+
+    @property
+    def _processes(self):
+        return getattr(self.inner, "_processes", None)
+
+
+def run_batch(
+    specs: Iterable[RunSpec],
+    root: Path,
+    *,
+    task: Task | None = None,
+    executor: Executor | Callable[[], Executor] | None = None,
+    jobs: int = 2,
+    force: bool = False,
+    sweep: SweepDir | None = None,
+    on_record: Callable[[RunRecord], None] | None = None,
+) -> BatchReport:
+    """Run every spec (deduplicated by run id), store each as it finishes, and report."""
+    unique = list({s.run_id: s for s in specs}.values())
+    batch = _Batch(Path(root), task or default_task(), sweep, on_record)
+    todo = []
+    for spec in unique:
+        stored = None if force else find_finished(root, spec.run_id, spec.config_hash)
+        if stored is not None:
+            batch.reuse(spec, stored)
+        else:
+            remove_stale_tmp(root, spec.run_id)
+            todo.append(spec)
+    make, renewable = _factory(executor, jobs)
+    interrupted = False
+    try:
+        batch.drive(todo, make, max(1, jobs), renewable)
+    except KeyboardInterrupt:
+        interrupted = True
+    return BatchReport(batch.records, len(unique), interrupted)
+
+
+def run_one(
+    spec: RunSpec,
+    root: Path,
+    *,
+    task: Task | None = None,
+    force: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> RunRecord:
+    """One run in this process (with a progress callback if the task takes one); stored like any other."""
+    task = task or default_task()
+    stored = None if force else find_finished(root, spec.run_id, spec.config_hash)
+    batch = _Batch(Path(root), task, None, None)
+    if stored is not None:
+        batch.reuse(spec, stored)
+    else:
+        remove_stale_tmp(root, spec.run_id)
+        takes_progress = progress is not None and "progress" in inspect.signature(task).parameters
+        batch.finish(spec, execute(task, spec.config, progress if takes_progress else None))
+    return batch.records[0]

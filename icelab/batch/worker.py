@@ -1,0 +1,86 @@
+"""What runs inside a worker: thread limits, then one task on one plain config dict.
+
+Only the standard library is imported at module level, so that a fresh worker process sets the BLAS
+thread variables before numpy is first imported.
+"""
+
+from __future__ import annotations
+
+import io
+import logging
+import os
+import socket
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from typing import Any
+
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+def limit_threads() -> None:
+    """One BLAS/OpenMP thread per worker: the pool provides the parallelism."""
+    for var in THREAD_VARS:
+        os.environ[var] = "1"
+
+
+def init_worker() -> None:
+    """ProcessPoolExecutor initializer."""
+    limit_threads()
+
+
+@dataclass
+class Outcome:
+    """The result of one task as the parent receives it (picklable)."""
+
+    status: str  # completed | diverged | failed
+    reason: str
+    t_fail_s: float | None
+    result: Any  # RunResult, or None when the task raised
+    started_at: str
+    ended_at: str
+    wall_s: float
+    host: str
+    pid: int
+    log: str
+
+
+def _utc() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="milliseconds")
+
+
+def execute(task: Callable[..., Any], config: dict[str, Any], progress: Any = None) -> Outcome:
+    """Run task(config) and capture its status, timing and log. Exceptions become status 'failed'."""
+    limit_threads()
+    buf = io.StringIO()
+    handler = logging.StreamHandler(buf)
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    root = logging.getLogger()
+    root.addHandler(handler)
+    logging.captureWarnings(True)
+    started, t0 = _utc(), time.perf_counter()
+    result, status, reason, t_fail = None, "failed", "", None
+    try:
+        result = task(config) if progress is None else task(config, progress=progress)
+        status, reason, t_fail = result.status, result.reason, result.t_fail_s
+    except Exception as exc:  # a failing run is a result, not a crash of the batch
+        lines = str(exc).strip().splitlines()
+        reason = f"{type(exc).__name__}: {lines[0] if lines else ''}".rstrip(": ")
+        buf.write(traceback.format_exc())
+    finally:
+        root.removeHandler(handler)
+    wall = time.perf_counter() - t0
+    return Outcome(
+        status,
+        reason,
+        t_fail,
+        result,
+        started,
+        _utc(),
+        wall,
+        socket.gethostname(),
+        os.getpid(),
+        buf.getvalue(),
+    )

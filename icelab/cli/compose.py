@@ -1,0 +1,277 @@
+"""Compose configs with Hydra's compose API: schemas in the ConfigStore, values in conf/.
+
+Where conf/ is found (first that exists):
+
+1. ``$ICELAB_CONF_DIR``, for a user's own config tree;
+2. ``conf/`` beside the package, in a source checkout or an editable install (the canonical copy);
+3. ``icelab/conf_pkg/`` inside an installed wheel, copied there from ``conf/`` at build time
+   (``setup.py``).
+
+Every problem a user can cause (unknown experiment, group option or key, wrong type, malformed sweep,
+out-of-range value, bad aero file) raises :class:`ConfigError` with a one-line message.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections.abc import Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from hydra import compose, initialize_config_dir
+from hydra.core.config_store import ConfigStore
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import DictConfig, OmegaConf
+
+from icelab import config as schemas
+
+CONFIG_NAME = "config"
+# Short top-level names, rewritten before composing. They stay as typed in overrides.yaml and sweep tables.
+ALIASES: dict[str, str] = {
+    "delta_bar": "controller.adp.delta_bar",
+    "seed": "sim.seed",
+}
+GROUPS = ("aircraft", "controller", "disturbance", "interpolation", "command", "sim", "experiment")
+CHOICES: dict[str, tuple[str, ...]] = {
+    "controller.name": ("adp", "indipi", "proportional"),
+    "disturbance.kind": ("none", "sinusoidal"),
+    "interpolation.plant": ("cubic", "linear"),
+    "interpolation.controller": ("cubic", "linear"),
+    "controller.adp.delta_units": ("deg", "rad"),
+    "aircraft.thrust_mode": ("hold", "autothrottle"),
+    "initial.mode": ("trim", "explicit"),
+}
+_GROUP_SCHEMAS = {
+    "aircraft": schemas.AircraftConfig,
+    "controller": schemas.ControllerConfig,
+    "disturbance": schemas.DisturbanceConfig,
+    "interpolation": schemas.InterpolationConfig,
+    "command": schemas.CommandConfig,
+    "sim": schemas.SimConfig,
+}
+_ALIAS_RE = re.compile(r"^(\+\+|\+|~)?([A-Za-z_][A-Za-z0-9_]*)(=.*)?$", re.DOTALL)
+
+
+class ConfigError(ValueError):
+    """Bad user input: the message is one line, fit for the terminal."""
+
+
+def register_schemas() -> None:
+    """Store the dataclass schemas of icelab/config.py.
+
+    They live in a ``schema`` group of their own, and each option in conf/<group>/ starts from its
+    schema (``defaults: [/schema/<group>@_here_]``). Keeping the schemas out of the option groups keeps them
+    out of ``glob(*)`` sweeps and of the option lists in error messages.
+    """
+    cs = ConfigStore.instance()
+    cs.store(group="schema", name="config", node=schemas.Config)
+    for group, node in _GROUP_SCHEMAS.items():
+        cs.store(group="schema", name=group, node=node)
+
+
+register_schemas()
+
+
+def conf_dir() -> Path:
+    """The config tree in use (see the module docstring for the search order)."""
+    env = os.environ.get("ICELAB_CONF_DIR")
+    if env:
+        path = Path(env).expanduser().resolve()
+        if not (path / f"{CONFIG_NAME}.yaml").is_file():
+            raise ConfigError(f"ICELAB_CONF_DIR={env}: no {CONFIG_NAME}.yaml there")
+        return path
+    pkg = Path(__file__).resolve().parents[1]
+    for candidate in (pkg.parent / "conf", pkg / "conf_pkg"):
+        if (candidate / f"{CONFIG_NAME}.yaml").is_file() and (candidate / "experiment").is_dir():
+            return candidate
+    raise ConfigError(f"no icelab config tree found (looked in {pkg.parent / 'conf'} and {pkg / 'conf_pkg'})")
+
+
+_ACTIVE: list[bool] = []
+
+
+@contextmanager
+def hydra_context():
+    """Initialise Hydra on conf_dir() for the duration of the block; compose calls inside reuse it."""
+    path = conf_dir()
+    if GlobalHydra.instance().is_initialized():
+        GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(path), version_base=None, job_name="icelab"):
+        _ACTIVE.append(True)
+        try:
+            yield GlobalHydra.instance().config_loader()
+        finally:
+            _ACTIVE.pop()
+
+
+def group_options(group: str) -> list[str]:
+    """Options of a config group as listed in conf/ (without the base_* schemas)."""
+    path = conf_dir() / group
+    return sorted(p.stem for p in path.glob("*.yaml")) if path.is_dir() else []
+
+
+def experiments() -> list[str]:
+    return group_options("experiment")
+
+
+def expand_aliases(overrides: Sequence[str]) -> list[str]:
+    """Rewrite short top-level names (``delta_bar=17.8``) to their full keys."""
+    out = []
+    for ov in overrides:
+        m = _ALIAS_RE.match(ov)
+        if m and m.group(2) in ALIASES:
+            ov = (m.group(1) or "") + ALIASES[m.group(2)] + (m.group(3) or "")
+        out.append(ov)
+    return out
+
+
+def _one_line(exc: BaseException) -> str:
+    """The first informative line of an exception and of its cause."""
+    parts = []
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen and len(parts) < 2:
+        seen.add(id(e))
+        text = str(e).strip().splitlines()
+        first = next((line.strip() for line in text if line.strip()), "")
+        if first and first != "None" and all(first not in p for p in parts):
+            parts.append(first)
+        e = e.__cause__ or e.__context__
+    return ": ".join(parts)
+
+
+def _translate(exc: Exception, experiment: str | None, overrides: Sequence[str]) -> ConfigError:
+    msg = str(exc)
+    missing = re.search(r"Could not find '([^']+)/([^']+)'", msg)
+    if missing:
+        group, option = missing.groups()
+        avail = ", ".join(group_options(group)) or "none"
+        if group == "experiment":
+            return ConfigError(f"unknown experiment {option!r} (available: {avail})")
+        return ConfigError(f"unknown option {group}={option} (available: {avail})")
+    if "Ambiguous value for argument" in msg:
+        arg = re.search(r"argument '([^']+)'", msg)
+        return ConfigError(
+            f"{arg.group(1) if arg else 'override'} is a sweep: add -m to run it as a multirun"
+        )
+    merging = re.match(r"Error merging override (\S+)", msg)
+    if merging:
+        return ConfigError(f"bad value in {merging.group(1)}: {_one_line(exc).split(': ', 1)[-1]}")
+    if type(exc).__name__ == "OverrideParseException":
+        return ConfigError(f"cannot parse the overrides: {_one_line(exc)}")
+    key = re.search(r"Could not override '([^']+)'", msg)
+    cause = exc.__cause__ or exc.__context__
+    if key and cause is not None and "not in" in str(cause):
+        return ConfigError(f"unknown config key {key.group(1)!r} ({str(cause).splitlines()[0]})")
+    if key and cause is not None:
+        return ConfigError(f"bad value for {key.group(1)!r}: {str(cause).splitlines()[0]}")
+    return ConfigError(_one_line(exc))
+
+
+def compose_config(experiment: str | None, overrides: Sequence[str] = ()) -> DictConfig:
+    """Compose conf/ with an experiment preset and overrides; validate it. Raises ConfigError."""
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    if experiment is not None and experiment not in experiments():
+        raise ConfigError(f"unknown experiment {experiment!r} (available: {', '.join(experiments())})")
+    full = ([f"experiment={experiment}"] if experiment else []) + expand_aliases(overrides)
+    try:
+        if _ACTIVE:
+            cfg = compose(config_name=CONFIG_NAME, overrides=full)
+        else:
+            with hydra_context():
+                cfg = compose(config_name=CONFIG_NAME, overrides=full)
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        raise _translate(exc, experiment, overrides) from None
+    validate(cfg)
+    return cfg
+
+
+def to_plain(cfg: DictConfig | dict[str, Any]) -> dict[str, Any]:
+    """A resolved plain dict (what tasks take)."""
+    if isinstance(cfg, dict):
+        return cfg
+    return OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)  # type: ignore[return-value]
+
+
+def _get(cfg: dict[str, Any], dotted: str) -> Any:
+    node: Any = cfg
+    for part in dotted.split("."):
+        node = node[part]
+    return node
+
+
+def validate(cfg: DictConfig | dict[str, Any]) -> None:
+    """Numeric ranges and choices the schemas cannot express; the aero file. Raises ConfigError."""
+    plain = to_plain(cfg)
+    positive = ("sim.dt_s", "sim.duration_s", "trim.V_fps", "sim.max_rate_dps")
+    for key in positive:
+        value = _get(plain, key)
+        if not (math.isfinite(value) and value > 0):
+            raise ConfigError(f"{key} must be > 0 (got {value})")
+    nonneg = ("controller.adp.delta_bar", "sim.seed")
+    for key in nonneg:
+        value = _get(plain, key)
+        if not (math.isfinite(value) and value >= 0):
+            raise ConfigError(f"{key} must be >= 0 (got {value})")
+    if plain["sim"]["dt_s"] > plain["sim"]["duration_s"]:
+        raise ConfigError(f"sim.dt_s ({plain['sim']['dt_s']}) is longer than sim.duration_s")
+    for key, allowed in CHOICES.items():
+        value = _get(plain, key)
+        if value not in allowed:
+            raise ConfigError(f"{key}={value!r} is not one of {', '.join(allowed)}")
+    source = plain["aircraft"]["aero_db"]
+    if source != "surrogate" and not Path(source).expanduser().is_file():
+        raise ConfigError(f"aircraft.aero_db: {source}: no such file")
+
+
+_AERO_OK: set[str] = set()
+
+
+def check_aero(cfg: DictConfig | dict[str, Any]) -> None:
+    """Load the config's aero tables (once per source) so a corrupt file fails before any run starts."""
+    source = to_plain(cfg)["aircraft"]["aero_db"]
+    if source in _AERO_OK:
+        return
+    from icelab.aero import AeroFileError, load_tables
+
+    try:
+        load_tables(source)
+    except AeroFileError as exc:
+        raise ConfigError(f"aircraft.aero_db: {str(exc).splitlines()[0]}") from None
+    _AERO_OK.add(source)
+
+
+def expand_sweep(experiment: str | None, overrides: Sequence[str]) -> list[list[str]]:
+    """Hydra's multirun expansion (comma lists, range, choice, glob; products): one override list per job."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    try:
+        with hydra_context() as loader:
+            parser = OverridesParser.create(config_loader=loader)
+            parsed = parser.parse_overrides(list(overrides))
+            (jobs,) = BasicSweeper.split_arguments(parsed, max_batch_size=None)
+    except HydraException as exc:
+        raise ConfigError(f"bad sweep: {_one_line(exc)}") from None
+    if not jobs:
+        raise ConfigError(f"the sweep {' '.join(overrides)} expands to no runs")
+    return [list(job) for job in jobs]
+
+
+def compose_sweep(experiment: str | None, overrides: Sequence[str]) -> list[tuple[list[str], DictConfig]]:
+    """Expand a sweep and compose + validate every job before anything runs."""
+    out = []
+    jobs = expand_sweep(experiment, overrides)
+    with hydra_context():
+        for job in jobs:
+            try:
+                out.append((job, compose_config(experiment, job)))
+            except ConfigError as exc:
+                raise ConfigError(f"{' '.join(job)}: {exc}") from None
+    return out

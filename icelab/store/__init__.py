@@ -1,0 +1,31 @@
+"""The run store: run directories (icelab.store.runs) and sweep directories (icelab.store.sweep)."""
+
+from icelab.store.runs import (
+    FINISHED,
+    StoredRun,
+    StoreError,
+    config_hash,
+    ensure_writable,
+    list_runs,
+    load_run,
+    make_run_id,
+    read_run,
+    resolve_run,
+    write_run,
+)
+from icelab.store.sweep import SweepDir
+
+__all__ = [
+    "FINISHED",
+    "StoreError",
+    "StoredRun",
+    "SweepDir",
+    "config_hash",
+    "ensure_writable",
+    "list_runs",
+    "load_run",
+    "make_run_id",
+    "read_run",
+    "resolve_run",
+    "write_run",
+]

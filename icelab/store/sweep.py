@@ -1,0 +1,123 @@
+"""A sweep directory: its definition and a summary table (params x metrics), updated as runs finish.
+
+Layout of ``<root>/sweeps/<sweep_id>/``::
+
+    sweep.yaml       experiment, the overrides as typed, the expanded jobs with their run ids
+    summary.parquet  one row per job: run_id, status, reason, one column per overridden key, metrics
+    summary.csv      the same table as CSV
+
+The runs themselves live in ``<root>/<run_id>/`` (shared with single runs, so dedup works across both).
+``--resume`` reopens the newest sweep directory with the same definition.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from icelab.store.runs import StoredRun, write_text
+
+SWEEPS = "sweeps"
+
+
+def definition_hash(experiment: str | None, overrides: list[str]) -> str:
+    return hashlib.sha256(json.dumps([experiment, list(overrides)]).encode()).hexdigest()
+
+
+def _param(value: str) -> Any:
+    try:
+        return int(value)
+    except ValueError:
+        pass
+    try:
+        return float(value)
+    except ValueError:
+        return value
+
+
+def _scalar_metrics(metrics: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in metrics.items() if isinstance(v, int | float | bool | str) or v is None}
+
+
+@dataclass
+class SweepDir:
+    path: Path
+    experiment: str | None
+    overrides: list[str]
+    jobs: list[dict[str, Any]] = field(default_factory=list)  # {"overrides": [...], "run_id": ...}
+    rows: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @classmethod
+    def create(cls, root: Path, experiment: str | None, overrides: list[str], jobs: list[dict]) -> SweepDir:
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        digest = definition_hash(experiment, overrides)
+        base = Path(root) / SWEEPS / f"{stamp}-{experiment or 'custom'}-{digest[:6]}"
+        path, n = base, 1
+        while path.exists():
+            n += 1
+            path = base.with_name(f"{base.name}-{n}")
+        sweep = cls(path, experiment, list(overrides), jobs)
+        path.mkdir(parents=True)
+        sweep._write_definition(digest)
+        return sweep
+
+    @classmethod
+    def find_latest(cls, root: Path, experiment: str | None, overrides: list[str]) -> SweepDir | None:
+        """The newest sweep under root with this definition, or None."""
+        digest = definition_hash(experiment, overrides)
+        found = []
+        for p in (Path(root) / SWEEPS).glob("*/sweep.yaml"):
+            try:
+                d = yaml.safe_load(p.read_text()) or {}
+            except (OSError, yaml.YAMLError):
+                continue
+            if d.get("definition_hash") == digest:
+                found.append((d.get("created", ""), p.parent, d))
+        if not found:
+            return None
+        _, path, d = max(found, key=lambda f: (f[0], str(f[1])))
+        return cls(path, experiment, list(overrides), d.get("jobs", []))
+
+    def _write_definition(self, digest: str) -> None:
+        body = {
+            "experiment": self.experiment,
+            "overrides": self.overrides,
+            "definition_hash": digest,
+            "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            "n_jobs": len(self.jobs),
+            "jobs": self.jobs,
+        }
+        write_text(self.path / "sweep.yaml", yaml.safe_dump(body, sort_keys=False))
+
+    def record(self, run_id: str, job_overrides: list[str], run: StoredRun | None, reason: str = "") -> None:
+        """Add or replace one job's row and rewrite the summary (atomically)."""
+        row: dict[str, Any] = {"run_id": run_id}
+        row["status"] = run.status.get("status") if run else "missing"
+        row["reason"] = (run.status.get("reason") if run else reason) or ""
+        for ov in job_overrides:
+            key, _, value = ov.partition("=")
+            row[key.lstrip("+~")] = _param(value)
+        if run is not None:
+            row.update({f"m.{k}": v for k, v in _scalar_metrics(run.metrics).items()})
+        self.rows[run_id] = row
+        self.write_summary()
+
+    def write_summary(self) -> None:
+        import pandas as pd
+
+        frame = pd.DataFrame(list(self.rows.values()))
+        for col in frame.columns:
+            if frame[col].dtype == object:
+                kinds = {type(v) for v in frame[col] if v is not None}
+                if len(kinds) > 1 or kinds - {str}:
+                    frame[col] = frame[col].map(lambda v: None if v is None else str(v))
+        tmp = self.path / ".summary.parquet.tmp"
+        frame.to_parquet(tmp, index=False)
+        tmp.replace(self.path / "summary.parquet")
+        write_text(self.path / "summary.csv", frame.to_csv(index=False))
