@@ -42,7 +42,7 @@ class DaskExecutor:
     def __init__(self, address: str) -> None:
         from distributed import Client
 
-        self.client = Client(address, set_as_default=False)
+        self.client = Client(address, set_as_default=False, timeout="10s")
 
     def __call__(self) -> Executor:
         return self.client.get_executor(pure=False)
@@ -62,3 +62,26 @@ def terminate_workers(executor: Executor) -> None:
             proc.terminate()
         except Exception:  # already gone
             pass
+
+
+def make_executor(
+    kind: str, jobs: int, address: str | None = None
+) -> tuple[Callable[[], Executor], Any, int]:
+    """(executor factory, close function or None, how many runs to keep in flight) for --executor."""
+    if kind == "process":
+        return process_pool(jobs), None, jobs
+    if kind == "serial":
+        return SerialExecutor, None, 1
+    if kind == "dask":
+        if not address:
+            raise ValueError("--executor dask needs --address tcp://HOST:PORT (the scheduler)")
+        try:
+            dask = DaskExecutor(address)
+        except ImportError:
+            raise ValueError(
+                "--executor dask needs the distributed extra: pip install 'icelab[distributed]'"
+            ) from None
+        except OSError as exc:
+            raise ValueError(f"cannot reach the dask scheduler at {address}: {exc}") from None
+        return dask, dask.close, max(jobs, dask.n_workers())
+    raise ValueError(f"--executor must be one of {', '.join(EXECUTORS)}, not {kind!r}")

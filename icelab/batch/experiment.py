@@ -1,0 +1,122 @@
+"""What `icelab run` calls: one run in process, or a sweep on an executor, with progress and a summary."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from icelab.batch.runner import BatchReport, RunRecord, RunSpec, Task, make_spec, run_batch, run_one
+from icelab.store import SweepDir
+
+HEADLINE = ("rms_alpha_err_deg", "rms_mu_err_deg", "rms_beta_err_deg", "effector_cost_integral")
+
+
+def headline(metrics: dict[str, Any], n: int = 3) -> str:
+    """The first few headline metrics, 'name=value' (fall back to the first numeric ones)."""
+    keys = [k for k in HEADLINE if isinstance(metrics.get(k), int | float)]
+    if not keys:
+        keys = [k for k, v in metrics.items() if isinstance(v, int | float) and not isinstance(v, bool)]
+    return " ".join(f"{k}={metrics[k]:.4g}" for k in keys[:n])
+
+
+def _step_bar(label: str) -> Callable[[int, int], None]:
+    """A tqdm bar for a long single run; it only appears after 1 s."""
+    from tqdm import tqdm
+
+    state: dict[str, Any] = {}
+
+    def progress(k: int, n: int) -> None:
+        if "bar" not in state:
+            state["bar"] = tqdm(total=n, desc=label, unit="step", delay=1.0, leave=False, file=sys.stderr)
+        bar = state["bar"]
+        bar.update(k - bar.n)
+        if k >= n - 500:
+            bar.close()
+
+    return progress
+
+
+def run_single(
+    experiment: str | None,
+    overrides: list[str],
+    config: dict[str, Any],
+    out: Path,
+    *,
+    force: bool = False,
+    task: Task | None = None,
+) -> RunRecord:
+    spec = make_spec(experiment, overrides, config)
+    return run_one(spec, out, task=task, force=force, progress=_step_bar(spec.run_id))
+
+
+def single_summary(rec: RunRecord) -> str:
+    why = f" ({rec.reason})" if rec.reason else ""
+    reused = " [reused: identical config already stored; --force reruns]" if rec.reused else ""
+    return f"{rec.status}{why}: {headline(rec.metrics)}\n  -> {rec.path}{reused}"
+
+
+def run_sweep(
+    experiment: str | None,
+    overrides: list[str],
+    composed: list[tuple[list[str], dict[str, Any]]],
+    out: Path,
+    *,
+    jobs: int = 2,
+    executor: Any = None,
+    resume: bool = False,
+    force: bool = False,
+    task: Task | None = None,
+) -> tuple[BatchReport, SweepDir]:
+    """Run a sweep into out/sweeps/<id>/ (a new one, or with resume the newest with this definition)."""
+    from tqdm import tqdm
+
+    specs: list[RunSpec] = [make_spec(experiment, job, cfg) for job, cfg in composed]
+    job_list = [{"overrides": list(s.overrides), "run_id": s.run_id} for s in specs]
+    sweep = SweepDir.find_latest(out, experiment, overrides) if resume else None
+    if sweep is None:
+        sweep = SweepDir.create(out, experiment, overrides, job_list)
+    n_unique = len({s.run_id for s in specs})
+    bar = tqdm(
+        total=n_unique, desc=f"sweep {sweep.path.name}", unit="run", file=sys.stderr, dynamic_ncols=True
+    )
+    counts = {"failed": 0, "diverged": 0}
+
+    def on_record(rec: RunRecord) -> None:
+        if rec.status in counts:
+            counts[rec.status] += 1
+        bar.set_postfix(counts, refresh=False)
+        bar.update(1)
+
+    try:
+        report = run_batch(
+            specs, out, task=task, executor=executor, jobs=jobs, force=force, sweep=sweep, on_record=on_record
+        )
+    finally:
+        bar.close()
+    for spec in specs:  # jobs that did not run (interrupted) still get a row
+        if spec.run_id not in sweep.rows:
+            sweep.rows[spec.run_id] = {"run_id": spec.run_id, "status": "missing", "reason": "not run"}
+    sweep.write_summary()
+    return report, sweep
+
+
+def sweep_summary(report: BatchReport, sweep: SweepDir) -> str:
+    done = sum(r.status == "completed" for r in report.records)
+    reused = sum(r.reused for r in report.records)
+    lines = [
+        f"{len(report.records)}/{report.total} runs: {done} completed, "
+        f"{sum(r.status == 'diverged' for r in report.records)} diverged, "
+        f"{sum(r.status == 'failed' for r in report.records)} failed ({reused} reused)"
+    ]
+    for r in report.problems:
+        lines.append(
+            f"  {r.status:8s} {' '.join(r.spec.overrides) or '(no overrides)'}: {r.reason}  [{r.path}]"
+        )
+    if report.interrupted:
+        lines.append(
+            f"interrupted: {report.n_missing} runs not run; continue with the same command and --resume"
+        )
+    lines.append(f"sweep -> {sweep.path} (summary.csv, summary.parquet)")
+    return "\n".join(lines)

@@ -1,0 +1,255 @@
+"""The icelab command line: each command parses, composes the config, and makes one library call.
+
+Exit codes: 0 ok, 1 a run failed or diverged (or no trim was found), 2 bad input, 130 interrupted.
+Heavy modules (numpy, the simulator) are imported inside the commands, so `--help` stays fast.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import typer
+
+RUNS_DIR = Path("runs")  # default run store, relative to the current directory
+REPORTS_DIR = Path("reports")  # default report directory (icelab.report), relative to the current directory
+EXIT_OK, EXIT_RUNS_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+app = typer.Typer(
+    name="icelab",
+    help="icelab: the ICE tailless aircraft, NDI + critic-only ADP (He et al., Drones 2023), sweeps, runs.",
+    no_args_is_help=True,
+    add_completion=False,
+    rich_markup_mode=None,
+    pretty_exceptions_enable=False,
+)
+
+OVERRIDES_HELP = (
+    "Hydra overrides: key=value (controller.adp.K=200), group=option (controller=indipi), "
+    "and the short names delta_bar=... and seed=..."
+)
+
+
+def _err(msg: str) -> None:
+    typer.echo(f"error: {msg}", err=True)
+
+
+@contextmanager
+def _bad_input() -> Iterator[None]:
+    """Turn user errors into one line on stderr and exit code 2."""
+    from icelab.cli.compose import ConfigError
+    from icelab.store import StoreError
+
+    try:
+        yield
+    except (ConfigError, StoreError) as exc:
+        _err(str(exc))
+        raise typer.Exit(EXIT_BAD_INPUT) from None
+
+
+def _examples(*lines: str) -> str:
+    return "\b\nExamples:\n" + "\n".join(f"  {line}" for line in lines)
+
+
+@app.command(
+    epilog=_examples(
+        "icelab run sim1                         # paper Simulation 1, ADP",
+        "icelab run sim2 delta_bar=17.8          # Simulation 2; delta_bar = controller.adp.delta_bar",
+        "icelab run sim1 controller=indipi sim.duration_s=10",
+        "icelab run sim1 -m controller=adp,indipi,proportional   # the paper's comparison",
+        "icelab run sim2 -m delta_bar=5.6,17.8,56.4 seed=1,2,3 --jobs 2",
+        "icelab run sim2 -m 'seed=range(0,10)' --resume   # continue an interrupted sweep",
+        "icelab run sim1 -m seed=0,1 --executor dask --address tcp://HOST:8786",
+    )
+)
+def run(
+    experiment: str = typer.Argument(
+        ..., metavar="EXPERIMENT", help="Experiment preset in conf/experiment/: sim1, sim2."
+    ),
+    overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help=OVERRIDES_HELP),
+    multirun: bool = typer.Option(
+        False, "--multirun", "-m", help="Sweep: comma lists, range(), choice(), glob()."
+    ),
+    jobs: int = typer.Option(2, "--jobs", "-j", min=1, help="Runs in parallel (process pool workers)."),
+    out: Path = typer.Option(RUNS_DIR, "--out", "-o", help="Run store directory."),
+    resume: bool = typer.Option(False, "--resume", help="Continue the newest sweep with this definition."),
+    force: bool = typer.Option(False, "--force", help="Rerun even if an identical run is stored."),
+    executor: str = typer.Option("process", "--executor", help="process | serial | dask."),
+    address: str | None = typer.Option(None, "--address", help="Dask scheduler, tcp://HOST:PORT."),
+) -> None:
+    """Fly one run of an experiment, or a sweep of them with -m. Runs are stored under --out."""
+    from icelab.cli import compose
+    from icelab.store import ensure_writable
+
+    overrides = list(overrides or [])
+    with _bad_input():
+        if multirun:
+            composed = compose.compose_sweep(experiment, overrides)
+        else:
+            composed = [(overrides, compose.compose_config(experiment, overrides))]
+        for _, cfg in composed:
+            compose.check_aero(cfg)
+        ensure_writable(out)
+        plain = [(job, compose.to_plain(cfg)) for job, cfg in composed]
+    code = (
+        _sweep(experiment, overrides, plain, out, jobs, executor, address, resume, force)
+        if multirun
+        else (_single(experiment, overrides, plain[0][1], out, force))
+    )
+    raise typer.Exit(code)
+
+
+def _single(experiment: str, overrides: list[str], config: dict, out: Path, force: bool) -> int:
+    from icelab.batch.experiment import run_single, single_summary
+
+    try:
+        rec = run_single(experiment, overrides, config, out, force=force)
+    except KeyboardInterrupt:
+        _err("interrupted: nothing stored")
+        return EXIT_INTERRUPTED
+    typer.echo(single_summary(rec))
+    return EXIT_OK if rec.status == "completed" else EXIT_RUNS_FAILED
+
+
+def _sweep(experiment, overrides, plain, out, jobs, executor, address, resume, force) -> int:
+    from icelab.batch.executors import make_executor
+    from icelab.batch.experiment import run_sweep, sweep_summary
+
+    try:
+        factory, close, window = make_executor(executor, jobs, address)
+    except ValueError as exc:
+        _err(str(exc))
+        return EXIT_BAD_INPUT
+    try:
+        report, sweep = run_sweep(
+            experiment, overrides, plain, out, jobs=window, executor=factory, resume=resume, force=force
+        )
+    finally:
+        if close is not None:
+            close()
+    typer.echo(sweep_summary(report, sweep))
+    if report.interrupted:
+        return EXIT_INTERRUPTED
+    return EXIT_RUNS_FAILED if report.problems else EXIT_OK
+
+
+@app.command(
+    "show-config",
+    epilog=_examples(
+        "icelab show-config sim2",
+        "icelab show-config sim1 controller=indipi delta_bar=10",
+        "icelab show-config sim1 --json",
+    ),
+)
+def show_config(
+    experiment: str = typer.Argument(..., metavar="EXPERIMENT", help="Experiment preset: sim1, sim2."),
+    overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help=OVERRIDES_HELP),
+    as_json: bool = typer.Option(False, "--json", help="JSON instead of YAML."),
+) -> None:
+    """Print the resolved config of an experiment with overrides (YAML)."""
+    from omegaconf import OmegaConf
+
+    from icelab.cli import compose
+
+    with _bad_input():
+        cfg = compose.compose_config(experiment, list(overrides or []))
+    if as_json:
+        typer.echo(json.dumps(compose.to_plain(cfg), indent=2))
+    else:
+        typer.echo(OmegaConf.to_yaml(cfg, resolve=True), nl=False)
+
+
+@app.command("list", epilog=_examples("icelab list", "icelab list runs/", "icelab list my_runs --all"))
+def list_(
+    directory: Path = typer.Argument(RUNS_DIR, metavar="DIR", help="Run store directory."),
+    all_metrics: bool = typer.Option(False, "--all", help="Show all scalar metrics as extra columns."),
+) -> None:
+    """A table of the stored runs: id, experiment, key overrides, status, headline metrics, date."""
+    from icelab.cli.format import runs_table
+
+    typer.echo(runs_table(directory, all_metrics=all_metrics))
+
+
+@app.command(
+    epilog=_examples(
+        "icelab show sim1-adp-3f2a9c01d4",
+        "icelab show sim1-adp  # a unique prefix",
+        "icelab show runs/sim2-adp-0c1d2e3f4a --json",
+    )
+)
+def show(
+    run_ref: str = typer.Argument(..., metavar="RUN", help="Run id, unique id prefix, or run directory."),
+    directory: Path = typer.Option(RUNS_DIR, "--dir", "-d", help="Run store directory."),
+    as_json: bool = typer.Option(False, "--json", help="One JSON object: status, metrics, meta, overrides."),
+) -> None:
+    """One run's status, metrics and provenance."""
+    from icelab.cli.format import describe_run
+    from icelab.store import read_run, resolve_run
+
+    with _bad_input():
+        run = read_run(resolve_run(run_ref, directory))
+    if as_json:
+        body = {
+            "run_id": run.run_id,
+            "path": str(run.path),
+            "status": run.status,
+            "overrides": run.overrides,
+            "metrics": run.metrics,
+            "meta": run.meta,
+        }
+        typer.echo(json.dumps(body, indent=2, default=str))
+    else:
+        typer.echo(describe_run(run))
+
+
+@app.command(
+    epilog=_examples(
+        "icelab trim",
+        "icelab trim trim.V_fps=1100 trim.h_ft=15000",
+        "icelab trim --json",
+        "icelab trim interpolation=matched aircraft.aero_db=my_tables.npz",
+    )
+)
+def trim(
+    overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help=OVERRIDES_HELP),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Trim the aircraft for level flight at trim.V_fps, trim.h_ft: state, deflections, thrust, residual."""
+    from icelab.cli import compose
+
+    with _bad_input():
+        cfg = compose.compose_config(None, list(overrides or []))
+        compose.check_aero(cfg)
+    from icelab.sim.setup import trim_from_config
+
+    try:
+        tp = trim_from_config(compose.to_plain(cfg))
+    except RuntimeError as exc:
+        _err(str(exc).splitlines()[0])
+        raise typer.Exit(EXIT_RUNS_FAILED) from None
+    keys = ("alpha_deg", "beta_deg", "mu_deg", "V_fps", "h_ft", "thrust_lbf", "delta_deg", "residual_norm")
+    body = {k: getattr(tp, k) for k in keys}
+    if as_json:
+        typer.echo(json.dumps(body))
+        return
+    from icelab.cli.format import describe_trim
+
+    typer.echo(describe_trim(body))
+
+
+# --- Reports (icelab.report) -------------------------------------------------------------------------------
+# The commands `report`, `paper`, `reports` and `serve` go here, each a thin call into icelab.report,
+# following the commands above: parse options, resolve runs with icelab.store.resolve_run / load_run,
+# then one call. Their default output directory is REPORTS_DIR (reports/, relative to the cwd).
+# ------------------------------------------------------------------------------------------------------------
+
+
+def main() -> None:  # pragma: no cover - console entry for `python -m icelab.cli.main`
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
