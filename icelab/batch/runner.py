@@ -162,7 +162,7 @@ class _Batch:
                 broken = self._drain(ex, queue, suspects, window)
             finally:
                 if not isinstance(ex, _Borrowed):
-                    ex.shutdown(wait=True, cancel_futures=True)
+                    _shutdown(ex)
             if broken and not renewable:
                 while queue:
                     spec = queue.popleft()
@@ -209,8 +209,15 @@ class _Batch:
             terminate_workers(ex)
             raise
         finally:
-            ex.shutdown(wait=True, cancel_futures=True)
+            _shutdown(ex)
         self.finish(spec, out)
+
+
+def _shutdown(ex: Executor) -> None:
+    try:
+        ex.shutdown(wait=True, cancel_futures=True)
+    except TypeError:  # distributed's ClientExecutor has no cancel_futures
+        ex.shutdown(wait=True)
 
 
 class _Borrowed:

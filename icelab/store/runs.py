@@ -34,7 +34,13 @@ from icelab.result import RunResult
 
 FINISHED = ("completed", "diverged")  # deterministic outcomes: reused unless --force
 HASH_EXCLUDE = ("hydra", "out", "output_dir")  # top-level keys that are paths, not physics
-PARQUET = {"compression": "zstd", "compression_level": 9, "index": False}
+# byte_stream_split makes float64 compress well (a noisy 50 s run: 2.6 MB -> 1.9 MB); see tests/test_store.py
+PARQUET = {
+    "compression": "zstd",
+    "compression_level": 9,
+    "use_byte_stream_split": True,
+    "use_dictionary": False,
+}
 
 
 class StoreError(ValueError):
@@ -143,7 +149,7 @@ def write_run(
         write_json(tmp / "meta.json", meta)
         write_json(tmp / "metrics.json", result.metrics if result is not None else {})
         if result is not None and result.data:
-            result.to_frame().to_parquet(tmp / "timeseries.parquet", **PARQUET)
+            result.to_frame().to_parquet(tmp / "timeseries.parquet", index=False, **PARQUET)
         write_text(tmp / "run.log", log)
         write_json(tmp / "status.json", status)
         _swap_into_place(tmp, final)

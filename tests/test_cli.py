@@ -1,0 +1,177 @@
+"""The command line through Typer's CliRunner, with short runs.
+
+Exit codes: 0 ok, 1 a run failed or diverged, 2 bad input (one line on stderr, nothing written).
+"""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from icelab import schema
+from icelab.cli.main import app
+from icelab.store import list_runs, load_run
+
+SHORT = "sim.duration_s=0.2"
+
+
+@pytest.fixture
+def cli(tmp_path, monkeypatch):
+    """Run icelab in an empty working directory; returns invoke(*args) -> Result."""
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+
+    def invoke(*args):
+        return runner.invoke(app, [str(a) for a in args])
+
+    return invoke
+
+
+@pytest.fixture
+def fake_sim(monkeypatch):
+    import test_sweep_fakes
+
+    import icelab.batch.runner as runner
+
+    monkeypatch.setattr(runner, "default_task", lambda: test_sweep_fakes.fake_task)
+
+
+@pytest.mark.parametrize("command", ["run", "show-config", "list", "show", "trim"])
+def test_every_command_has_help_with_examples(cli, command):
+    res = cli(command, "--help")
+    assert res.exit_code == 0
+    assert "Examples:" in res.output and f"icelab {command}" in res.output
+
+
+def test_one_run_is_stored_and_summarised(cli, tmp_path, fake_sim):
+    res = cli("run", "sim2", "delta_bar=17.8", SHORT)
+    assert res.exit_code == 0, res.output
+    assert res.stdout.startswith("completed")
+    (run,) = list_runs(tmp_path / "runs")
+    assert f"runs/{run.run_id}" in res.stdout
+    assert run.overrides == {"experiment": "sim2", "overrides": ["delta_bar=17.8", SHORT]}
+    result = load_run(run.path)
+    assert result.config["controller"]["adp"]["delta_bar"] == 17.8
+    assert set(schema.TIMESERIES_COLUMNS) <= set(result.data)
+    for key in (
+        "icelab_version",
+        "git_commit",
+        "git_dirty",
+        "seed",
+        "host",
+        "python",
+        "packages",
+        "config_hash",
+        "started_at",
+        "ended_at",
+        "wall_s",
+    ):
+        assert key in run.meta, key
+
+    again = cli("run", "sim2", SHORT)  # same resolved config: delta_bar=17.8 is sim2's default
+    assert again.exit_code == 0 and "reused" in again.stdout
+    assert len(list_runs(tmp_path / "runs")) == 1
+    forced = cli("run", "sim2", SHORT, "--force")
+    assert forced.exit_code == 0 and "reused" not in forced.stdout
+
+
+def test_a_diverged_single_run_exits_1(cli, fake_sim):
+    res = cli("run", "sim1", "delta_bar=99", SHORT)
+    assert res.exit_code == 1
+    assert res.stdout.startswith("diverged (body rate beyond limit)")
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["run", "sim9"],
+        ["run", "sim1", "controller=pid"],
+        ["run", "sim1", "controller.adp.delta_barr=1"],
+        ["run", "sim1", "delta_bar=abc"],
+        ["run", "sim1", "delta_bar=-1"],
+        ["run", "sim1", "sim.dt_s=0"],
+        ["run", "sim1", "sim.duration_s=-1"],
+        ["run", "sim1", "-m", "delta_bar=1,,2"],
+        ["run", "sim1", "delta_bar=1,2"],
+        ["run", "sim1", "aircraft.aero_db=missing.npz"],
+        ["run", "sim1", "aircraft.aero_db=corrupt.npz"],
+        ["run", "sim1", "--out", "afile/runs"],
+        ["run", "sim1", "-m", "seed=0,1", "--executor", "dask"],
+        ["show-config", "sim1", "sim.seed=x"],
+        ["trim", "trim.V_fpss=1"],
+        ["show", "no-such-run"],
+    ],
+)
+def test_bad_input_is_one_line_exit_2_nothing_written(cli, tmp_path, args):
+    (tmp_path / "afile").write_text("")
+    (tmp_path / "corrupt.npz").write_bytes(b"garbage")
+    before = sorted(p.name for p in tmp_path.iterdir())
+    res = cli(*args)
+    assert res.exit_code == 2, res.output
+    assert res.stdout == ""
+    assert res.stderr.startswith("error: ") and res.stderr.count("\n") == 1, res.stderr
+    assert "Traceback" not in res.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_sweep_reports_every_failure_and_exits_1(cli, tmp_path, fake_sim):
+    res = cli("run", "sim1", "-m", "delta_bar=1,13,99", "seed=0,1", SHORT, "--jobs", "2")
+    assert res.exit_code == 1, res.output
+    out = res.stdout
+    assert "6/6 runs: 2 completed, 2 diverged, 2 failed" in out
+    assert out.count("RuntimeError: injected failure") == 2 and out.count("body rate beyond limit") == 2
+    (sweep,) = (tmp_path / "runs" / "sweeps").iterdir()
+    assert {p.name for p in sweep.iterdir()} == {"sweep.yaml", "summary.csv", "summary.parquet"}
+    assert len((sweep / "summary.csv").read_text().splitlines()) == 7
+
+    resumed = cli("run", "sim1", "-m", "delta_bar=1,13,99", "seed=0,1", SHORT, "--resume")
+    assert "(4 reused)" in resumed.stdout and f"runs/sweeps/{sweep.name}" in resumed.stdout
+    assert len(list((tmp_path / "runs" / "sweeps").iterdir())) == 1
+
+
+def test_show_config_is_the_resolved_yaml(cli):
+    import yaml
+
+    res = cli("show-config", "sim2", "delta_bar=20", "controller=proportional")
+    assert res.exit_code == 0
+    cfg = yaml.safe_load(res.stdout)
+    assert cfg["controller"]["adp"]["delta_bar"] == 20.0 and cfg["controller"]["name"] == "proportional"
+    assert cfg["disturbance"]["kind"] == "sinusoidal"
+    as_json = json.loads(cli("show-config", "sim2", "--json").stdout)
+    assert as_json["experiment"] == "sim2"
+
+
+def test_list_and_show(cli, tmp_path, fake_sim):
+    assert "no runs" in cli("list").stdout
+    cli("run", "sim1", SHORT, "seed=4")
+    res = cli("list")
+    assert res.exit_code == 0
+    header, _, row, footer = res.stdout.splitlines()
+    assert header.split()[:4] == ["id", "experiment", "overrides", "status"] and header.split()[-1] == "date"
+    assert "sim1" in row and "seed=4" in row and "completed" in row
+    run_id = row.split()[0]
+    shown = cli("show", run_id[:12])
+    assert shown.exit_code == 0 and run_id in shown.stdout and "config_hash" in shown.stdout
+    assert "rms_alpha_err_deg" in shown.stdout
+    body = json.loads(cli("show", run_id, "--json").stdout)
+    assert body["status"]["status"] == "completed" and body["meta"]["seed"] == 4
+
+
+def test_trim_json_has_exactly_the_documented_keys(cli):
+    res = cli("trim", "trim.V_fps=1100", "--json")
+    assert res.exit_code == 0, res.output
+    body = json.loads(res.stdout)
+    assert list(body) == [
+        "alpha_deg",
+        "beta_deg",
+        "mu_deg",
+        "V_fps",
+        "h_ft",
+        "thrust_lbf",
+        "delta_deg",
+        "residual_norm",
+    ]
+    assert list(body["delta_deg"]) == list(schema.EFFECTORS)
+    assert body["V_fps"] == 1100.0 and body["residual_norm"] < 1e-8
+    text = cli("trim").stdout
+    assert "thrust_lbf" in text and "pitch_flap" in text and "residual" in text

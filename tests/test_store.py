@@ -1,0 +1,101 @@
+"""The run store: round trip, atomic writes, size of a 50 s run, listing and lookup."""
+
+import json
+
+import numpy as np
+import pytest
+from test_sweep_fakes import fake_result
+
+from icelab import schema
+from icelab.cli.compose import compose_config, to_plain
+from icelab.store import StoreError, ensure_writable, list_runs, load_run, read_run, resolve_run, write_run
+from icelab.store import runs as store_runs
+
+
+def _write(root, cfg, run_id="sim1-adp-0123456789", result=None, status="completed"):
+    result = result if result is not None else fake_result(cfg)
+    return write_run(
+        root,
+        run_id,
+        config=cfg,
+        overrides={"experiment": "sim1", "overrides": ["seed=1"]},
+        meta={"config_hash": "x", "started_at": "2026-01-01T00:00:00"},
+        status={"status": status, "reason": "", "t_fail_s": None},
+        log="ok\n",
+        result=result,
+    )
+
+
+@pytest.fixture
+def cfg():
+    return to_plain(compose_config("sim1", ["sim.duration_s=0.5"]))
+
+
+def test_round_trip_is_exact(tmp_path, cfg):
+    result = fake_result(cfg)
+    path = _write(tmp_path, cfg, result=result)
+    names = {p.name for p in path.iterdir()}
+    assert names == {
+        "config.yaml",
+        "overrides.yaml",
+        "meta.json",
+        "timeseries.parquet",
+        "metrics.json",
+        "status.json",
+        "run.log",
+    }
+    back = load_run(path)
+    assert back.status == "completed" and back.metrics == json.loads(json.dumps(result.metrics))
+    assert back.config == cfg
+    assert list(back.data) == list(schema.TIMESERIES_COLUMNS)
+    for c in schema.TIMESERIES_COLUMNS:  # tolerance: none, Parquet keeps float64 bits
+        assert np.array_equal(back[c], result[c]), c
+
+
+def test_interrupted_write_leaves_nothing_that_looks_like_a_run(tmp_path, cfg, monkeypatch):
+    def boom(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(store_runs, "write_json", boom)
+    with pytest.raises(KeyboardInterrupt):
+        _write(tmp_path, cfg)
+    assert list(tmp_path.iterdir()) == []
+    assert list_runs(tmp_path) == []
+
+
+def test_replacing_a_run_is_atomic(tmp_path, cfg):
+    _write(tmp_path, cfg, status="failed")
+    path = _write(tmp_path, cfg, status="completed")
+    assert read_run(path).status["status"] == "completed"
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+def test_a_50_s_run_stays_under_2_MB(tmp_path):
+    """Realistic content: smooth signals plus sensor-level noise on every column, float64."""
+    cfg = to_plain(compose_config("sim1"))
+    path = _write(tmp_path, cfg, result=fake_result(cfg))
+    size = sum(p.stat().st_size for p in path.iterdir())
+    assert len(load_run(path).t) == 5000
+    assert size < 2_000_000, size
+
+
+def test_list_and_resolve(tmp_path, cfg):
+    a = _write(tmp_path, cfg, run_id="sim1-adp-aaaaaaaaaa")
+    _write(tmp_path, cfg, run_id="sim1-adp-abbbbbbbbb")
+    (tmp_path / ".tmp-sim1-adp-cccccccccc-1").mkdir()  # an unfinished run is not listed
+    assert [r.run_id for r in list_runs(tmp_path)] == ["sim1-adp-aaaaaaaaaa", "sim1-adp-abbbbbbbbb"]
+    assert resolve_run("sim1-adp-aa", tmp_path) == a
+    assert resolve_run(str(a)) == a
+    with pytest.raises(StoreError, match="ambiguous"):
+        resolve_run("sim1-adp-a", tmp_path)
+    with pytest.raises(StoreError, match="no run"):
+        resolve_run("nothing", tmp_path)
+
+
+def test_unwritable_out_is_detected_without_writing(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("")
+    with pytest.raises(StoreError, match="not a directory"):
+        ensure_writable(f / "runs")
+    ensure_writable(tmp_path / "new" / "runs")
+    assert not (tmp_path / "new").exists()

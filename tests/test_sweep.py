@@ -1,0 +1,184 @@
+"""The batch runner on real executors: failures, a dying worker, dedup, Ctrl-C and resume, dask.
+
+Tasks are the fakes of test_sweep_fakes (delta_bar picks: 13 raises, 66 kills its worker, 99 diverges).
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+from test_sweep_fakes import fake_task
+
+from icelab.batch.executors import process_pool
+from icelab.batch.experiment import run_sweep
+from icelab.batch.runner import make_spec, run_batch
+from icelab.cli.compose import compose_sweep, to_plain
+from icelab.store import SweepDir, list_runs
+
+
+def _specs(values, extra=("sim.duration_s=0.2",)):
+    sweep = [f"delta_bar={','.join(str(v) for v in values)}", *extra]
+    return [make_spec("sim1", job, to_plain(cfg)) for job, cfg in compose_sweep("sim1", sweep)]
+
+
+def _by_delta_bar(report):
+    return {r.spec.config["controller"]["adp"]["delta_bar"]: r for r in report.records}
+
+
+def test_failures_and_a_dying_worker_never_stop_the_others(tmp_path):
+    specs = _specs([1, 13, 66, 99, 2, 3])
+    report = run_batch(specs, tmp_path, task=fake_task, executor=process_pool(2), jobs=2)
+    got = _by_delta_bar(report)
+    assert {k: r.status for k, r in got.items()} == {
+        1.0: "completed",
+        13.0: "failed",
+        66.0: "failed",
+        99.0: "diverged",
+        2.0: "completed",
+        3.0: "completed",
+    }
+    assert got[13.0].reason == "RuntimeError: injected failure"
+    assert got[66.0].reason.startswith("worker process died")
+    assert got[99.0].reason == "body rate beyond limit"
+    assert {r.spec.config["controller"]["adp"]["delta_bar"] for r in report.problems} == {13.0, 66.0, 99.0}
+    assert got[1.0].metrics["omp_threads"] == "1"  # one BLAS thread per worker
+    stored = {r.run_id: r.status["status"] for r in list_runs(tmp_path)}
+    assert stored == {r.spec.run_id: r.status for r in report.records}
+    assert "Traceback" in (got[13.0].path / "run.log").read_text()
+
+    again = run_batch(specs, tmp_path, task=fake_task, executor=process_pool(2), jobs=2)
+    reused = {k: r.reused for k, r in _by_delta_bar(again).items()}
+    assert reused == {1.0: True, 13.0: False, 66.0: False, 99.0: True, 2.0: True, 3.0: True}
+
+
+def test_dedup_force_and_any_executor(tmp_path):
+    specs = _specs([1, 2, 2])  # a repeated job is one run
+    with ThreadPoolExecutor(2) as pool:
+        first = run_batch(specs, tmp_path, task=fake_task, executor=pool, jobs=2)
+        assert first.total == 2 and not any(r.reused for r in first.records)
+        mtime = (first.records[0].path / "status.json").stat().st_mtime_ns
+        assert all(r.reused for r in run_batch(specs, tmp_path, task=fake_task, executor=pool).records)
+        forced = run_batch(specs, tmp_path, task=fake_task, executor=pool, force=True)
+    assert not any(r.reused for r in forced.records)
+    assert (forced.records[0].path / "status.json").stat().st_mtime_ns != mtime
+
+
+def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
+    composed = [
+        (job, to_plain(cfg)) for job, cfg in compose_sweep("sim1", ["seed=0,1,2,3", "sim.duration_s=0.2"])
+    ]
+    calls = []
+
+    def ctrl_c_after_first(rec):
+        calls.append(rec)
+        raise KeyboardInterrupt
+
+    import icelab.batch.experiment as experiment
+
+    orig = experiment.run_batch
+
+    def run_batch_with_ctrl_c(*a, **k):
+        k["on_record"] = ctrl_c_after_first
+        return orig(*a, **k)
+
+    experiment.run_batch = run_batch_with_ctrl_c
+    try:
+        report, sweep = run_sweep(
+            "sim1", ["seed=0,1,2,3"], composed, tmp_path, jobs=2, task=fake_task, executor=process_pool(2)
+        )
+    finally:
+        experiment.run_batch = orig
+    assert report.interrupted and len(report.records) == 1
+    assert len(list_runs(tmp_path)) == 1
+    assert not list(tmp_path.glob(".tmp-*"))
+    rows = (sweep.path / "summary.csv").read_text().splitlines()
+    assert len(rows) == 5 and sum("missing" in r for r in rows) == 3
+
+    report2, sweep2 = run_sweep(
+        "sim1",
+        ["seed=0,1,2,3"],
+        composed,
+        tmp_path,
+        jobs=2,
+        task=fake_task,
+        executor=process_pool(2),
+        resume=True,
+    )
+    assert sweep2.path == sweep.path
+    assert sorted(r.reused for r in report2.records) == [False, False, False, True]
+    assert len(list_runs(tmp_path)) == 4
+    import pandas as pd
+
+    summary = pd.read_parquet(sweep.path / "summary.parquet")
+    assert sorted(summary["seed"]) == [0, 1, 2, 3] and set(summary["status"]) == {"completed"}
+    assert "m.rms_alpha_err_deg" in summary
+
+
+def test_real_ctrl_c_stops_cleanly(tmp_path):
+    """SIGINT to the whole process group (what a terminal sends) while runs are in flight."""
+    script = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(Path(__file__).parent)!r})
+        from test_sweep_fakes import fake_task
+        from icelab.batch.executors import process_pool
+        from icelab.batch.runner import make_spec, run_batch
+        from icelab.cli.compose import compose_sweep, to_plain
+        if __name__ == "__main__":
+            jobs = compose_sweep("sim1", ["seed=range(0,8)", "sim.duration_s=0.2", "sim.max_rate_dps=123"])
+            specs = [make_spec("sim1", j, to_plain(c)) for j, c in jobs]
+            rep = run_batch(specs, {str(tmp_path)!r}, task=fake_task, executor=process_pool(2), jobs=2)
+            print("interrupted", rep.interrupted, len(rep.records), flush=True)
+    """)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", script],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 30
+    while not list_runs(tmp_path) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    assert "interrupted True" in out, err
+    stored = list_runs(tmp_path)
+    assert 1 <= len(stored) < 8 and all(r.status["status"] == "completed" for r in stored)
+    assert not list(tmp_path.glob(".tmp-*"))
+
+
+def test_dask_local_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    from icelab.batch.executors import DaskExecutor
+
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as lc:
+        dask = DaskExecutor(lc.scheduler_address)
+        try:
+            report = run_batch(
+                _specs([1, 13, 2]), tmp_path, task=fake_task, executor=dask, jobs=dask.n_workers()
+            )
+        finally:
+            dask.close()
+    assert {k: r.status for k, r in _by_delta_bar(report).items()} == {
+        1.0: "completed",
+        13.0: "failed",
+        2.0: "completed",
+    }
+    assert len(list_runs(tmp_path)) == 3
+
+
+def test_sweep_dir_records_definition(tmp_path):
+    sweep = SweepDir.create(
+        tmp_path, "sim2", ["delta_bar=1,2"], [{"overrides": ["delta_bar=1"], "run_id": "a"}]
+    )
+    assert (sweep.path / "sweep.yaml").is_file()
+    assert SweepDir.find_latest(tmp_path, "sim2", ["delta_bar=1,2"]).path == sweep.path
+    assert SweepDir.find_latest(tmp_path, "sim2", ["delta_bar=1,3"]) is None

@@ -1,0 +1,43 @@
+"""Fake tasks for the runner tests (importable by pool workers: pytest puts tests/ on sys.path).
+
+Each takes a plain resolved config dict, as real tasks do. No tests here.
+"""
+
+import os
+import time
+
+import numpy as np
+
+from icelab import schema
+from icelab.result import RunResult
+
+
+def fake_result(cfg: dict) -> RunResult:
+    """A short, seed-determined RunResult with every schema column."""
+    n = int(round(cfg["sim"]["duration_s"] / cfg["sim"]["dt_s"]))
+    rng = np.random.default_rng(cfg["sim"]["seed"])
+    t = np.arange(n) * cfg["sim"]["dt_s"]
+    data = {
+        c: np.sin(t * (1 + i % 7)) + 0.01 * rng.standard_normal(n)
+        for i, c in enumerate(schema.TIMESERIES_COLUMNS)
+    }
+    data["t_s"] = t
+    metrics = {
+        "rms_alpha_err_deg": float(np.std(data["alpha_deg"])),
+        "omp_threads": os.environ.get("OMP_NUM_THREADS"),
+    }
+    return RunResult(data=data, metrics=metrics, config=cfg, label="fake")
+
+
+def fake_task(cfg: dict) -> RunResult:
+    """delta_bar picks the behaviour: 13 raises, 66 kills its worker process, 99 diverges, else completes."""
+    delta_bar = cfg["controller"]["adp"]["delta_bar"]
+    if delta_bar == 13.0:
+        raise RuntimeError("injected failure")
+    if delta_bar == 66.0:
+        os._exit(3)
+    result = fake_result(cfg)
+    if delta_bar == 99.0:
+        result.status, result.reason, result.t_fail_s = "diverged", "body rate beyond limit", 0.1
+    time.sleep(cfg["sim"].get("max_rate_dps", 0) == 123.0)  # max_rate_dps=123 makes a run take 1 s
+    return result
