@@ -1,0 +1,1 @@
+"""icelab command line: Typer app (main), config composition (compose), terminal tables (format)."""

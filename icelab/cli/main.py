@@ -18,6 +18,11 @@ RUNS_DIR = Path("runs")  # default run store, relative to the current directory
 REPORTS_DIR = Path("reports")  # default report directory (icelab.report), relative to the current directory
 EXIT_OK, EXIT_RUNS_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
+
+def _examples(*lines: str) -> str:
+    return "\b\nExamples:\n" + "\n".join(f"  {line}" for line in lines)
+
+
 app = typer.Typer(
     name="icelab",
     help="icelab: the ICE tailless aircraft, NDI + critic-only ADP (He et al., Drones 2023), sweeps, runs.",
@@ -25,6 +30,12 @@ app = typer.Typer(
     add_completion=False,
     rich_markup_mode=None,
     pretty_exceptions_enable=False,
+    epilog=_examples(
+        "icelab run sim1",
+        "icelab run sim2 -m delta_bar=5.6,17.8,56.4 seed=1,2,3",
+        "icelab list",
+        "icelab trim --json",
+    ),
 )
 
 OVERRIDES_HELP = (
@@ -48,10 +59,6 @@ def _bad_input() -> Iterator[None]:
     except (ConfigError, StoreError) as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_BAD_INPUT) from None
-
-
-def _examples(*lines: str) -> str:
-    return "\b\nExamples:\n" + "\n".join(f"  {line}" for line in lines)
 
 
 @app.command(
