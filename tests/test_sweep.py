@@ -19,7 +19,7 @@ from icelab.batch.executors import process_pool
 from icelab.batch.experiment import run_sweep
 from icelab.batch.runner import make_spec, run_batch
 from icelab.cli.compose import compose_sweep, to_plain
-from icelab.store import SweepDir, list_runs
+from icelab.store import SweepDir, list_runs, list_sweeps, load_sweep
 
 
 def _specs(values, extra=("sim.duration_s=0.2",)):
@@ -118,6 +118,9 @@ def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
     summary = pd.read_parquet(sweep.path / "summary.parquet")
     assert sorted(summary["seed"]) == [0, 1, 2, 3] and set(summary["status"]) == {"completed"}
     assert "m.rms_alpha_err_deg" in summary
+    definition, table = load_sweep(sweep.path)
+    assert definition["overrides"] == ["seed=0,1,2,3"] and len(definition["jobs"]) == 4 and len(table) == 4
+    assert list_sweeps(tmp_path) == [sweep.path]
 
 
 def test_real_ctrl_c_stops_cleanly(tmp_path):

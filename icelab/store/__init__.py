@@ -13,7 +13,7 @@ from icelab.store.runs import (
     resolve_run,
     write_run,
 )
-from icelab.store.sweep import SweepDir
+from icelab.store.sweep import SweepDir, list_sweeps, load_sweep
 
 __all__ = [
     "FINISHED",
@@ -23,7 +23,9 @@ __all__ = [
     "config_hash",
     "ensure_writable",
     "list_runs",
+    "list_sweeps",
     "load_run",
+    "load_sweep",
     "make_run_id",
     "read_run",
     "resolve_run",

@@ -121,3 +121,18 @@ class SweepDir:
         frame.to_parquet(tmp, index=False)
         tmp.replace(self.path / "summary.parquet")
         write_text(self.path / "summary.csv", frame.to_csv(index=False))
+
+
+def load_sweep(path: str | Path) -> tuple[dict[str, Any], Any]:
+    """(definition from sweep.yaml, summary DataFrame) of a sweep directory, for the reports."""
+    import pandas as pd
+
+    path = Path(path)
+    definition = yaml.safe_load((path / "sweep.yaml").read_text()) or {}
+    summary = path / "summary.parquet"
+    return definition, (pd.read_parquet(summary) if summary.is_file() else pd.DataFrame())
+
+
+def list_sweeps(root: str | Path) -> list[Path]:
+    """Sweep directories under root/sweeps/, oldest first."""
+    return sorted(p.parent for p in (Path(root) / SWEEPS).glob("*/sweep.yaml"))
