@@ -43,7 +43,7 @@ def test_every_command_has_help_with_examples(cli, command):
     assert "Examples:" in res.output and f"icelab {command}" in res.output
 
 
-def test_one_run_is_stored_and_summarised(cli, tmp_path, fake_sim):
+def test_one_run_is_stored_and_summarised(cli, tmp_path):
     res = cli("run", "sim2", "delta_bar=17.8", SHORT)
     assert res.exit_code == 0, res.output
     assert res.stdout.startswith("completed")
@@ -129,6 +129,19 @@ def test_sweep_reports_every_failure_and_exits_1(cli, tmp_path, fake_sim):
     assert len(list((tmp_path / "runs" / "sweeps").iterdir())) == 1
 
 
+def test_a_sweep_on_a_dask_cluster(cli, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as lc:
+        res = cli(
+            "run", "sim1", "-m", "seed=0,1", SHORT, "--executor", "dask", "--address", lc.scheduler_address
+        )
+    assert res.exit_code == 0, res.output
+    assert "2/2 runs: 2 completed" in res.stdout
+    assert {r.status["status"] for r in list_runs(tmp_path / "runs")} == {"completed"}
+
+
 def test_show_config_is_the_resolved_yaml(cli):
     import yaml
 
@@ -141,7 +154,7 @@ def test_show_config_is_the_resolved_yaml(cli):
     assert as_json["experiment"] == "sim2"
 
 
-def test_list_and_show(cli, tmp_path, fake_sim):
+def test_list_and_show(cli, tmp_path):
     assert "no runs" in cli("list").stdout
     cli("run", "sim1", SHORT, "seed=4")
     res = cli("list")

@@ -8,7 +8,6 @@ import re
 import shlex
 from pathlib import Path
 
-import pytest
 from typer.testing import CliRunner
 
 from icelab.cli.main import app
@@ -48,13 +47,3 @@ def test_every_doc_command_runs(tmp_path, monkeypatch):
         res = runner.invoke(app, argv)
         assert res.exit_code in (0, 1), (argv, res.output)  # 1: a run in a sweep may diverge
         assert "Traceback" not in res.output, (argv, res.output)
-
-
-@pytest.fixture(autouse=True)
-def _task(monkeypatch):
-    """Until the closed loop lands on main, runs use the fake task of test_sweep_fakes."""
-    import test_sweep_fakes
-
-    import icelab.batch.runner as runner
-
-    monkeypatch.setattr(runner, "default_task", lambda: test_sweep_fakes.fake_task)

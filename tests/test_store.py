@@ -70,8 +70,20 @@ def test_replacing_a_run_is_atomic(tmp_path, cfg):
     assert [p.name for p in tmp_path.iterdir()] == [path.name]
 
 
-def test_a_50_s_run_stays_under_2_MB(tmp_path):
-    """Realistic content: smooth signals plus sensor-level noise on every column, float64."""
+def test_a_real_50_s_run_stays_under_2_MB(tmp_path):
+    """Simulation 2 (disturbed, so every signal moves), 50 s at 0.01 s, float64, stored by the runner."""
+    from icelab.batch.runner import make_spec, run_one
+
+    cfg = to_plain(compose_config("sim2"))
+    rec = run_one(make_spec("sim2", [], cfg), tmp_path)
+    assert rec.status == "completed", rec.reason
+    size = sum(p.stat().st_size for p in rec.path.iterdir())
+    assert len(load_run(rec.path).t) == 5000
+    assert size < 2_000_000, size
+
+
+def test_a_noisy_50_s_run_stays_under_2_MB(tmp_path):
+    """Worse than real: smooth signals plus noise on every one of the columns, float64."""
     cfg = to_plain(compose_config("sim1"))
     path = _write(tmp_path, cfg, result=fake_result(cfg))
     size = sum(p.stat().st_size for p in path.iterdir())

@@ -9,8 +9,6 @@ from icelab.batch.runner import make_spec, run_batch, run_one
 from icelab.cli.compose import compose_config, to_plain
 from icelab.store import load_run
 
-pytest.importorskip("icelab.control.factory")  # the closed loop (controllers) must be on main
-
 
 @pytest.mark.parametrize("experiment, overrides", [("sim2", ["seed=5"]), ("sim1", ["controller=indipi"])])
 def test_in_process_and_pool_worker_runs_are_bit_identical(tmp_path, experiment, overrides):

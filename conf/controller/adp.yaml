@@ -9,11 +9,14 @@ adp:
   R: 1.0
   Q: 5.0
   K: 500.0
+  K_scale_with_W0: true  # K follows W0 when the bandwidth rule rescales it
   v_per_s: 1.0
   W0: [1000.0, 1000.0, 1500.0, 0.0, 0.0, 0.0, 0.0]
   W0_scale: 1.0
+  W0_bandwidth_rps: 10.0  # > 0: W0[0:3] from this initial rate bandwidth at trim (Remark 8); <= 0: W0 as printed
   delta_bar: 5.6
   k_filter_per_s: 1.0
   delta_units: deg
+  delta_origin: trim  # delta in the cost is the deviation from trim (or zero: absolute)
   learn: true
-  converge_tol: 1.0
+  converge_band: 0.05

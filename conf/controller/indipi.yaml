@@ -7,3 +7,4 @@ ndi:
 indipi:
   K_rate_per_s: [10.0, 10.0, 10.0]
   allocator: pinv
+  feedforward: false

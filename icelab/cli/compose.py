@@ -41,6 +41,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "interpolation.plant": ("cubic", "linear"),
     "interpolation.controller": ("cubic", "linear"),
     "controller.adp.delta_units": ("deg", "rad"),
+    "controller.adp.delta_origin": ("trim", "zero"),
     "aircraft.thrust_mode": ("hold", "autothrottle"),
     "initial.mode": ("trim", "explicit"),
 }
@@ -220,7 +221,10 @@ def validate(cfg: DictConfig | dict[str, Any]) -> None:
             raise ConfigError(f"{key} must be >= 0 (got {value})")
     if plain["sim"]["dt_s"] > plain["sim"]["duration_s"]:
         raise ConfigError(f"sim.dt_s ({plain['sim']['dt_s']}) is longer than sim.duration_s")
-    for key, allowed in CHOICES.items():
+    from icelab.control.allocation import ALLOCATORS
+
+    choices = {**CHOICES, "controller.indipi.allocator": tuple(sorted(ALLOCATORS))}
+    for key, allowed in choices.items():
         value = _get(plain, key)
         if value not in allowed:
             raise ConfigError(f"{key}={value!r} is not one of {', '.join(allowed)}")
