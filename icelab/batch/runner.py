@@ -173,8 +173,12 @@ class _Batch:
         try:
             while queue or inflight:
                 while queue and len(inflight) < window:
-                    spec = queue.popleft()
-                    inflight[ex.submit(execute, self.task, spec.config)] = spec
+                    try:
+                        fut = ex.submit(execute, self.task, queue[0].config)
+                    except BrokenExecutor:  # it broke since the last wait: the culprit is in flight
+                        suspects.extend(inflight.values())
+                        return True
+                    inflight[fut] = queue.popleft()
                 done, _ = wait(inflight, return_when=FIRST_COMPLETED)
                 for fut in done:
                     spec = inflight.pop(fut)
