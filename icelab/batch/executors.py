@@ -54,6 +54,38 @@ class DaskExecutor:
         self.client.close()
 
 
+class BorrowedExecutor(Executor):
+    """An executor the caller owns, seen through a proxy: the runner submits to it but never shuts it down."""
+
+    def __init__(self, inner: Executor) -> None:
+        self.inner = inner
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        return self.inner.submit(fn, *args, **kwargs)
+
+    @property
+    def _processes(self) -> Any:
+        return getattr(self.inner, "_processes", None)
+
+
+def as_factory(
+    executor: Executor | Callable[[], Executor] | None, jobs: int
+) -> tuple[Callable[[], Executor], bool]:
+    """(factory, renewable): a fresh executor per call, or the caller's own one (not renewable)."""
+    if executor is None:
+        return process_pool(jobs), True
+    if isinstance(executor, Executor):
+        return (lambda: BorrowedExecutor(executor)), False
+    return executor, True
+
+
+def shutdown(ex: Executor) -> None:
+    try:
+        ex.shutdown(wait=True, cancel_futures=True)
+    except TypeError:  # distributed's ClientExecutor has no cancel_futures
+        ex.shutdown(wait=True)
+
+
 def terminate_workers(executor: Executor) -> None:
     """Stop a process pool's workers now (after Ctrl-C); a no-op for other executors."""
     procs = getattr(executor, "_processes", None) or {}

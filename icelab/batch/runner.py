@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from icelab.batch.executors import process_pool, terminate_workers
+from icelab.batch.executors import BorrowedExecutor, as_factory, shutdown, terminate_workers
 from icelab.batch.worker import Outcome, execute
 from icelab.store import SweepDir, config_hash, make_run_id, read_run, write_run
 from icelab.store.provenance import environment, host, utc_now
@@ -161,8 +161,8 @@ class _Batch:
             try:
                 broken = self._drain(ex, queue, suspects, window)
             finally:
-                if not isinstance(ex, _Borrowed):
-                    _shutdown(ex)
+                if not isinstance(ex, BorrowedExecutor):
+                    shutdown(ex)
             if broken and not renewable:
                 while queue:
                     spec = queue.popleft()
@@ -213,39 +213,8 @@ class _Batch:
             terminate_workers(ex)
             raise
         finally:
-            _shutdown(ex)
+            shutdown(ex)
         self.finish(spec, out)
-
-
-def _shutdown(ex: Executor) -> None:
-    try:
-        ex.shutdown(wait=True, cancel_futures=True)
-    except TypeError:  # distributed's ClientExecutor has no cancel_futures
-        ex.shutdown(wait=True)
-
-
-class _Borrowed:
-    """Marks an executor the caller owns: the runner never shuts it down."""
-
-
-def _factory(executor: Executor | Callable[[], Executor] | None, jobs: int) -> tuple[Callable, bool]:
-    if executor is None:
-        return process_pool(jobs), True
-    if isinstance(executor, Executor):
-        return (lambda: _BorrowedProxy(executor)), False
-    return executor, True
-
-
-class _BorrowedProxy(_Borrowed, Executor):
-    def __init__(self, inner: Executor) -> None:
-        self.inner = inner
-
-    def submit(self, fn, /, *args, **kwargs):
-        return self.inner.submit(fn, *args, **kwargs)
-
-    @property
-    def _processes(self):
-        return getattr(self.inner, "_processes", None)
 
 
 def run_batch(
@@ -270,7 +239,7 @@ def run_batch(
         else:
             remove_stale_tmp(root, spec.run_id)
             todo.append(spec)
-    make, renewable = _factory(executor, jobs)
+    make, renewable = as_factory(executor, jobs)
     interrupted = False
     try:
         batch.drive(todo, make, max(1, jobs), renewable)
