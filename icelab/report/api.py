@@ -1,0 +1,144 @@
+"""Library calls behind the CLI: read run/sweep directories, write pages, keep the index current.
+
+``icelab report RUN [RUN...]`` -> ``report_runs``; ``icelab report SWEEP_DIR`` -> ``report_sweep``
+(``report`` picks one); ``icelab reports`` -> ``list_reports``; ``icelab serve`` -> ``serve``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+
+from icelab.report.index import build_index
+from icelab.report.pages import render_comparison_page, render_run_page, render_sweep_page
+from icelab.result import RunResult
+
+SUMMARY_FILES = ("summary.parquet", "summary.csv")
+
+
+def _read_json(path: Path) -> dict[str, Any]:
+    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
+
+
+def _read_run_dir(path: Path) -> RunResult:
+    """Minimal reader of the store's run-directory layout, used only when icelab.store is absent."""
+    status = _read_json(path / "status.json")
+    config = (
+        yaml.safe_load((path / "config.yaml").read_text(encoding="utf-8"))
+        if (path / "config.yaml").is_file()
+        else {}
+    )
+    return RunResult.from_frame(
+        pd.read_parquet(path / "timeseries.parquet"),
+        status=status.get("status", "completed"),
+        t_fail_s=status.get("t_fail_s"),
+        reason=status.get("reason", "") or "",
+        metrics=_read_json(path / "metrics.json"),
+        config=config or {},
+        label=_read_json(path / "meta.json").get("label", ""),
+    )
+
+
+def load_run_dir(path: str | Path) -> tuple[RunResult, dict[str, Any]]:
+    """(RunResult, meta) of one run directory. meta is meta.json plus ``overrides`` (overrides.yaml)."""
+    path = Path(path)
+    try:
+        from icelab.store import load_run
+    except ImportError:
+        run = _read_run_dir(path)
+    else:
+        run = load_run(path)
+    meta = _read_json(path / "meta.json")
+    meta.setdefault("run_id", path.name)
+    ov = path / "overrides.yaml"
+    if "overrides" not in meta and ov.is_file():
+        meta["overrides"] = yaml.safe_load(ov.read_text(encoding="utf-8")) or []
+    return run, meta
+
+
+def safe_name(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._=-]+", "_", str(text)).strip("_") or "report"
+
+
+def report_runs(paths: Sequence[str | Path], out_dir: str | Path = "reports") -> list[Path]:
+    """One run dir -> ``out_dir/run-<run_id>.html``; several -> ``out_dir/compare-<ids>.html``.
+
+    Rebuilds ``out_dir/index.html``. Returns the pages written.
+    """
+    if not paths:
+        raise ValueError("report_runs needs at least one run directory")
+    loaded = [load_run_dir(p) for p in paths]
+    out_dir = Path(out_dir)
+    if len(loaded) == 1:
+        run, meta = loaded[0]
+        page = render_run_page(run, meta, out_dir / f"run-{safe_name(meta['run_id'])}.html")
+    else:
+        ids = [safe_name(m["run_id"]) for _, m in loaded]
+        name = "-".join(ids)
+        if len(name) > 80:
+            name = f"{len(ids)}runs-" + hashlib.sha1(name.encode()).hexdigest()[:10]
+        page = render_comparison_page(
+            [r for r, _ in loaded], [m for _, m in loaded], out_dir / f"compare-{name}.html"
+        )
+    build_index(out_dir)
+    return [page]
+
+
+def is_sweep_dir(path: str | Path) -> bool:
+    return any((Path(path) / f).is_file() for f in SUMMARY_FILES)
+
+
+def read_summary(sweep_dir: str | Path) -> pd.DataFrame:
+    sweep_dir = Path(sweep_dir)
+    if (sweep_dir / "summary.parquet").is_file():
+        return pd.read_parquet(sweep_dir / "summary.parquet")
+    if (sweep_dir / "summary.csv").is_file():
+        return pd.read_csv(sweep_dir / "summary.csv")
+    raise FileNotFoundError(f"{sweep_dir}: no summary.parquet or summary.csv (is this a sweep directory?)")
+
+
+def sweep_runs(sweep_dir: str | Path, summary: pd.DataFrame) -> dict[str, RunResult]:
+    """Runs of a sweep keyed by run_id: the summary's run_dir column, else every run dir below it."""
+    sweep_dir = Path(sweep_dir)
+    if "run_dir" in summary:
+        dirs = [sweep_dir / str(d) for d in summary["run_dir"] if isinstance(d, str)]
+    else:
+        dirs = [p.parent for p in sorted(sweep_dir.rglob("timeseries.parquet"))]
+    runs = {}
+    for d in dirs:
+        if (d / "timeseries.parquet").is_file():
+            run, meta = load_run_dir(d)
+            runs[str(meta["run_id"])] = run
+    return runs
+
+
+def report_sweep(sweep_dir: str | Path, out_dir: str | Path = "reports") -> Path:
+    """``out_dir/sweep-<name>.html`` from a sweep directory; rebuilds the index. Returns the page."""
+    sweep_dir = Path(sweep_dir)
+    summary = read_summary(sweep_dir)
+    meta = _read_json(sweep_dir / "meta.json") or _read_json(sweep_dir / "sweep.json")
+    meta.setdefault("name", sweep_dir.name)
+    params = meta.get("params")
+    page = render_sweep_page(
+        summary,
+        sweep_runs(sweep_dir, summary),
+        Path(out_dir) / f"sweep-{safe_name(sweep_dir.name)}.html",
+        params=list(params) if params else None,
+        meta=meta,
+    )
+    build_index(out_dir)
+    return page
+
+
+def report(paths: Sequence[str | Path], out_dir: str | Path = "reports") -> list[Path]:
+    """``icelab report PATH [PATH...]``: one sweep dir -> sweep page, run dirs -> run/comparison page."""
+    if len(paths) == 1 and is_sweep_dir(paths[0]):
+        return [report_sweep(paths[0], out_dir)]
+    return report_runs(paths, out_dir)

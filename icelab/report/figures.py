@@ -1,0 +1,179 @@
+"""Figure plumbing: new figures without pyplot, plot-only decimation, run labels/colours, inline encoding.
+
+Figures are built with ``matplotlib.figure.Figure`` directly (no pyplot state machine, no global
+backend switch): a notebook user can display them, and the report encodes them with the Agg/SVG
+canvases. Nothing here keeps state between calls.
+"""
+
+from __future__ import annotations
+
+import base64
+import functools
+import io
+import math
+import re
+from collections.abc import Callable, Sequence
+from typing import ParamSpec, TypeVar
+
+import matplotlib
+import numpy as np
+from markupsafe import Markup
+from matplotlib.figure import Figure
+
+from icelab.result import RunResult
+
+P = ParamSpec("P")
+R = TypeVar("R")
+
+MAX_PLOT_POINTS = 1500  # per line, after min/max decimation (plot copies only)
+MAX_SVG_BYTES = 1_500_000  # above this, the figure is inlined as a PNG data URI instead
+
+# The paper's comparison colours stay the same on every page.
+CONTROLLER_COLORS = {"adp": "#1f77b4", "indipi": "#d62728", "proportional": "#2ca02c"}
+CYCLE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf", "#bcbd22")
+COMMAND_STYLE = {"color": "black", "linestyle": "--", "linewidth": 1.0}
+LIMIT_STYLE = {"color": "#e07b00", "linestyle": ":", "linewidth": 1.3}
+FAIL_STYLE = {"color": "#b00020", "linestyle": "-.", "linewidth": 1.0}
+
+RC = {
+    "svg.fonttype": "none",  # text stays text: small SVGs, the browser draws the glyphs
+    "svg.hashsalt": None,
+    "font.size": 9.0,
+    "axes.titlesize": 10.0,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "legend.fontsize": 8.0,
+    "lines.linewidth": 1.2,
+}
+
+
+def as_runs(runs: RunResult | Sequence[RunResult]) -> list[RunResult]:
+    """One run or several -> a list."""
+    return [runs] if isinstance(runs, RunResult) else list(runs)
+
+
+def styled(fn: Callable[P, R]) -> Callable[P, R]:
+    """Run a plotting function under the report's rcParams (restored afterwards)."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
+        with matplotlib.rc_context(RC):
+            return fn(*args, **kwargs)
+
+    return wrapper
+
+
+def new_figure(width_in: float, height_in: float) -> Figure:
+    """A fresh figure, detached from pyplot (lay it out with ``fit``)."""
+    return Figure(figsize=(width_in, height_in))
+
+
+def fit(
+    fig: Figure,
+    top_in: float = 0.85,
+    bottom_in: float = 0.5,
+    left_in: float = 0.8,
+    right_in: float = 0.2,
+    hspace: float = 0.5,
+    wspace: float = 0.25,
+) -> None:
+    """Fixed margins in inches. Much faster than constrained layout, and the figure sizes are fixed."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(
+        left=left_in / w, right=1 - right_in / w, bottom=bottom_in / h, top=1 - top_in / h,
+        hspace=hspace, wspace=wspace,
+    )  # fmt: skip
+
+
+def title_and_legend(fig: Figure, title: str, axes, ncols: int = 5) -> None:
+    """Figure title on the first line, one legend for all panels below it (every label once)."""
+    h = fig.get_size_inches()[1]
+    fig.suptitle(title, y=1 - 0.06 / h, va="top", fontsize=11)
+    seen: dict[str, object] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(label, handle)
+    if seen:
+        fig.legend(
+            list(seen.values()), list(seen), loc="upper center", bbox_to_anchor=(0.5, 1 - 0.3 / h),
+            ncols=min(ncols, len(seen)), frameon=False,
+        )  # fmt: skip
+
+
+def run_label(run: RunResult, index: int = 0) -> str:
+    """The run's label, else its controller name, else ``run N``."""
+    if run.label:
+        return run.label
+    ctrl = (run.config.get("controller") or {}).get("name") if isinstance(run.config, dict) else None
+    return str(ctrl) if ctrl else f"run {index + 1}"
+
+
+def run_color(run: RunResult, index: int) -> str:
+    """Controller colour when the label names a known controller, else the cycle."""
+    ctrl = (run.config.get("controller") or {}).get("name") if isinstance(run.config, dict) else None
+    key = (run.label or ctrl or "").lower()
+    return CONTROLLER_COLORS.get(key, CYCLE[index % len(CYCLE)])
+
+
+def mpl_text(text: str) -> str:
+    """Escape ``$`` so user text is never parsed as mathtext."""
+    return str(text).replace("$", r"\$")
+
+
+def decimate(
+    t: np.ndarray, y: np.ndarray, max_points: int = MAX_PLOT_POINTS
+) -> tuple[np.ndarray, np.ndarray]:
+    """Min/max decimation for plotting: keeps each bucket's extremes, so chattering stays visible.
+
+    Returns new arrays; the inputs (stored data) are never modified.
+    """
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    n = len(t)
+    if n <= max_points:
+        return t, y
+    size = math.ceil(n / max(1, max_points // 2))
+    pad = (-n) % size
+    yb = np.concatenate([y, np.full(pad, np.nan)]).reshape(-1, size)
+    filled = ~np.all(np.isnan(yb), axis=1)
+    lo_hi = np.zeros((yb.shape[0], 2), dtype=int)
+    lo_hi[filled, 0] = np.nanargmin(yb[filled], axis=1)
+    lo_hi[filled, 1] = np.nanargmax(yb[filled], axis=1)
+    idx = np.sort(lo_hi, axis=1) + (np.arange(yb.shape[0]) * size)[:, None]
+    idx = np.minimum(idx.ravel(), n - 1)
+    return t[idx], y[idx]
+
+
+def mark_failure(ax, run: RunResult, color: str, label: str = "") -> None:
+    """A vertical line where a diverged run lost control."""
+    if run.status == "diverged" and run.t_fail_s is not None and math.isfinite(run.t_fail_s):
+        text = f"diverged {mpl_text(label)} (t = {run.t_fail_s:g} s)".replace("  ", " ")
+        ax.axvline(run.t_fail_s, **{**FAIL_STYLE, "color": color}, label=text)
+
+
+_SVG_HEAD = re.compile(r"^.*?(?=<svg)", re.S)
+
+
+def figure_to_svg(fig: Figure) -> str:
+    """The figure as an ``<svg>`` element (XML prologue and DOCTYPE removed)."""
+    buf = io.StringIO()
+    with matplotlib.rc_context(RC):
+        fig.savefig(buf, format="svg")
+    return _SVG_HEAD.sub("", buf.getvalue(), count=1)
+
+
+def figure_to_png_uri(fig: Figure, dpi: int = 110) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def figure_html(fig: Figure, alt: str, max_svg_bytes: int = MAX_SVG_BYTES) -> Markup:
+    """Inline markup for a figure: SVG, or a PNG data URI when the SVG would be huge.
+
+    ``alt`` is escaped here; the SVG is matplotlib's output, which escapes its own text.
+    """
+    svg = figure_to_svg(fig)
+    if len(svg) <= max_svg_bytes:
+        svg = svg.replace("<svg ", f'<svg role="img" aria-label="{Markup.escape(alt)}" ', 1)
+        return Markup(svg)
+    return Markup('<img src="{}" alt="{}">').format(figure_to_png_uri(fig), alt)

@@ -1,0 +1,85 @@
+"""jinja2 environment (autoescape on for every template) and page writing."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from datetime import datetime
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import jinja2
+from matplotlib.figure import Figure
+
+import icelab
+from icelab.report.figures import figure_html
+
+TEMPLATES = Path(__file__).parent / "templates"
+META_NAME = "icelab-report"  # <meta name="icelab-report" content="{json}"> in every page
+
+
+@cache
+def environment() -> jinja2.Environment:
+    """The template environment. Autoescaping is on for every template, whatever its name."""
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+
+
+def now_iso() -> str:
+    return datetime.now().astimezone().isoformat(timespec="seconds")
+
+
+def figure_item(
+    fig_id: str,
+    title: str,
+    make: Callable[[], Figure | None],
+    caption: str = "",
+    paper: str = "",
+    note: str = "Not available for these runs.",
+) -> dict[str, Any]:
+    """Build one figure (timed), encode it inline and free it. ``make`` may return None (skipped)."""
+    t0 = time.perf_counter()
+    fig = make()
+    html = figure_html(fig, alt=title) if fig is not None else None
+    return {
+        "id": fig_id,
+        "title": title,
+        "caption": caption,
+        "paper": paper,
+        "html": html,
+        "note": note,
+        "render_s": time.perf_counter() - t0,
+    }
+
+
+def write_page(template: str, out_path: str | Path, page_meta: dict[str, Any], **context: Any) -> Path:
+    """Render ``template`` to ``out_path``. ``page_meta`` (kind, title, experiment, status, date) is
+    embedded in the page so the index can be rebuilt from the files alone."""
+    out_path = Path(out_path)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    meta = {"generated": now_iso(), **page_meta}
+    figures = context.get("figures") or [f for s in context.get("sections", []) for f in s["figures"]]
+    html = (
+        environment()
+        .get_template(template)
+        .render(
+            page_meta_json=json.dumps(meta, default=str),
+            generated=meta["generated"],
+            kind=meta.get("kind", ""),
+            title=meta.get("title", ""),
+            experiment=meta.get("experiment", ""),
+            index_href=context.pop("index_href", "index.html"),
+            n_figures=sum(1 for f in figures if f.get("html")),
+            version=icelab.__version__,
+            **context,
+        )
+    )
+    out_path.write_text(html, encoding="utf-8")
+    return out_path

@@ -1,0 +1,231 @@
+"""Run, comparison and sweep pages: RunResult(s) + metadata in, one self-contained HTML file out."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from icelab.report import plots, sweep, tables
+from icelab.report.figures import run_label
+from icelab.report.html import figure_item, write_page
+from icelab.result import RunResult
+
+# (id, title, plot function, caption, paper figures)
+RUN_FIGURES = (
+    ("attitude", "Attitude vs command", plots.plot_attitude,
+     "alpha, beta and mu (deg) against their commands (dashed).", "Figs. 6-8 (sim1), 18-20 (sim2)"),
+    ("rates", "Body rates vs rate command", plots.plot_rates,
+     "p, q, r (deg/s) against the NDI rate commands p_c, q_c, r_c (dashed).",
+     "Figs. 9-11 (sim1), 21-23 (sim2)"),
+    ("rate-error", "Tracking error of x2_c", plots.plot_rate_error,
+     "e2 = x2 - x2_c for p, q, r (deg/s).", "Fig. 12"),
+    ("effector-cost", "Effector cost", plots.plot_effector_cost,
+     "delta^T R delta, the weighted quadratic sum of effector deflection.", "Fig. 13"),
+    ("effectors", "Effector deflections", plots.plot_effectors,
+     "All 11 effectors (deg) with their position limits (dotted).", "Figs. 15, 16 (sim1), 24 (sim2)"),
+    ("weights", "Critic weights", plots.plot_critic_weights,
+     "Critic NN weights W1..W7 and the smallest eigenvalue of P.", "Figs. 17, 25-27"),
+)  # fmt: skip
+NO_CRITIC = "No critic weights: this controller has no critic (W1..W7 are NaN)."
+
+
+def experiment_of(runs: Sequence[RunResult]) -> str:
+    names = sorted({str((r.config or {}).get("experiment", "")) for r in runs} - {""})
+    return ", ".join(names)
+
+
+def banner(run: RunResult, label: str) -> dict[str, str]:
+    return {**tables.status_info(run), "label": label}
+
+
+def overrides_text(meta: Mapping[str, Any] | None) -> str:
+    """Overrides as 'key=value ...' (from meta['overrides'], a list or a mapping)."""
+    ov = (meta or {}).get("overrides")
+    if isinstance(ov, Mapping):
+        return " ".join(f"{k}={tables.format_value(v)}" for k, v in ov.items())
+    if isinstance(ov, list | tuple):
+        return " ".join(str(v) for v in ov)
+    return str(ov) if ov else ""
+
+
+def time_series_figures(runs: Sequence[RunResult], ids: Sequence[str] | None = None) -> list[dict[str, Any]]:
+    """The run-page figures for one run or several overlaid (critic weights skipped when absent)."""
+    items = []
+    arg: RunResult | list[RunResult] = runs[0] if len(runs) == 1 else list(runs)
+    for fig_id, title, fn, caption, paper in RUN_FIGURES:
+        if ids is None or fig_id in ids:
+            items.append(figure_item(fig_id, title, lambda fn=fn: fn(arg), caption, paper, note=NO_CRITIC))
+    return items
+
+
+def render_run_page(run: RunResult, meta: Mapping[str, Any] | None, out_path: str | Path, **kw: Any) -> Path:
+    """One run: status banner, the paper's plots, metrics, resolved config and provenance."""
+    meta = dict(meta or {})
+    label = run_label(run)
+    title = kw.pop("title", None) or f"Run {meta.get('run_id', label)}: {label}"
+    page_meta = {
+        "kind": "run",
+        "title": title,
+        "experiment": experiment_of([run]),
+        "status": tables.status_info(run)["text"],
+        "bad": run.status != "completed",
+        "runs": [meta.get("run_id", label)],
+    }
+    return write_page(
+        "run.html",
+        out_path,
+        page_meta,
+        banners=[banner(run, label)],
+        figures=time_series_figures([run]),
+        metrics=tables.table_rows(tables.metrics_table(run)),
+        config_yaml=tables.config_yaml(run.config),
+        overrides=overrides_text(meta),
+        provenance=tables.provenance_rows(meta),
+        **kw,
+    )
+
+
+def render_comparison_page(
+    runs: Sequence[RunResult],
+    metas: Sequence[Mapping[str, Any] | None] | None,
+    out_path: str | Path,
+    **kw: Any,
+) -> Path:
+    """Several runs overlaid on shared axes, metrics side by side, config differences."""
+    runs = list(runs)
+    metas = list(metas) if metas is not None else [{} for _ in runs]
+    labels = [run_label(r, i) for i, r in enumerate(runs)]
+    title = kw.pop("title", None) or "Comparison: " + " vs ".join(labels)
+    page_meta = {
+        "kind": "comparison",
+        "title": title,
+        "experiment": experiment_of(runs),
+        "status": tables.status_summary(runs),
+        "bad": any(r.status != "completed" for r in runs),
+        "runs": [(m or {}).get("run_id", lab) for m, lab in zip(metas, labels, strict=True)],
+    }
+    provenance = [
+        {
+            "label": lab,
+            "rows": tables.provenance_rows(m),
+            "overrides": overrides_text(m),
+            "config_yaml": tables.config_yaml(r.config),
+        }
+        for r, m, lab in zip(runs, metas, labels, strict=True)
+    ]
+    return write_page(
+        "compare.html",
+        out_path,
+        page_meta,
+        banners=[banner(r, lab) for r, lab in zip(runs, labels, strict=True)],
+        figures=time_series_figures(runs),
+        metrics=tables.table_rows(tables.metrics_table(runs)),
+        diff=tables.table_rows(tables.config_diff(runs)),
+        provenance=provenance,
+        **kw,
+    )
+
+
+def _short(param: str) -> str:
+    return param.rsplit(".", 1)[-1]
+
+
+def sweep_run_label(row: Mapping[str, Any], params: Sequence[str]) -> str:
+    """'delta_bar=5.6' style label of one sweep row."""
+    return ", ".join(f"{_short(p)}={tables.format_value(row.get(p))}" for p in params) or str(
+        row.get("run_id", "")
+    )
+
+
+def render_sweep_page(
+    summary: pd.DataFrame,
+    runs: Mapping[str, RunResult] | None,
+    out_path: str | Path,
+    params: Sequence[str] | None = None,
+    meta: Mapping[str, Any] | None = None,
+    **kw: Any,
+) -> Path:
+    """Params x metrics table, each headline metric vs the swept parameter, weights overlaid.
+
+    ``runs`` maps the summary's ``run_id`` to loaded runs (for the weight overlay); rows whose
+    status is not ``completed`` are listed as failed/diverged.
+    """
+    params, metrics = sweep.split_columns(summary, params)
+    rows = summary.to_dict("records")
+    status = [str(r.get("status", "completed")) for r in rows]
+    failed = [
+        {
+            "run": r.get("run_id", i),
+            "params": [tables.format_value(r.get(p)) for p in params],
+            "status": s,
+            "detail": _fail_detail(r, (runs or {}).get(str(r.get("run_id")))),
+        }
+        for i, (r, s) in enumerate(zip(rows, status, strict=True))
+        if s != "completed"
+    ]
+    figures = [
+        figure_item(
+            f"metric-{_short(p)}",
+            f"Metrics vs {_short(p)}",
+            lambda p=p: sweep.plot_metrics_vs_param(summary, p, sweep.headline_metrics(summary, metrics)),
+            f"Each headline metric against {p}; red crosses: diverged or failed runs.",
+        )
+        for p in params
+    ]
+    labelled = []
+    for r in rows:
+        run = (runs or {}).get(str(r.get("run_id")))
+        if run is not None:
+            labelled.append(replace(run, label=sweep_run_label(r, params)))
+    figures.append(
+        figure_item(
+            "weights",
+            "Critic weights across the sweep",
+            lambda: plots.plot_critic_weights(labelled),
+            "W1..W7 and lambda_min(P) of every run, overlaid.",
+            "Figs. 17, 25-27",
+            note="No run of this sweep has critic weights (or no run could be loaded).",
+        )
+    )
+    header_cols = (["run_id"] if "run_id" in summary else []) + params + ["status"] + metrics
+    table = {
+        "header": header_cols,
+        "rows": [
+            {"cells": [tables.format_value(r.get(c, s if c == "status" else None)) for c in header_cols],
+             "bad": s != "completed"}
+            for r, s in zip(rows, status, strict=True)
+        ],
+    }  # fmt: skip
+    meta = dict(meta or {})
+    name = kw.pop("name", None) or meta.get("name") or Path(out_path).stem
+    page_meta = {
+        "kind": "sweep",
+        "title": kw.pop("title", None) or f"Sweep {name}: " + ", ".join(params),
+        "experiment": str(meta.get("experiment", "")) or experiment_of(list((runs or {}).values())),
+        "status": tables.status_summary(status),
+        "bad": bool(failed),
+        "runs": [str(r.get("run_id", "")) for r in rows],
+    }
+    return write_page(
+        "sweep.html",
+        out_path,
+        page_meta,
+        summary_text=f"{len(rows)} runs: {tables.status_summary(status)}",
+        failed=failed,
+        params=params,
+        summary=table,
+        figures=figures,
+        provenance=tables.provenance_rows(meta),
+        **kw,
+    )
+
+
+def _fail_detail(row: Mapping[str, Any], run: RunResult | None) -> str:
+    t_fail = row.get("t_fail_s", run.t_fail_s if run else None)
+    reason = row.get("reason") or (run.reason if run else "")
+    at = f"t = {tables.format_value(t_fail)} s" if t_fail is not None and t_fail == t_fail else ""
+    return "; ".join(x for x in (at, str(reason or "")) if x) or "-"

@@ -1,0 +1,203 @@
+"""The paper reproduction report: every figure of section 5 (Figs. 6-27) mapped to ours, and the claims.
+
+``runs`` is keyed by the names below (``icelab paper`` fills them); a missing run leaves its figures
+marked "not run" in the figure map instead of failing the page.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from matplotlib.figure import Figure
+
+from icelab.report import plots, tables
+from icelab.report.html import figure_item, write_page
+from icelab.report.pages import NO_CRITIC, banner
+from icelab.result import RunResult
+
+SIM1_ADP, SIM1_INDIPI, SIM1_PROP = "sim1/adp", "sim1/indipi", "sim1/proportional"
+SIM2_LOW, SIM2_MID, SIM2_HIGH = "sim2/delta_bar=5.6", "sim2/delta_bar=17.8", "sim2/delta_bar=56.4"
+RUN_KEYS = (SIM1_ADP, SIM1_INDIPI, SIM1_PROP, SIM2_LOW, SIM2_MID, SIM2_HIGH)
+LABELS = {
+    SIM1_ADP: "ADP",
+    SIM1_INDIPI: "INDIPI",
+    SIM1_PROP: "proportional",
+    SIM2_LOW: "ADP, delta_bar=5.6",
+    SIM2_MID: "ADP, delta_bar=17.8",
+    SIM2_HIGH: "ADP, delta_bar=56.4",
+}
+
+
+class Spec(NamedTuple):
+    """One of our figures: its id, title, the runs it shows and how to plot them."""
+
+    id: str
+    title: str
+    keys: tuple[str, ...]
+    plot: Callable[..., Figure | None]
+    caption: str = ""
+
+
+def _p_proportional(run: RunResult) -> Figure:
+    return plots.plot_signal(run, "p_dps", "p_c_dps", "Body-axis roll rate p under proportional control")
+
+
+_W, _EFF = plots.plot_critic_weights, plots.plot_effectors
+SIM1_PAIR, SIM2_ALL = (SIM1_ADP, SIM1_INDIPI), (SIM2_LOW, SIM2_MID, SIM2_HIGH)
+SECTIONS: tuple[tuple[str, str, tuple[Spec, ...]], ...] = (
+    (
+        "sim1",
+        "Simulation 1: ADP vs INDIPI vs proportional (model uncertainty, no disturbance)",
+        (
+            Spec("sim1-attitude", "Sim 1: attitude tracking", SIM1_PAIR, plots.plot_attitude,
+                 "alpha, beta, mu under ADP and INDIPI against the command."),
+            Spec("sim1-rates", "Sim 1: body rates", SIM1_PAIR, plots.plot_rates,
+                 "p, q, r under ADP and INDIPI against each controller's rate command."),
+            Spec("sim1-rate-error", "Sim 1: tracking error of x2_c", SIM1_PAIR, plots.plot_rate_error),
+            Spec("sim1-effector-cost", "Sim 1: delta^T R delta", SIM1_PAIR, plots.plot_effector_cost),
+            Spec("sim1-p-proportional", "Sim 1: p under proportional control", (SIM1_PROP,), _p_proportional,
+                 "Proportional control: the ADP law with the initial critic weights frozen."),
+            Spec("sim1-effectors-adp", "Sim 1: effector deflection of ADP", (SIM1_ADP,), _EFF),
+            Spec("sim1-effectors-indipi", "Sim 1: effector deflection of INDIPI", (SIM1_INDIPI,), _EFF),
+            Spec("sim1-weights", "Sim 1: critic NN weights", (SIM1_ADP,), _W),
+        ),
+    ),
+    (
+        "sim2",
+        "Simulation 2: disturbance and model uncertainty, delta_bar = 17.8",
+        (
+            Spec("sim2-attitude", "Sim 2: attitude tracking", (SIM2_MID,), plots.plot_attitude),
+            Spec("sim2-rates", "Sim 2: body rates", (SIM2_MID,), plots.plot_rates),
+            Spec("sim2-effectors", "Sim 2: effector deflection", (SIM2_MID,), _EFF),
+            Spec("sim2-weights", "Sim 2: critic NN weights", (SIM2_MID,), _W),
+        ),
+    ),
+    (
+        "deltabar",
+        "Simulation 2: the effect of delta_bar",
+        (
+            Spec("sim2-weights-low", "Sim 2: critic weights, delta_bar = 5.6", (SIM2_LOW,), _W),
+            Spec("sim2-weights-high", "Sim 2: critic weights, delta_bar = 56.4", (SIM2_HIGH,), _W),
+            Spec("sim2-weights-all", "Sim 2: critic weights for every delta_bar", SIM2_ALL, _W,
+                 "Not a paper figure: the three delta_bar runs overlaid."),
+        ),
+    ),
+)  # fmt: skip
+
+# Paper figure -> (caption in the paper, our figure id, panel)
+FIGURE_MAP = (
+    (6, "Angle of attack", "sim1-attitude", "alpha panel"),
+    (7, "Sideslip angle", "sim1-attitude", "beta panel"),
+    (8, "Bank angle", "sim1-attitude", "mu panel"),
+    (9, "Body-axis roll rate", "sim1-rates", "p panel"),
+    (10, "Body-axis pitch rate", "sim1-rates", "q panel"),
+    (11, "Body-axis yaw rate", "sim1-rates", "r panel"),
+    (12, "Tracking error of x2_c", "sim1-rate-error", ""),
+    (13, "Weighted quadratic sum of effector deflection", "sim1-effector-cost", ""),
+    (14, "p under proportional control", "sim1-p-proportional", ""),
+    (15, "Effector deflection of ADP", "sim1-effectors-adp", ""),
+    (16, "Effector deflection of INDIPI", "sim1-effectors-indipi", ""),
+    (17, "Convergence of the critic NN weights", "sim1-weights", ""),
+    (18, "Angle of attack (sim 2)", "sim2-attitude", "alpha panel"),
+    (19, "Sideslip angle (sim 2)", "sim2-attitude", "beta panel"),
+    (20, "Bank angle (sim 2)", "sim2-attitude", "mu panel"),
+    (21, "Body-axis roll rate (sim 2)", "sim2-rates", "p panel"),
+    (22, "Body-axis pitch rate (sim 2)", "sim2-rates", "q panel"),
+    (23, "Body-axis yaw rate (sim 2)", "sim2-rates", "r panel"),
+    (24, "Effector deflection (sim 2)", "sim2-effectors", ""),
+    (25, "Convergence of the critic NN weights (sim 2)", "sim2-weights", ""),
+    (26, "Critic NN weights, delta_bar = 5.6", "sim2-weights-low", ""),
+    (27, "Critic NN weights, delta_bar = 56.4", "sim2-weights-high", ""),
+)
+VERDICT = {True: ("yes", "yes"), False: ("no", "no"), None: ("undecided", "unknown")}
+
+
+def _labelled(runs: Mapping[str, RunResult], keys: Sequence[str]) -> list[RunResult]:
+    """Runs relabelled for the legend (ADP, INDIPI, proportional keep their controller colours)."""
+    return [replace(runs[k], label=LABELS.get(k, k)) for k in keys]
+
+
+def _figure(runs: Mapping[str, RunResult], spec: Spec) -> dict[str, Any]:
+    missing = [k for k in spec.keys if k not in runs]
+    papers = ", ".join(f"Fig. {n}" for n, _, target, _ in FIGURE_MAP if target == spec.id)
+    if missing:
+        item = {"id": spec.id, "title": spec.title, "caption": spec.caption, "paper": papers, "html": None}
+        return {**item, "note": "Not run: " + ", ".join(missing), "missing": missing}
+    sel = _labelled(runs, spec.keys)
+    arg = sel[0] if len(sel) == 1 else sel
+    item = figure_item(spec.id, spec.title, lambda: spec.plot(arg), spec.caption, papers, note=NO_CRITIC)
+    return {**item, "missing": []}
+
+
+def claim_rows(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Claims with a verdict word and CSS class; every field shown as text."""
+    rows = []
+    for c in claims:
+        verdict, css = VERDICT.get(c.get("reproduced"), VERDICT[None])
+        text = {
+            k: tables.format_value(c.get(k, "")) for k in ("id", "claim", "paper_shows", "measured", "note")
+        }
+        rows.append({**text, "verdict": verdict, "css": css})
+    return rows
+
+
+def claims_summary(claims: Sequence[Mapping[str, Any]]) -> str:
+    vals = [c.get("reproduced") for c in claims]
+    yes, no = vals.count(True), vals.count(False)
+    return f"{yes} of {len(vals)} claims reproduced, {no} not reproduced, {len(vals) - yes - no} undecided."
+
+
+def render_paper_report(
+    runs: dict[str, RunResult],
+    claims: list[dict],
+    out_path: str | Path,
+    metas: Mapping[str, Mapping[str, Any]] | None = None,
+    **kw: Any,
+) -> Path:
+    """One page: run banners, claims table, figure map (paper Fig. N -> ours), metrics and our figures.
+
+    ``runs`` keys: ``RUN_KEYS`` (``sim1/adp``, ``sim1/indipi``, ``sim1/proportional``,
+    ``sim2/delta_bar=5.6``, ``sim2/delta_bar=17.8``, ``sim2/delta_bar=56.4``); extra keys appear in
+    the banners and metrics only. Claim dicts: ``id, claim, paper_shows, measured, reproduced, note``.
+    """
+    sections = [
+        {"id": sid, "title": title, "text": "", "figures": [_figure(runs, spec) for spec in specs]}
+        for sid, title, specs in SECTIONS
+    ]
+    by_id = {f["id"]: f for s in sections for f in s["figures"]}
+    figmap = [_figmap_row(n, cap, by_id[target], panel) for n, cap, target, panel in FIGURE_MAP]
+    keys = [k for k in RUN_KEYS if k in runs] + [k for k in runs if k not in RUN_KEYS]
+    ordered = [replace(runs[k], label=k) for k in keys]
+    page_meta = {
+        "kind": "paper",
+        "title": kw.pop("title", None)
+        or "Paper reproduction: He et al., Drones 2023 (ADP attitude tracking)",
+        "experiment": "paper",
+        "status": tables.status_summary(ordered) + "; " + claims_summary(claims),
+        "bad": any(c.get("reproduced") is False for c in claims),
+        "runs": keys,
+    }
+    provenance = [{"label": k, "rows": tables.provenance_rows(m)} for k, m in (metas or {}).items()]
+    return write_page(
+        "paper.html",
+        out_path,
+        page_meta,
+        banners=[banner(runs[k], k) for k in keys],
+        claims=claim_rows(claims),
+        claims_summary=claims_summary(claims),
+        figmap=figmap,
+        metrics=tables.table_rows(tables.metrics_table(ordered)) if ordered else {"header": [], "rows": []},
+        sections=sections,
+        provenance=provenance,
+        **kw,
+    )
+
+
+def _figmap_row(fig: int, caption: str, ours: dict[str, Any], panel: str) -> dict[str, Any]:
+    spec = next(sp for _, _, specs in SECTIONS for sp in specs if sp.id == ours["id"])
+    missing = "not run: " + ", ".join(ours["missing"]) if ours["missing"] else ""
+    return {"fig": fig, "caption": caption, "target": ours["id"], "target_title": ours["title"],
+            "panel": panel, "runs": ", ".join(spec.keys), "missing": missing}  # fmt: skip

@@ -1,0 +1,116 @@
+"""Sweep summaries: which columns are parameters and metrics, and metric-vs-parameter plots.
+
+A sweep summary is a table with one row per run: the swept parameters (their override keys, e.g.
+``controller.adp.delta_bar``), ``status`` and the run's metrics. Pure functions, a Figure out.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from icelab.report.figures import fit, mpl_text, new_figure, styled, title_and_legend
+
+ID_COLUMNS = ("run_id", "run_dir", "path", "label", "status", "reason", "error", "hash", "config_hash")
+# Preferred order of headline metrics: a metric whose name contains an earlier key comes first.
+HEADLINE_KEYS = ("converge", "fail", "diverge", "effector_cost", "rms", "max")
+
+
+def split_columns(summary: pd.DataFrame, params: Sequence[str] | None = None) -> tuple[list[str], list[str]]:
+    """(param columns, metric columns). Params: given, else the dotted override keys (``a.b``)."""
+    cols = [str(c) for c in summary.columns]
+    if params is None:
+        params = [c for c in cols if "." in c and c not in ID_COLUMNS]
+    params = [p for p in params if p in cols]
+    metrics = [c for c in cols if c not in params and c not in ID_COLUMNS]
+    return params, metrics
+
+
+def headline_metrics(summary: pd.DataFrame, metrics: Sequence[str], limit: int = 8) -> list[str]:
+    """Plottable metrics (numeric or boolean, not all missing), headline ones first."""
+    plottable = [m for m in metrics if _numeric(summary[m]).notna().any()]
+
+    def rank(name: str) -> int:
+        return next((i for i, key in enumerate(HEADLINE_KEYS) if key in name), len(HEADLINE_KEYS))
+
+    return sorted(plottable, key=rank)[:limit]
+
+
+def _numeric(values: pd.Series) -> pd.Series:
+    if values.dtype == bool or all(isinstance(v, bool | np.bool_) or v is None for v in values):
+        return values.map(lambda v: float(v) if v is not None else np.nan)
+    return pd.to_numeric(values, errors="coerce")
+
+
+@styled
+def plot_metrics_vs_param(
+    summary: pd.DataFrame, param: str, metrics: Sequence[str], status_column: str = "status"
+) -> Figure:
+    """Each metric against the swept parameter, one panel each; diverged/failed runs as red crosses.
+
+    A positive numeric parameter spanning a decade or more gets a log axis; a non-numeric one is
+    shown by category.
+    """
+    n = max(1, len(metrics))
+    ncols = 2 if n > 1 else 1
+    nrows = math.ceil(n / ncols)
+    fig = new_figure(10.0 if ncols == 2 else 7.0, 2.4 * nrows + 0.8)
+    axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False).ravel())
+    x, ticks = _x_values(summary[param])
+    ok = (
+        summary[status_column].astype(str).eq("completed").to_numpy()
+        if status_column in summary
+        else np.ones(len(summary), bool)
+    )
+    order = np.argsort(x, kind="stable")
+    for ax, metric in zip(axes, metrics, strict=False):
+        y = _numeric(summary[metric]).to_numpy(dtype=float)
+        ax.plot(x[order], y[order], color="#1f77b4", linewidth=0.8, alpha=0.6)
+        ax.plot(x[ok], y[ok], "o", color="#1f77b4", label="completed")
+        if (~ok).any():
+            ax.plot(x[~ok], y[~ok], "x", color="#b00020", markersize=9, mew=2, label="diverged / failed")
+        ax.set_title(mpl_text(metric))
+        ax.set_ylabel(mpl_text(_unit_label(metric)))
+        ax.set_xlabel(mpl_text(param))
+        if ticks is not None:
+            ax.set_xticks(range(len(ticks)), [mpl_text(t) for t in ticks])
+        elif _log_x(x):
+            ax.set_xscale("log")
+            ax.set_xticks(sorted(set(x[np.isfinite(x)])), [f"{v:g}" for v in sorted(set(x[np.isfinite(x)]))])
+            ax.minorticks_off()
+        if _is_bool(summary[metric]):
+            ax.set_yticks([0, 1], ["no", "yes"])
+            ax.set_ylim(-0.2, 1.2)
+    for ax in axes[len(metrics) :]:
+        ax.axis("off")
+    fit(fig, top_in=0.95, hspace=0.7, wspace=0.3)
+    title_and_legend(fig, f"Metrics vs {mpl_text(param)}", axes[:1] if ok.all() else axes)
+    return fig
+
+
+def _x_values(values: pd.Series) -> tuple[np.ndarray, list[str] | None]:
+    numeric = pd.to_numeric(values, errors="coerce")
+    if numeric.notna().all():
+        return numeric.to_numpy(dtype=float), None
+    cats = list(dict.fromkeys(str(v) for v in values))
+    return np.array([cats.index(str(v)) for v in values], dtype=float), cats
+
+
+def _log_x(x: np.ndarray) -> bool:
+    finite = x[np.isfinite(x)]
+    return finite.size > 1 and finite.min() > 0 and finite.max() / finite.min() >= 8
+
+
+def _is_bool(values: pd.Series) -> bool:
+    return values.dtype == bool or all(isinstance(v, bool | np.bool_) or v is None for v in values)
+
+
+def _unit_label(metric: str) -> str:
+    """Unit from the name suffix (``_s``, ``_deg``, ``_dps``...)."""
+    units = {"s": "s", "deg": "deg", "dps": "deg/s", "ft": "ft", "fps": "ft/s", "us": "us", "lbf": "lbf"}
+    suffix = metric.rsplit("_", 1)[-1] if "_" in metric else ""
+    return f"{metric} ({units[suffix]})" if suffix in units else metric
