@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import time
 from collections.abc import Callable
 from datetime import datetime
@@ -20,16 +21,26 @@ TEMPLATES = Path(__file__).parent / "templates"
 META_NAME = "icelab-report"  # <meta name="icelab-report" content="{json}"> in every page
 
 
+_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-?inf$|^-$")
+
+
+def _is_number_text(value: object) -> bool:
+    """Table cells that read as numbers are right-aligned."""
+    return bool(_NUMBER.match(str(value)))
+
+
 @cache
 def environment() -> jinja2.Environment:
     """The template environment. Autoescaping is on for every template, whatever its name."""
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES),
         autoescape=True,
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,
     )
+    env.tests["number_text"] = _is_number_text
+    return env
 
 
 def now_iso() -> str:

@@ -208,7 +208,8 @@ def plot_effectors(runs: Runs, commands: bool = False, zoom: bool = False) -> Fi
         ax.set_ylim(*_effector_ylim(lo, hi, [r[col] for r in runs if col in r.data], zoom))
         ax.set_title(f"{name}  [{lo:g}, {hi:g}] deg", fontsize=9)
         ax.set_ylabel("deflection (deg)")
-    for ax in axes[-3:]:
+    axes[8].xaxis.set_tick_params(labelbottom=True)  # nothing below it: the legend slot
+    for ax in axes[8:11]:
         ax.set_xlabel("t (s)")
     legend_ax = axes[-1]
     legend_ax.axis("off")

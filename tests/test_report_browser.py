@@ -1,0 +1,206 @@
+"""Real-browser tests: headless Chromium opens the run, comparison, sweep, paper and index pages.
+
+Checks: no console errors, every figure rendered with a non-zero size, no request leaves the page
+(Chrome's network log and the Resource Timing API), the index links resolve, screenshots saved to
+test-artifacts/. Without chromium + chromedriver these skip locally and fail in CI (CI=true).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+from report_synth import synth_run, write_run_dir, write_sweep_dir
+
+from icelab.report import build_index, render_paper_report, report_runs, report_sweep
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+CHROMEDRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+FLAGS = (
+    "--headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
+    "--disable-component-update --disable-sync --window-size=1280,1800"
+).split()
+ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
+EVIL = "<script>alert('x')</script>"
+
+
+def _in_ci() -> bool:
+    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
+
+
+def _require_browser() -> None:
+    problems = [p for p in (CHROMIUM, CHROMEDRIVER) if not Path(p).exists()]
+    try:
+        import selenium  # noqa: F401
+    except ImportError:
+        problems.append("the selenium package")
+    if problems:
+        msg = "browser tests need " + ", ".join(problems) + " (apt-get install chromium chromium-driver)"
+        if _in_ci():
+            pytest.fail(msg + "; CI is set, so this is an error, not a skip")
+        pytest.skip(msg)
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    """A reports directory with a run, a critic-less run, a comparison, a sweep and the paper report."""
+    root = tmp_path_factory.mktemp("site")
+    n = 1500
+    adp = synth_run("adp", n=n, label="adp")
+    adp.config["note"] = EVIL  # must show up as text, and must not run
+    dirs = [
+        write_run_dir(root / "runs", adp, "adp1"),
+        write_run_dir(root / "runs", synth_run("indipi", n=n, seed=1), "indipi1"),
+        write_run_dir(root / "runs", synth_run("proportional", n=n, seed=2, diverge_at=9.0), "prop1"),
+    ]
+    out = root / "reports"
+    pages = {
+        "run": report_runs(dirs[:1], out)[0],
+        "run_no_critic": report_runs(dirs[1:2], out)[0],
+        "comparison": report_runs(dirs, out)[0],
+        "sweep": report_sweep(write_sweep_dir(root, n=n), out),
+    }
+    runs = {
+        "sim1/adp": adp,
+        "sim1/indipi": synth_run("indipi", n=n),
+        "sim2/delta_bar=17.8": synth_run("adp", n=n),
+    }
+    claims = [
+        {"id": "C1", "claim": EVIL, "paper_shows": "x", "measured": "y", "reproduced": True, "note": ""}
+    ]
+    pages["paper"] = render_paper_report(runs, claims, out / "paper.html")
+    pages["index"] = build_index(out)
+    return pages
+
+
+@pytest.fixture(scope="module")
+def driver(tmp_path_factory):
+    _require_browser()
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = CHROMIUM
+    for flag in FLAGS:
+        opts.add_argument(flag)
+    opts.add_argument(f"--user-data-dir={tmp_path_factory.mktemp('chromium-profile')}")
+    opts.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
+    drv = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    drv.set_page_load_timeout(30)
+    yield drv
+    drv.quit()
+
+
+def _open(driver, page: Path) -> dict:
+    """Load a page; return its console errors, requests and figure boxes."""
+    driver.get_log("browser")  # drop earlier entries
+    driver.get_log("performance")
+    driver.get(page.as_uri())
+    driver.execute_script("return document.fonts ? document.fonts.ready : null")
+    console = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
+    requests = []
+    for entry in driver.get_log("performance"):
+        msg = json.loads(entry["message"])["message"]
+        if msg["method"] == "Network.requestWillBeSent":
+            requests.append(msg["params"]["request"]["url"])
+    state = driver.execute_script(
+        """
+        const main = document.querySelector('main.report');
+        const figs = [...document.querySelectorAll('figure.plot')].map(f => {
+          const el = f.querySelector('svg, img');
+          const r = el ? el.getBoundingClientRect() : {width: 0, height: 0};
+          return {id: f.id, kind: el ? el.tagName.toLowerCase() : null, w: r.width, h: r.height,
+                  note: !!f.querySelector('.note')};
+        });
+        return {title: document.title, expected: main ? Number(main.dataset.figures) : -1, figs: figs,
+                resources: performance.getEntriesByType('resource').map(e => e.name),
+                text: document.body.innerText};
+        """
+    )
+    return {"console": console, "requests": requests, **state}
+
+
+def _check_page(driver, page: Path, min_figures: int) -> dict:
+    got = _open(driver, page)
+    assert got["console"] == [], got["console"]
+    page_url = page.as_uri()
+    leaving = [u for u in got["requests"] if u != page_url and not u.startswith("data:")]
+    assert leaving == [], f"requests left the page: {leaving}"
+    assert all(r.startswith("data:") for r in got["resources"]), got["resources"]
+    drawn = [f for f in got["figs"] if f["kind"]]
+    assert len(drawn) == got["expected"] >= min_figures, got["figs"]
+    for f in drawn:
+        assert f["w"] > 100 and f["h"] > 50, f"figure {f['id']} not rendered: {f}"
+    assert all(f["note"] for f in got["figs"] if not f["kind"]), "a skipped figure says why"
+    return got
+
+
+def _screenshot(driver, name: str) -> Path:
+    ARTIFACTS.mkdir(exist_ok=True)
+    path = ARTIFACTS / f"{name}.png"
+    assert driver.save_screenshot(str(path)) and path.stat().st_size > 10_000
+    return path
+
+
+def test_run_page_in_browser(driver, site):
+    got = _check_page(driver, site["run"], min_figures=6)
+    assert EVIL in got["text"], "the config's <script> is displayed as text"
+    _screenshot(driver, "run_page")
+
+
+def test_run_page_without_critic_in_browser(driver, site):
+    got = _check_page(driver, site["run_no_critic"], min_figures=5)
+    assert any(f["id"] == "weights" and f["note"] for f in got["figs"])
+
+
+def test_comparison_page_in_browser(driver, site):
+    got = _check_page(driver, site["comparison"], min_figures=6)
+    assert "diverged at t = 9 s" in got["text"]
+    _screenshot(driver, "comparison_page")
+
+
+def test_sweep_page_in_browser(driver, site):
+    got = _check_page(driver, site["sweep"], min_figures=2)
+    assert "Failed and diverged runs" in got["text"]
+    _screenshot(driver, "sweep_page")
+
+
+def test_paper_report_in_browser(driver, site):
+    got = _check_page(driver, site["paper"], min_figures=5)
+    assert "Figure map" in got["text"] and EVIL in got["text"]
+
+
+def test_index_in_browser_and_its_links_resolve(driver, site):
+    _check_page(driver, site["index"], min_figures=0)
+    _screenshot(driver, "index")
+    links = driver.execute_script("return [...document.querySelectorAll('table.index a')].map(a => a.href)")
+    titles = driver.execute_script(
+        "return [...document.querySelectorAll('table.index a')].map(a => a.textContent)"
+    )
+    assert len(links) == 5
+    for href, title in zip(links, titles, strict=True):
+        driver.get(href)
+        assert driver.title == title, href
+        assert driver.execute_script("return !!document.querySelector('main.report')"), href
+
+
+@pytest.mark.parametrize("csp", [False, True])
+def test_the_checks_catch_a_page_that_reaches_out(driver, tmp_path, csp):
+    """The harness itself: an external image is caught (as a request, or as a CSP console error)."""
+    head = (
+        """<meta http-equiv="Content-Security-Policy" content="default-src 'none'; img-src data:">"""
+        if csp
+        else ""
+    )
+    page = tmp_path / "leaky.html"
+    page.write_text(
+        f"<!DOCTYPE html><html><head>{head}<title>x</title></head><body>"
+        '<main class="report" data-figures="0"><img src="http://127.0.0.1:9/x.png"></main></body></html>'
+    )
+    with pytest.raises(AssertionError):
+        _check_page(driver, page, min_figures=0)

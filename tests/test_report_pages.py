@@ -1,0 +1,192 @@
+"""Pages, index and the CLI-facing calls, on synthetic runs and synthetic run/sweep directories."""
+
+from __future__ import annotations
+
+import json
+import re
+import threading
+import time
+import urllib.request
+
+import pytest
+from report_synth import synth_run, write_run_dir, write_sweep_dir
+
+from icelab.report import (
+    build_index,
+    format_reports_table,
+    list_reports,
+    render_comparison_page,
+    render_paper_report,
+    render_run_page,
+    report,
+    report_runs,
+    report_sweep,
+)
+from icelab.report.index import read_page_meta
+from icelab.report.paper import FIGURE_MAP, RUN_KEYS
+from icelab.report.serve import make_server, url_of
+
+EVIL = "<script>alert('x')</script>"
+
+
+def _external_refs(html: str) -> list[str]:
+    """src/href values that are not data: URIs, fragments or relative .html links."""
+    refs = re.findall(r'\b(?:src|href)="([^"]*)"', html)
+    return [r for r in refs if not (r.startswith(("data:", "#")) or re.fullmatch(r"[\w./=-]+\.html", r))]
+
+
+def _paper_runs(n=200):
+    runs = {
+        "sim1/adp": synth_run("adp", n=n),
+        "sim1/indipi": synth_run("indipi", n=n),
+        "sim1/proportional": synth_run("proportional", n=n, diverge_at=1.0),
+    }
+    for db in (5.6, 17.8, 56.4):
+        runs[f"sim2/delta_bar={db}"] = synth_run("adp", n=n, delta_bar=db, experiment="sim2")
+    return runs
+
+
+def test_run_page_has_every_section_and_no_external_refs(tmp_path):
+    run = synth_run("adp")
+    page = render_run_page(run, {"run_id": "r1", "git_commit": "abc"}, tmp_path / "run.html")
+    html = page.read_text()
+    for fig_id in ("attitude", "rates", "rate-error", "effector-cost", "effectors", "weights"):
+        assert f'id="{fig_id}"' in html
+    assert html.count("<svg ") == 6
+    assert 'data-status="completed"' in html and "completed: 2.99 s simulated" in html
+    assert "rms_e_alpha_deg" in html and "abc" in html and "delta_bar: 5.6" in html
+    assert "default-src 'none'; img-src data:; style-src 'unsafe-inline'" in html
+    assert _external_refs(html) == []
+    assert "<script" not in html.lower()
+    meta = read_page_meta(page)
+    assert meta["kind"] == "run" and meta["experiment"] == "sim1" and meta["status"].startswith("completed")
+
+
+def test_non_adp_run_page_skips_critic_weights(tmp_path):
+    html = render_run_page(synth_run("indipi"), {}, tmp_path / "run.html").read_text()
+    assert "No critic weights" in html and html.count("<svg ") == 5
+
+
+def test_diverged_run_banner(tmp_path):
+    run = synth_run("proportional", diverge_at=1.25)
+    html = render_run_page(run, {}, tmp_path / "run.html").read_text()
+    assert 'class="banner bad" data-status="diverged"' in html
+    assert "diverged at t = 1.25 s: |p| &gt; 400 deg/s" in html
+
+
+def test_script_in_config_meta_and_label_is_shown_as_text(tmp_path):
+    run = synth_run("adp", label=EVIL)
+    run.config["experiment"] = EVIL
+    run.config["note"] = {"text": EVIL}
+    meta = {"run_id": "r<1>", "comment": EVIL, "overrides": [f"note={EVIL}"]}
+    html = render_run_page(run, meta, tmp_path / "run.html").read_text()
+    assert "<script" not in html.lower()
+    assert "&lt;script&gt;alert(" in html  # shown, as text, in config, provenance, title and banner
+    page = render_comparison_page([run, synth_run("indipi")], [meta, {}], tmp_path / "cmp.html")
+    assert "<script" not in page.read_text().lower()
+    claims = [
+        {"id": "C<1>", "claim": EVIL, "paper_shows": EVIL, "measured": EVIL, "reproduced": None, "note": EVIL}
+    ]
+    paper = render_paper_report({"sim1/adp": run}, claims, tmp_path / "paper.html").read_text()
+    assert "<script" not in paper.lower() and paper.count("&lt;script&gt;") >= 4
+
+
+def test_comparison_page_overlays_runs_and_lists_differences(tmp_path):
+    runs = [synth_run("adp"), synth_run("indipi", seed=1), synth_run("proportional", diverge_at=2.0)]
+    html = render_comparison_page(runs, None, tmp_path / "cmp.html").read_text()
+    assert html.count("<svg ") == 6
+    assert html.count('class="banner') == 3 and "1 diverged" in json.dumps(
+        read_page_meta(tmp_path / "cmp.html")
+    )
+    assert "controller.name" in html  # config differences
+    assert "<th>adp</th><th>indipi</th><th>proportional</th>" in html  # metrics side by side
+
+
+def test_report_runs_and_index(tmp_path):
+    runs_dir, out = tmp_path / "runs", tmp_path / "reports"
+    a = write_run_dir(runs_dir, synth_run("adp"), "a1", ["controller=adp"])
+    b = write_run_dir(runs_dir, synth_run("indipi"), "b2")
+    [single] = report_runs([a], out)
+    assert single.name == "run-a1.html"
+    assert "controller=adp" in single.read_text()  # overrides.yaml shown
+    [cmp] = report([a, b], out)
+    assert cmp.name == "compare-a1-b2.html"
+    index = (out / "index.html").read_text()
+    assert 'href="run-a1.html"' in index and 'href="compare-a1-b2.html"' in index
+    manifest = json.loads((out / "manifest.json").read_text())["reports"]
+    assert {e["path"] for e in manifest} == {"run-a1.html", "compare-a1-b2.html"}
+    listed = list_reports(out)
+    assert {e["kind"] for e in listed} == {"run", "comparison"}
+    table = format_reports_table(listed)
+    assert "comparison" in table and "run-a1.html" in table
+    single.unlink()
+    build_index(out)
+    assert [e["path"] for e in list_reports(out)] == ["compare-a1-b2.html"]
+    assert list_reports(tmp_path / "nothing") == [] and format_reports_table([]) == "no reports"
+
+
+def test_report_sweep_lists_failed_runs(tmp_path):
+    sweep = write_sweep_dir(tmp_path, n=200)
+    [page] = report([sweep], tmp_path / "reports")
+    html = page.read_text()
+    assert page.name == "sweep-sweep-delta_bar.html"
+    assert "Failed and diverged runs" in html and "t = 1.5 s" in html
+    assert 'id="metric-delta_bar"' in html and 'id="weights"' in html and html.count("<svg ") == 2
+    assert "delta_bar=56.4" in html  # weight overlay legend (text in the SVG)
+    assert read_page_meta(page)["status"] == "2 completed, 1 diverged"
+    (sweep / "summary.parquet").unlink()  # the CSV is enough
+    assert report_sweep(sweep, tmp_path / "reports").is_file()
+
+
+def test_paper_report_maps_every_figure_and_lists_claims(tmp_path):
+    claims = [
+        {"id": "C1", "claim": "weights converge", "paper_shows": "Fig. 17", "measured": "4 s",
+         "reproduced": True, "note": ""},
+        {"id": "C2", "claim": "proportional diverges", "paper_shows": "Fig. 14", "measured": "no",
+         "reproduced": False, "note": "n"},
+    ]  # fmt: skip
+    html = render_paper_report(_paper_runs(), claims, tmp_path / "paper.html").read_text()
+    assert [n for n, *_ in FIGURE_MAP] == list(range(6, 28))
+    for n in range(6, 28):
+        assert f"<td>Fig. {n}</td>" in html
+    assert "not run" not in html
+    assert 'class="yes">yes' in html and 'class="no">no' in html
+    assert "1 of 2 claims reproduced, 1 not reproduced, 0 undecided." in html
+    assert _external_refs(html) == []
+    partial = render_paper_report({"sim1/adp": synth_run("adp")}, [], tmp_path / "p2.html").read_text()
+    assert "not run: sim1/indipi" in partial and "No claims were checked" in partial
+    assert set(RUN_KEYS) == set(_paper_runs())
+
+
+def test_render_time_per_page_with_long_runs(tmp_path):
+    """A 50 s run at dt = 0.01 (5001 rows): each page well under the ~1-2 s budget on 2 cores."""
+    runs = [synth_run(c, n=5001, seed=i) for i, c in enumerate(("adp", "indipi", "proportional"))]
+    times = {}
+    for name, render in (
+        ("run", lambda: render_run_page(runs[0], {}, tmp_path / "run.html")),
+        ("comparison", lambda: render_comparison_page(runs, None, tmp_path / "cmp.html")),
+    ):
+        t0 = time.perf_counter()
+        render()
+        times[name] = time.perf_counter() - t0
+    print("render times (s):", {k: round(v, 2) for k, v in times.items()})
+    assert max(times.values()) < 6.0, times  # generous for a loaded CI machine; ~1 s here
+    assert (tmp_path / "cmp.html").stat().st_size < 3_000_000
+
+
+def test_serve_binds_localhost_and_serves_the_index(tmp_path):
+    server = make_server(tmp_path / "reports", port=0)  # builds the (empty) index first
+    assert server.server_address[0] == "127.0.0.1"
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        with urllib.request.urlopen(url_of(server), timeout=5) as resp:
+            assert resp.status == 200 and b"No reports yet" in resp.read()
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+def test_report_runs_needs_a_path():
+    with pytest.raises(ValueError):
+        report_runs([], "unused")
