@@ -60,13 +60,20 @@ def synth_run(
         keep = t <= diverge_at
         d = {k: v[keep] for k, v in d.items()}
         status, t_fail, reason = "diverged", float(diverge_at), "|p| > 400 deg/s"
-    metrics = {
-        "rms_e_alpha_deg": 0.05 * gain,
-        "rms_e_p_dps": 0.1 * gain,
-        "effector_cost_mean": float(np.mean(d["effector_cost"])),
-        "converged": controller == "adp" and diverge_at is None,
-        "t_converge_s": 4.2 if controller == "adp" else None,
+    critic = controller == "adp"
+    metrics = {  # names as icelab.sim.metrics writes them
+        "status": status,
         "t_fail_s": t_fail,
+        "rms_alpha_err_deg": 0.05 * gain,
+        "rms_mu_err_deg": 0.07 * gain,
+        "rms_p_err_dps": 0.1 * gain,
+        "effector_cost_integral": float(np.sum(d["effector_cost"]) * dt),
+        "n_effectors_active": 11 if critic else 3,
+        "effectors_active": list(schema.EFFECTORS[:3]),
+        "critic": critic,
+        "W_converged": critic and diverge_at is None,
+        "W_settle_time_s": 4.2 if critic else None,
+        "W_final": [float(d[f"W{i}"][-1]) for i in range(1, 8)] if critic else None,
     }
     config = {
         "experiment": experiment,
@@ -104,29 +111,38 @@ def write_run_dir(root: Path, run: RunResult, run_id: str, overrides: list[str] 
     return path
 
 
-def write_sweep_dir(root: Path, delta_bars=(5.6, 17.8, 56.4), n: int = 300) -> Path:
-    """A delta_bar sweep: run dirs under runs/, summary.parquet and summary.csv (params x metrics)."""
+def write_sweep_dir(root: Path, delta_bars=(5.6, 17.8, 56.4), n: int = 300, failed: bool = False) -> Path:
+    """A delta_bar sweep in the store's layout: runs in ``root/store/<run_id>/``, the sweep in
+    ``root/store/sweeps/<id>/`` (sweep.yaml, summary.parquet/csv with ``m.``-prefixed metrics).
+    ``failed=True`` adds a job whose run failed without a time series."""
     import pandas as pd
 
-    sweep = root / "sweep-delta_bar"
-    rows = []
+    store = root / "store"
+    sweep = store / "sweeps" / "20240501-120000-sim2-abc123"
+    sweep.mkdir(parents=True)
+    rows, jobs = [], []
     for i, db in enumerate(delta_bars):
         diverge = 1.5 if db > 50 else None
         run = synth_run("adp", n=n, delta_bar=db, diverge_at=diverge, experiment="sim2", seed=i)
-        run_id = f"r{i:03d}"
-        write_run_dir(sweep / "runs", run, run_id, [f"controller.adp.delta_bar={db}"])
-        rows.append(
-            {
-                "run_id": run_id,
-                "controller.adp.delta_bar": db,
-                "status": run.status,
-                **{k: v for k, v in run.metrics.items()},
-            }
-        )
+        run_id = f"sim2-adp-{i:010d}"
+        ov = [f"controller.adp.delta_bar={db}"]
+        write_run_dir(store, run, run_id, ov)
+        jobs.append({"overrides": ov, "run_id": run_id})
+        scalar = {f"m.{k}": v for k, v in run.metrics.items() if not isinstance(v, list | type(None))}
+        rows.append({"run_id": run_id, "status": run.status, "reason": run.reason, **ov_row(ov), **scalar})
+    if failed:
+        rows.append({"run_id": "sim2-adp-failed", "status": "failed", "reason": "ValueError: boom",
+                     "controller.adp.delta_bar": 99.0})  # fmt: skip
     frame = pd.DataFrame(rows)
+    # the store writes mixed-type columns as text: booleans with gaps arrive as "True"/"False"
+    frame["m.W_converged"] = frame["m.W_converged"].map(lambda v: None if v is None or v != v else str(v))
     frame.to_parquet(sweep / "summary.parquet")
     frame.to_csv(sweep / "summary.csv", index=False)
-    (sweep / "meta.json").write_text(
-        json.dumps({"experiment": "sim2", "params": ["controller.adp.delta_bar"]})
-    )
+    definition = {"experiment": "sim2", "overrides": ["controller.adp.delta_bar=5.6,17.8,56.4"],
+                  "created": "2024-05-01T12:00:00+0000", "n_jobs": len(jobs), "jobs": jobs}  # fmt: skip
+    (sweep / "sweep.yaml").write_text(yaml.safe_dump(definition, sort_keys=False))
     return sweep
+
+
+def ov_row(overrides: list[str]) -> dict:
+    return {k: float(v) for k, _, v in (o.partition("=") for o in overrides)}

@@ -66,9 +66,9 @@ def site(tmp_path_factory):
         "sweep": report_sweep(write_sweep_dir(root, n=n), out),
     }
     runs = {
-        "sim1/adp": adp,
-        "sim1/indipi": synth_run("indipi", n=n),
-        "sim2/delta_bar=17.8": synth_run("adp", n=n),
+        "sim1_adp": adp,
+        "sim1_indipi": synth_run("indipi", n=n),
+        "sim2_db17.8": synth_run("adp", n=n),
     }
     claims = [
         {"id": "C1", "claim": EVIL, "paper_shows": "x", "measured": "y", "reproduced": True, "note": ""}

@@ -37,12 +37,12 @@ def _external_refs(html: str) -> list[str]:
 
 def _paper_runs(n=200):
     runs = {
-        "sim1/adp": synth_run("adp", n=n),
-        "sim1/indipi": synth_run("indipi", n=n),
-        "sim1/proportional": synth_run("proportional", n=n, diverge_at=1.0),
+        "sim1_adp": synth_run("adp", n=n),
+        "sim1_indipi": synth_run("indipi", n=n),
+        "sim1_proportional": synth_run("proportional", n=n, diverge_at=1.0),
     }
     for db in (5.6, 17.8, 56.4):
-        runs[f"sim2/delta_bar={db}"] = synth_run("adp", n=n, delta_bar=db, experiment="sim2")
+        runs[f"sim2_db{db}"] = synth_run("adp", n=n, delta_bar=db, experiment="sim2")
     return runs
 
 
@@ -53,8 +53,8 @@ def test_run_page_has_every_section_and_no_external_refs(tmp_path):
     for fig_id in ("attitude", "rates", "rate-error", "effector-cost", "effectors", "weights"):
         assert f'id="{fig_id}"' in html
     assert html.count("<svg ") == 6
-    assert 'data-status="completed"' in html and "completed: 2.99 s simulated" in html
-    assert "rms_e_alpha_deg" in html and "abc" in html and "delta_bar: 5.6" in html
+    assert 'data-status="completed"' in html and "completed: 3 s simulated" in html
+    assert "rms_alpha_err_deg" in html and "abc" in html and "delta_bar: 5.6" in html
     assert "default-src 'none'; img-src data:; style-src 'unsafe-inline'" in html
     assert _external_refs(html) == []
     assert "<script" not in html.lower()
@@ -87,7 +87,7 @@ def test_script_in_config_meta_and_label_is_shown_as_text(tmp_path):
     claims = [
         {"id": "C<1>", "claim": EVIL, "paper_shows": EVIL, "measured": EVIL, "reproduced": None, "note": EVIL}
     ]
-    paper = render_paper_report({"sim1/adp": run}, claims, tmp_path / "paper.html").read_text()
+    paper = render_paper_report({"sim1_adp": run}, claims, tmp_path / "paper.html").read_text()
     assert "<script" not in paper.lower() and paper.count("&lt;script&gt;") >= 4
 
 
@@ -126,16 +126,28 @@ def test_report_runs_and_index(tmp_path):
 
 
 def test_report_sweep_lists_failed_runs(tmp_path):
-    sweep = write_sweep_dir(tmp_path, n=200)
+    sweep = write_sweep_dir(tmp_path, n=200, failed=True)
     [page] = report([sweep], tmp_path / "reports")
     html = page.read_text()
-    assert page.name == "sweep-sweep-delta_bar.html"
-    assert "Failed and diverged runs" in html and "t = 1.5 s" in html
+    assert page.name == "sweep-20240501-120000-sim2-abc123.html"
+    assert "Failed and diverged runs" in html and "t = 1.5 s" in html and "ValueError: boom" in html
     assert 'id="metric-delta_bar"' in html and 'id="weights"' in html and html.count("<svg ") == 2
-    assert "delta_bar=56.4" in html  # weight overlay legend (text in the SVG)
-    assert read_page_meta(page)["status"] == "2 completed, 1 diverged"
+    assert "delta_bar=56.4" in html  # weight overlay legend (text in the SVG): runs found in the store
+    assert "<th>W_converged</th>" in html and "m.W_converged" not in html
+    assert "n_jobs" in html and "sim2-adp-0000000000" in html
+    assert read_page_meta(page)["status"] == "2 completed, 1 diverged, 1 failed"
     (sweep / "summary.parquet").unlink()  # the CSV is enough
     assert report_sweep(sweep, tmp_path / "reports").is_file()
+
+
+def test_failed_run_without_time_series(tmp_path):
+    from icelab.result import RunResult
+
+    run = RunResult(data={}, status="failed", reason="ValueError: bad config", config={"experiment": "x"})
+    html = render_run_page(run, {"run_id": "f1"}, tmp_path / "f.html").read_text()
+    assert "failed: ValueError: bad config" in html and html.count("No time series stored") == 6
+    cmp = render_comparison_page([run, synth_run("adp")], None, tmp_path / "c.html").read_text()
+    assert cmp.count("<svg ") == 6  # the run with data is plotted
 
 
 def test_paper_report_maps_every_figure_and_lists_claims(tmp_path):
@@ -149,13 +161,18 @@ def test_paper_report_maps_every_figure_and_lists_claims(tmp_path):
     assert [n for n, *_ in FIGURE_MAP] == list(range(6, 28))
     for n in range(6, 28):
         assert f"<td>Fig. {n}</td>" in html
-    assert "not run" not in html
+    assert "not run:" not in html
     assert 'class="yes">yes' in html and 'class="no">no' in html
-    assert "1 of 2 claims reproduced, 1 not reproduced, 0 undecided." in html
+    assert "1 of 2 claims reproduced, 1 not reproduced, 0 not run." in html
     assert _external_refs(html) == []
-    partial = render_paper_report({"sim1/adp": synth_run("adp")}, [], tmp_path / "p2.html").read_text()
-    assert "not run: sim1/indipi" in partial and "No claims were checked" in partial
+    partial = render_paper_report({"sim1_adp": synth_run("adp")}, [], tmp_path / "p2.html").read_text()
+    assert "not run: sim1_indipi" in partial and "No claims were checked" in partial
     assert set(RUN_KEYS) == set(_paper_runs())
+
+
+def test_paper_run_keys_match_the_claims_check():
+    claims = pytest.importorskip("icelab.claims")
+    assert set(RUN_KEYS) == set(claims.RUNS)
 
 
 def test_render_time_per_page_with_long_runs(tmp_path):

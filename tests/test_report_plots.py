@@ -154,13 +154,26 @@ def test_figure_html_svg_or_png_fallback(trio):
 def test_metrics_vs_param_marks_failed_runs(tmp_path):
     from report_synth import write_sweep_dir
 
-    summary = read_summary(write_sweep_dir(tmp_path, n=100))
+    summary = read_summary(write_sweep_dir(tmp_path, n=100, failed=True))
     params, metrics = sweep.split_columns(summary)
     assert params == ["controller.adp.delta_bar"]
-    assert "run_id" not in metrics and "status" not in metrics and "rms_e_p_dps" in metrics
+    assert "run_id" not in metrics and "status" not in metrics and "reason" not in metrics
+    assert "m.rms_p_err_dps" in metrics
     head = sweep.headline_metrics(summary, metrics)
-    assert head[0] == "converged" and "t_fail_s" in head
+    assert [sweep.metric_name(h) for h in head] == [
+        "W_converged", "W_settle_time_s", "t_fail_s", "effector_cost_integral",
+        "rms_alpha_err_deg", "rms_mu_err_deg", "n_effectors_active",
+    ]  # fmt: skip
     fig = sweep.plot_metrics_vs_param(summary, params[0], head)
     assert "diverged / failed" in _legend_labels(fig)
-    assert fig.axes[0].get_xscale() == "log"  # 5.6 .. 56.4 spans a decade
-    assert any("(s)" in ax.get_ylabel() for ax in fig.axes)
+    assert fig.axes[0].get_xscale() == "log"  # 5.6 .. 99 spans a decade
+    assert [t.get_text() for t in fig.axes[0].get_yticklabels()] == ["no", "yes"]  # "True"/"False" text
+    assert fig.axes[0].get_title() == "W_converged" and fig.axes[2].get_ylabel() == "t_fail_s (s)"
+
+
+def test_split_columns_without_prefix():
+    import pandas as pd
+
+    frame = pd.DataFrame({"run_id": ["a"], "sim.dt_s": [0.01], "status": ["completed"], "rms": [1.0]})
+    assert sweep.split_columns(frame) == (["sim.dt_s"], ["rms"])
+    assert sweep.split_columns(frame, params=["rms"]) == (["rms"], ["sim.dt_s"])

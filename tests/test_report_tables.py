@@ -25,7 +25,11 @@ def test_format_value():
 def test_status_info_and_summary():
     ok = synth_run("adp", n=101)
     bad = synth_run("proportional", diverge_at=0.5)
-    assert tables.status_info(ok) == {"status": "completed", "text": "completed: 1 s simulated", "css": "ok"}
+    assert tables.status_info(ok) == {
+        "status": "completed",
+        "text": "completed: 1.01 s simulated",
+        "css": "ok",
+    }
     info = tables.status_info(bad)
     assert info["css"] == "bad" and info["text"] == "diverged at t = 0.5 s: |p| > 400 deg/s"
     assert tables.status_summary([ok, bad, ok]) == "2 completed, 1 diverged"
@@ -39,12 +43,12 @@ def test_metrics_table_side_by_side():
     frame = tables.metrics_table([a, b])
     assert list(frame.columns) == ["adp", "indipi"]
     assert frame.loc["only_in_b", "adp"] is None and frame.loc["only_in_b", "indipi"] == 1.0
-    assert frame.loc["converged", "adp"] is True
+    assert frame.loc["W_converged", "adp"] is True
     same = tables.metrics_table([a, synth_run("adp")])
     assert list(same.columns) == ["adp", "adp (2)"]
     rows = tables.table_rows(frame)
     assert rows["header"] == ["metric", "adp", "indipi"]
-    assert ["converged", "yes", "no"] in rows["rows"]
+    assert ["W_converged", "yes", "no"] in rows["rows"]
 
 
 def test_flatten_config_yaml_and_diff():

@@ -20,7 +20,7 @@ from icelab.report.index import build_index
 from icelab.report.pages import render_comparison_page, render_run_page, render_sweep_page
 from icelab.result import RunResult
 
-SUMMARY_FILES = ("summary.parquet", "summary.csv")
+SWEEP_FILES = ("sweep.yaml", "summary.parquet", "summary.csv")
 
 
 def _read_json(path: Path) -> dict[str, Any]:
@@ -92,7 +92,7 @@ def report_runs(paths: Sequence[str | Path], out_dir: str | Path = "reports") ->
 
 
 def is_sweep_dir(path: str | Path) -> bool:
-    return any((Path(path) / f).is_file() for f in SUMMARY_FILES)
+    return any((Path(path) / f).is_file() for f in SWEEP_FILES)
 
 
 def read_summary(sweep_dir: str | Path) -> pd.DataFrame:
@@ -101,29 +101,49 @@ def read_summary(sweep_dir: str | Path) -> pd.DataFrame:
         return pd.read_parquet(sweep_dir / "summary.parquet")
     if (sweep_dir / "summary.csv").is_file():
         return pd.read_csv(sweep_dir / "summary.csv")
+    if (sweep_dir / "sweep.yaml").is_file():
+        return pd.DataFrame({"run_id": [], "status": []})  # defined, no run finished yet
     raise FileNotFoundError(f"{sweep_dir}: no summary.parquet or summary.csv (is this a sweep directory?)")
 
 
+def _run_dir_candidates(sweep_dir: Path, run_id: str) -> list[Path]:
+    """Where a sweep's run may live: the store keeps runs in ``<root>/<run_id>`` beside ``<root>/sweeps/``."""
+    return [sweep_dir / run_id, sweep_dir / "runs" / run_id, sweep_dir.parent.parent / run_id]
+
+
 def sweep_runs(sweep_dir: str | Path, summary: pd.DataFrame) -> dict[str, RunResult]:
-    """Runs of a sweep keyed by run_id: the summary's run_dir column, else every run dir below it."""
+    """Runs of a sweep keyed by run_id (missing or data-less runs are left out)."""
     sweep_dir = Path(sweep_dir)
     if "run_dir" in summary:
         dirs = [sweep_dir / str(d) for d in summary["run_dir"] if isinstance(d, str)]
+    elif "run_id" in summary:
+        dirs = [
+            next((c for c in _run_dir_candidates(sweep_dir, str(rid)) if (c / "status.json").is_file()), None)
+            for rid in summary["run_id"]
+        ]
     else:
         dirs = [p.parent for p in sorted(sweep_dir.rglob("timeseries.parquet"))]
     runs = {}
     for d in dirs:
-        if (d / "timeseries.parquet").is_file():
+        if d is not None and (d / "timeseries.parquet").is_file():
             run, meta = load_run_dir(d)
             runs[str(meta["run_id"])] = run
     return runs
+
+
+def read_sweep_meta(sweep_dir: str | Path) -> dict[str, Any]:
+    """The sweep's definition: sweep.yaml (the store), else meta.json / sweep.json."""
+    sweep_dir = Path(sweep_dir)
+    if (sweep_dir / "sweep.yaml").is_file():
+        return yaml.safe_load((sweep_dir / "sweep.yaml").read_text(encoding="utf-8")) or {}
+    return _read_json(sweep_dir / "meta.json") or _read_json(sweep_dir / "sweep.json")
 
 
 def report_sweep(sweep_dir: str | Path, out_dir: str | Path = "reports") -> Path:
     """``out_dir/sweep-<name>.html`` from a sweep directory; rebuilds the index. Returns the page."""
     sweep_dir = Path(sweep_dir)
     summary = read_summary(sweep_dir)
-    meta = _read_json(sweep_dir / "meta.json") or _read_json(sweep_dir / "sweep.json")
+    meta = read_sweep_meta(sweep_dir)
     meta.setdefault("name", sweep_dir.name)
     params = meta.get("params")
     page = render_sweep_page(

@@ -108,11 +108,20 @@ def run_label(run: RunResult, index: int = 0) -> str:
     return str(ctrl) if ctrl else f"run {index + 1}"
 
 
-def run_color(run: RunResult, index: int) -> str:
-    """Controller colour when the label names a known controller, else the cycle."""
+def controller_of(run: RunResult) -> str:
+    """The controller name: a label that names a known controller, else config controller.name."""
+    if run.label.lower() in CONTROLLER_COLORS:
+        return run.label.lower()
     ctrl = (run.config.get("controller") or {}).get("name") if isinstance(run.config, dict) else None
-    key = (run.label or ctrl or "").lower()
-    return CONTROLLER_COLORS.get(key, CYCLE[index % len(CYCLE)])
+    return str(ctrl or "").lower()
+
+
+def run_colors(runs: Sequence[RunResult]) -> list[str]:
+    """The paper's controller colours when every run has a different known controller, else a cycle."""
+    ctrls = [controller_of(r) for r in runs]
+    if len(set(ctrls)) == len(ctrls) and all(c in CONTROLLER_COLORS for c in ctrls):
+        return [CONTROLLER_COLORS[c] for c in ctrls]
+    return [CYCLE[i % len(CYCLE)] for i in range(len(runs))]
 
 
 def mpl_text(text: str) -> str:

@@ -31,6 +31,7 @@ RUN_FIGURES = (
      "Critic NN weights W1..W7 and the smallest eigenvalue of P.", "Figs. 17, 25-27"),
 )  # fmt: skip
 NO_CRITIC = "No critic weights: this controller has no critic (W1..W7 are NaN)."
+NO_DATA = "No time series stored: the run failed before producing data (see the status above)."
 
 
 def experiment_of(runs: Sequence[RunResult]) -> str:
@@ -55,9 +56,15 @@ def overrides_text(meta: Mapping[str, Any] | None) -> str:
 def time_series_figures(runs: Sequence[RunResult], ids: Sequence[str] | None = None) -> list[dict[str, Any]]:
     """The run-page figures for one run or several overlaid (critic weights skipped when absent)."""
     items = []
-    arg: RunResult | list[RunResult] = runs[0] if len(runs) == 1 else list(runs)
+    shown = [r for r in runs if tables.has_data(r)]
+    arg: RunResult | list[RunResult] = shown[0] if len(shown) == 1 else shown
     for fig_id, title, fn, caption, paper in RUN_FIGURES:
-        if ids is None or fig_id in ids:
+        if ids is not None and fig_id not in ids:
+            continue
+        if not shown:
+            item = {"id": fig_id, "title": title, "caption": caption, "paper": paper, "html": None}
+            items.append({**item, "note": NO_DATA})
+        else:
             items.append(figure_item(fig_id, title, lambda fn=fn: fn(arg), caption, paper, note=NO_CRITIC))
     return items
 
@@ -193,7 +200,7 @@ def render_sweep_page(
     )
     header_cols = (["run_id"] if "run_id" in summary else []) + params + ["status"] + metrics
     table = {
-        "header": header_cols,
+        "header": [sweep.metric_name(c) for c in header_cols],
         "rows": [
             {"cells": [tables.format_value(r.get(c, s if c == "status" else None)) for c in header_cols],
              "bad": s != "completed"}
@@ -219,13 +226,13 @@ def render_sweep_page(
         params=params,
         summary=table,
         figures=figures,
-        provenance=tables.provenance_rows(meta),
+        provenance=tables.provenance_rows({k: v for k, v in meta.items() if k != "jobs"}),
         **kw,
     )
 
 
 def _fail_detail(row: Mapping[str, Any], run: RunResult | None) -> str:
-    t_fail = row.get("t_fail_s", run.t_fail_s if run else None)
+    t_fail = row.get("m.t_fail_s", row.get("t_fail_s", run.t_fail_s if run else None))
     reason = row.get("reason") or (run.reason if run else "")
     at = f"t = {tables.format_value(t_fail)} s" if t_fail is not None and t_fail == t_fail else ""
     return "; ".join(x for x in (at, str(reason or "")) if x) or "-"

@@ -15,11 +15,12 @@ from matplotlib.figure import Figure
 
 from icelab.report import plots, tables
 from icelab.report.html import figure_item, write_page
-from icelab.report.pages import NO_CRITIC, banner
+from icelab.report.pages import NO_CRITIC, NO_DATA, banner
 from icelab.result import RunResult
 
-SIM1_ADP, SIM1_INDIPI, SIM1_PROP = "sim1/adp", "sim1/indipi", "sim1/proportional"
-SIM2_LOW, SIM2_MID, SIM2_HIGH = "sim2/delta_bar=5.6", "sim2/delta_bar=17.8", "sim2/delta_bar=56.4"
+# The same names as icelab.claims.RUNS (a test keeps them in step).
+SIM1_ADP, SIM1_INDIPI, SIM1_PROP = "sim1_adp", "sim1_indipi", "sim1_proportional"
+SIM2_LOW, SIM2_MID, SIM2_HIGH = "sim2_db5.6", "sim2_db17.8", "sim2_db56.4"
 RUN_KEYS = (SIM1_ADP, SIM1_INDIPI, SIM1_PROP, SIM2_LOW, SIM2_MID, SIM2_HIGH)
 LABELS = {
     SIM1_ADP: "ADP",
@@ -112,7 +113,7 @@ FIGURE_MAP = (
     (26, "Critic NN weights, delta_bar = 5.6", "sim2-weights-low", ""),
     (27, "Critic NN weights, delta_bar = 56.4", "sim2-weights-high", ""),
 )
-VERDICT = {True: ("yes", "yes"), False: ("no", "no"), None: ("undecided", "unknown")}
+VERDICT = {True: ("yes", "yes"), False: ("no", "no"), None: ("not run", "unknown")}
 
 
 def _labelled(runs: Mapping[str, RunResult], keys: Sequence[str]) -> list[RunResult]:
@@ -126,7 +127,10 @@ def _figure(runs: Mapping[str, RunResult], spec: Spec) -> dict[str, Any]:
     if missing:
         item = {"id": spec.id, "title": spec.title, "caption": spec.caption, "paper": papers, "html": None}
         return {**item, "note": "Not run: " + ", ".join(missing), "missing": missing}
-    sel = _labelled(runs, spec.keys)
+    sel = [r for r in _labelled(runs, spec.keys) if tables.has_data(r)]
+    if not sel:
+        item = {"id": spec.id, "title": spec.title, "caption": spec.caption, "paper": papers, "html": None}
+        return {**item, "note": NO_DATA, "missing": []}
     arg = sel[0] if len(sel) == 1 else sel
     item = figure_item(spec.id, spec.title, lambda: spec.plot(arg), spec.caption, papers, note=NO_CRITIC)
     return {**item, "missing": []}
@@ -147,7 +151,7 @@ def claim_rows(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 def claims_summary(claims: Sequence[Mapping[str, Any]]) -> str:
     vals = [c.get("reproduced") for c in claims]
     yes, no = vals.count(True), vals.count(False)
-    return f"{yes} of {len(vals)} claims reproduced, {no} not reproduced, {len(vals) - yes - no} undecided."
+    return f"{yes} of {len(vals)} claims reproduced, {no} not reproduced, {len(vals) - yes - no} not run."
 
 
 def render_paper_report(
@@ -159,9 +163,9 @@ def render_paper_report(
 ) -> Path:
     """One page: run banners, claims table, figure map (paper Fig. N -> ours), metrics and our figures.
 
-    ``runs`` keys: ``RUN_KEYS`` (``sim1/adp``, ``sim1/indipi``, ``sim1/proportional``,
-    ``sim2/delta_bar=5.6``, ``sim2/delta_bar=17.8``, ``sim2/delta_bar=56.4``); extra keys appear in
-    the banners and metrics only. Claim dicts: ``id, claim, paper_shows, measured, reproduced, note``.
+    ``runs`` keys: ``RUN_KEYS`` (``sim1_adp``, ``sim1_indipi``, ``sim1_proportional``, ``sim2_db5.6``,
+    ``sim2_db17.8``, ``sim2_db56.4``, as in ``icelab.claims.RUNS``); extra keys appear in the banners
+    and metrics only. Claim dicts: ``id, claim, paper_shows, measured, reproduced, note``.
     """
     sections = [
         {"id": sid, "title": title, "text": "", "figures": [_figure(runs, spec) for spec in specs]}

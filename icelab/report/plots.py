@@ -22,7 +22,7 @@ from icelab.report.figures import (
     mark_failure,
     mpl_text,
     new_figure,
-    run_color,
+    run_colors,
     run_label,
     styled,
     title_and_legend,
@@ -50,9 +50,10 @@ def _line(ax, run: RunResult, column: str, **style) -> None:
         ax.plot(*decimate(run.t, run[column]), **style)
 
 
-def _run_style(run: RunResult, i: int, n: int) -> dict:
-    """Colour and label of run i of n; the first run is drawn on top (the paper's ADP)."""
-    return {"color": run_color(run, i), "label": mpl_text(run_label(run, i)), "zorder": 3 + n - i}
+def _run_style(runs: Sequence[RunResult], i: int) -> dict:
+    """Colour and label of run i; the first run is drawn on top (the paper's ADP)."""
+    color = run_colors(runs)[i]
+    return {"color": color, "label": mpl_text(run_label(runs[i], i)), "zorder": 3 + len(runs) - i}
 
 
 def _finish(ax, ylabel: str, title: str, xlabel: bool = True) -> None:
@@ -71,7 +72,7 @@ def _tracking_panels(runs: Runs, panels, suptitle: str) -> Figure:
         ax = axes[k]
         shared = all(_same(runs[0], r, cmd) for r in runs if cmd in r.data)
         for i, run in enumerate(runs):
-            style = _run_style(run, i, len(runs))
+            style = _run_style(runs, i)
             _line(ax, run, col, **style)
             if cmd in run.data and shared and i == 0:
                 _line(ax, run, cmd, **COMMAND_STYLE, label="command", zorder=10)
@@ -115,7 +116,7 @@ def plot_rate_error(runs: Runs) -> Figure:
         ax = axes[k]
         for i, run in enumerate(runs):
             if col in run.data and cmd in run.data:
-                style = _run_style(run, i, len(runs))
+                style = _run_style(runs, i)
                 ax.plot(*decimate(run.t, run[col] - run[cmd]), **style)
                 mark_failure(ax, run, style["color"], style["label"] if len(runs) > 1 else "")
         ax.axhline(0.0, color="black", linewidth=0.6)
@@ -132,7 +133,7 @@ def plot_effector_cost(runs: Runs) -> Figure:
     fig = new_figure(9.0, 3.0)
     ax = fig.subplots()
     for i, run in enumerate(runs):
-        style = _run_style(run, i, len(runs))
+        style = _run_style(runs, i)
         _line(ax, run, "effector_cost", **style)
         mark_failure(ax, run, style["color"], style["label"] if len(runs) > 1 else "")
     units = _delta_units(runs[0])
@@ -154,7 +155,7 @@ def plot_signal(runs: Runs, column: str, command: str | None = None, title: str 
     fig = new_figure(9.0, 2.8)
     ax = fig.subplots()
     for i, run in enumerate(runs):
-        style = _run_style(run, i, len(runs))
+        style = _run_style(runs, i)
         _line(ax, run, column, **style)
         mark_failure(ax, run, style["color"], style["label"] if len(runs) > 1 else "")
     if command and command in runs[0].data:
@@ -198,7 +199,7 @@ def plot_effectors(runs: Runs, commands: bool = False, zoom: bool = False) -> Fi
         lo, hi = schema.EFFECTOR_MIN_DEG[k], schema.EFFECTOR_MAX_DEG[k]
         col, cmd = schema.TS_DELTA[k], schema.TS_DELTA_CMD[k]
         for i, run in enumerate(runs):
-            style = _run_style(run, i, len(runs))
+            style = _run_style(runs, i)
             _line(ax, run, col, **style)
             if commands:
                 _line(ax, run, cmd, color=style["color"], linestyle="--", linewidth=0.8, label="command")
@@ -246,7 +247,7 @@ def plot_critic_weights(runs: Runs) -> Figure | None:
     for k, col in enumerate(cols):
         ax = axes[k]
         for i, run in enumerate(runs):
-            style = _run_style(run, i, len(runs))
+            style = _run_style(runs, i)
             _line(ax, run, col, **style)
             mark_failure(ax, run, style["color"], style["label"])
         ylabel = col + " (-)" if col != "lambda_min_P" else r"$\lambda_{min}(P)$ (-)"

@@ -16,23 +16,52 @@ from matplotlib.figure import Figure
 from icelab.report.figures import fit, mpl_text, new_figure, styled, title_and_legend
 
 ID_COLUMNS = ("run_id", "run_dir", "path", "label", "status", "reason", "error", "hash", "config_hash")
-# Preferred order of headline metrics: a metric whose name contains an earlier key comes first.
+METRIC_PREFIX = "m."  # the store's summary prefixes metric columns: m.W_converged, m.t_fail_s, ...
+# Headline metrics, in this order, when the summary has them (icelab.sim.metrics names).
+HEADLINE = (
+    "W_converged",
+    "W_settle_time_s",
+    "t_fail_s",
+    "effector_cost_integral",
+    "W_max_abs",
+    "rms_alpha_err_deg",
+    "rms_mu_err_deg",
+    "n_effectors_active",
+)
+# Otherwise: a metric whose name contains an earlier key comes first.
 HEADLINE_KEYS = ("converge", "fail", "diverge", "effector_cost", "rms", "max")
 
 
+def metric_name(column: str) -> str:
+    """Display name of a summary column (the ``m.`` prefix dropped)."""
+    return column[len(METRIC_PREFIX) :] if column.startswith(METRIC_PREFIX) else column
+
+
 def split_columns(summary: pd.DataFrame, params: Sequence[str] | None = None) -> tuple[list[str], list[str]]:
-    """(param columns, metric columns). Params: given, else the dotted override keys (``a.b``)."""
+    """(param columns, metric columns) of a sweep summary.
+
+    With the store's ``m.`` prefix: metrics are the prefixed columns, params every other non-id
+    column. Without it: params are the dotted override keys (``a.b``), metrics the rest.
+    """
     cols = [str(c) for c in summary.columns]
+    prefixed = [c for c in cols if c.startswith(METRIC_PREFIX)]
     if params is None:
-        params = [c for c in cols if "." in c and c not in ID_COLUMNS]
+        if prefixed:
+            params = [c for c in cols if c not in prefixed and c not in ID_COLUMNS]
+        else:
+            params = [c for c in cols if "." in c and c not in ID_COLUMNS]
     params = [p for p in params if p in cols]
-    metrics = [c for c in cols if c not in params and c not in ID_COLUMNS]
-    return params, metrics
+    metrics = prefixed or [c for c in cols if c not in params and c not in ID_COLUMNS]
+    return params, [m for m in metrics if m not in params]
 
 
 def headline_metrics(summary: pd.DataFrame, metrics: Sequence[str], limit: int = 8) -> list[str]:
-    """Plottable metrics (numeric or boolean, not all missing), headline ones first."""
+    """Plottable metrics (numeric or boolean, not all missing): the HEADLINE ones, else by keyword."""
     plottable = [m for m in metrics if _numeric(summary[m]).notna().any()]
+    by_name = {metric_name(m): m for m in plottable}
+    chosen = [by_name[h] for h in HEADLINE if h in by_name]
+    if chosen:
+        return chosen[:limit]
 
     def rank(name: str) -> int:
         return next((i for i, key in enumerate(HEADLINE_KEYS) if key in name), len(HEADLINE_KEYS))
@@ -40,10 +69,37 @@ def headline_metrics(summary: pd.DataFrame, metrics: Sequence[str], limit: int =
     return sorted(plottable, key=rank)[:limit]
 
 
+_BOOL_TEXT = {"true": 1.0, "false": 0.0}
+
+
+def _to_float(v: object) -> float:
+    if v is None or isinstance(v, bool | np.bool_):
+        return np.nan if v is None else float(v)
+    if isinstance(v, str):
+        if v.lower() in _BOOL_TEXT:
+            return _BOOL_TEXT[v.lower()]
+        try:
+            return float(v)
+        except ValueError:
+            return np.nan
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return np.nan
+
+
 def _numeric(values: pd.Series) -> pd.Series:
-    if values.dtype == bool or all(isinstance(v, bool | np.bool_) or v is None for v in values):
-        return values.map(lambda v: float(v) if v is not None else np.nan)
-    return pd.to_numeric(values, errors="coerce")
+    """Numbers, booleans (also as the text 'True'/'False', as the store writes mixed columns) -> float."""
+    if pd.api.types.is_numeric_dtype(values) and values.dtype != bool:
+        return values.astype(float)
+    return values.map(_to_float).astype(float)
+
+
+def _is_bool(values: pd.Series) -> bool:
+    vals = [v for v in values if v is not None and not (isinstance(v, float) and np.isnan(v))]
+    return bool(vals) and all(
+        isinstance(v, bool | np.bool_) or (isinstance(v, str) and v.lower() in _BOOL_TEXT) for v in vals
+    )
 
 
 @styled
@@ -73,8 +129,8 @@ def plot_metrics_vs_param(
         ax.plot(x[ok], y[ok], "o", color="#1f77b4", label="completed")
         if (~ok).any():
             ax.plot(x[~ok], y[~ok], "x", color="#b00020", markersize=9, mew=2, label="diverged / failed")
-        ax.set_title(mpl_text(metric))
-        ax.set_ylabel(mpl_text(_unit_label(metric)))
+        ax.set_title(mpl_text(metric_name(metric)))
+        ax.set_ylabel(mpl_text(_unit_label(metric_name(metric))))
         ax.set_xlabel(mpl_text(param))
         if ticks is not None:
             ax.set_xticks(range(len(ticks)), [mpl_text(t) for t in ticks])
@@ -103,10 +159,6 @@ def _x_values(values: pd.Series) -> tuple[np.ndarray, list[str] | None]:
 def _log_x(x: np.ndarray) -> bool:
     finite = x[np.isfinite(x)]
     return finite.size > 1 and finite.min() > 0 and finite.max() / finite.min() >= 8
-
-
-def _is_bool(values: pd.Series) -> bool:
-    return values.dtype == bool or all(isinstance(v, bool | np.bool_) or v is None for v in values)
 
 
 def _unit_label(metric: str) -> str:

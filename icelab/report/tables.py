@@ -40,15 +40,27 @@ def format_value(value: Any, digits: int = 4) -> str:
 
 def status_info(run: RunResult) -> dict[str, str]:
     """Banner data: ``status``, a one-line ``text`` and a CSS class (ok / bad)."""
-    t_end = float(run.t[-1]) if len(run.t) else 0.0
     if run.status == "completed":
-        text = f"completed: {t_end:g} s simulated"
+        text = f"completed: {simulated_s(run):g} s simulated"
     elif run.status == "diverged":
         at = f"{run.t_fail_s:g} s" if run.t_fail_s is not None else "unknown time"
         text = f"diverged at t = {at}" + (f": {run.reason}" if run.reason else "")
     else:
         text = "failed" + (f": {run.reason}" if run.reason else "")
     return {"status": run.status, "text": text, "css": "ok" if run.status == "completed" else "bad"}
+
+
+def has_data(run: RunResult) -> bool:
+    """False for a failed run stored without a time series."""
+    return len(run.data.get("t_s", ())) > 0
+
+
+def simulated_s(run: RunResult) -> float:
+    """Simulated time (s): the last sample plus one step (samples sit at t = k dt)."""
+    t = run.data.get("t_s", np.array([]))
+    if len(t) == 0:
+        return 0.0
+    return float(t[-1] + (t[1] - t[0] if len(t) > 1 else 0.0))
 
 
 def status_summary(statuses: Sequence[RunResult | str]) -> str:
