@@ -19,6 +19,7 @@ from icelab.report import (
     render_paper_report,
     render_run_page,
     report,
+    report_paper,
     report_runs,
     report_sweep,
 )
@@ -150,21 +151,7 @@ def test_failed_run_without_time_series(tmp_path):
     assert cmp.count("<svg ") == 6  # the run with data is plotted
 
 
-def test_paper_report_maps_every_figure_and_lists_claims(tmp_path):
-    claims = [
-        {"id": "C1", "claim": "weights converge", "paper_shows": "Fig. 17", "measured": "4 s",
-         "reproduced": True, "note": ""},
-        {"id": "C2", "claim": "proportional diverges", "paper_shows": "Fig. 14", "measured": "no",
-         "reproduced": False, "note": "n"},
-    ]  # fmt: skip
-    html = render_paper_report(_paper_runs(), claims, tmp_path / "paper.html").read_text()
-    assert [n for n, *_ in FIGURE_MAP] == list(range(6, 28))
-    for n in range(6, 28):
-        assert f"<td>Fig. {n}</td>" in html
-    assert "not run:" not in html
-    assert 'class="yes">yes' in html and 'class="no">no' in html
-    assert "1 of 2 claims reproduced, 1 not reproduced, 0 not run." in html
-    assert _external_refs(html) == []
+def test_paper_report_with_missing_runs_still_renders(tmp_path):
     partial = render_paper_report({"sim1_adp": synth_run("adp")}, [], tmp_path / "p2.html").read_text()
     assert "not run: sim1_indipi" in partial and "No claims were checked" in partial
     assert set(RUN_KEYS) == set(_paper_runs())
@@ -207,3 +194,31 @@ def test_serve_binds_localhost_and_serves_the_index(tmp_path):
 def test_report_runs_needs_a_path():
     with pytest.raises(ValueError):
         report_runs([], "unused")
+
+
+def test_report_paper_writes_the_site_and_maps_every_figure(tmp_path):
+    """icelab paper's pages: 6 run pages, 2 comparisons, the paper report (figure map, claims), the index."""
+    dirs = {
+        k: write_run_dir(tmp_path / "runs", r, k.replace(".", "_")) for k, r in _paper_runs(n=120).items()
+    }
+    claims = [
+        {"id": 1, "claim": "weights converge", "paper_shows": "Fig. 17", "measured": "4 s",
+         "reproduced": True, "note": ""},
+        {"id": 2, "claim": "proportional diverges", "paper_shows": "Fig. 14", "measured": "no",
+         "reproduced": False, "note": "n"},
+    ]  # fmt: skip
+    pages = report_paper(dirs, claims, tmp_path / "reports")
+    names = [p.name for p in pages]
+    assert len(names) == 9 and names[-1] == "paper.html"
+    assert {"compare-paper-sim1.html", "compare-paper-sim2-delta_bar.html", "run-sim1_adp.html"} <= set(names)
+    assert "Paper sim1: ADP vs INDIPI vs proportional" in (tmp_path / "reports" / names[-3]).read_text()
+    assert len(list_reports(tmp_path / "reports")) == 9
+    html = pages[-1].read_text()
+    assert '<a href="run-sim1_adp.html">sim1_adp</a>' in html  # banners link the run pages
+    assert [n for n, *_ in FIGURE_MAP] == list(range(6, 28))
+    for n in range(6, 28):
+        assert f"<td>Fig. {n}</td>" in html
+    assert "not run:" not in html and html.count("<svg ") == 15
+    assert 'class="yes">yes' in html and 'class="no">no' in html
+    assert "1 of 2 claims reproduced, 1 not reproduced, 0 not run." in html
+    assert _external_refs(html) == []

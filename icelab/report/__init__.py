@@ -8,7 +8,7 @@ Plotting (RunResult(s) in, matplotlib Figure out; usable from a notebook)::
 Pages and the CLI-facing calls: see docs/reports.md.
 """
 
-from icelab.report.api import load_run_dir, report, report_runs, report_sweep
+from icelab.report.api import load_run_dir, report, report_paper, report_runs, report_sweep
 from icelab.report.index import build_index, format_reports_table, list_reports
 from icelab.report.pages import render_comparison_page, render_run_page, render_sweep_page
 from icelab.report.paper import render_paper_report
@@ -47,6 +47,7 @@ __all__ = [
     "render_run_page",
     "render_sweep_page",
     "report",
+    "report_paper",
     "report_runs",
     "report_sweep",
     "serve",

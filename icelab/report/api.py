@@ -9,13 +9,15 @@ from __future__ import annotations
 import hashlib
 import json
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 import yaml
 
+from icelab.report import paper
 from icelab.report.index import build_index
 from icelab.report.pages import render_comparison_page, render_run_page, render_sweep_page
 from icelab.result import RunResult
@@ -162,3 +164,37 @@ def report(paths: Sequence[str | Path], out_dir: str | Path = "reports") -> list
     if len(paths) == 1 and is_sweep_dir(paths[0]):
         return [report_sweep(paths[0], out_dir)]
     return report_runs(paths, out_dir)
+
+
+def report_paper(
+    run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir: str | Path = "reports"
+) -> list[Path]:
+    """``icelab paper``'s pages from its run directories (keyed like ``icelab.claims.RUNS``).
+
+    Writes a run page per run, the sim1 comparison (ADP, INDIPI, proportional), the sim2 delta_bar
+    comparison, ``paper.html`` (linking the run pages) and the index. Returns the pages, paper last.
+    """
+    out_dir = Path(out_dir)
+    loaded = {key: load_run_dir(path) for key, path in run_dirs.items()}
+    pages, links = [], {}
+    for key, (run, meta) in loaded.items():
+        page = render_run_page(
+            replace(run, label=run.label or key), meta, out_dir / f"run-{safe_name(meta['run_id'])}.html"
+        )
+        pages.append(page)
+        links[key] = page.name
+    for name, keys in (("sim1", paper.SIM1_KEYS), ("sim2-delta_bar", paper.SIM2_ALL)):
+        present = [k for k in keys if k in loaded]
+        if len(present) > 1:
+            runs = [replace(loaded[k][0], label=paper.LABELS[k]) for k in present]
+            title = f"Paper {name}: " + " vs ".join(paper.LABELS[k] for k in present)
+            pages.append(
+                render_comparison_page(
+                    runs, [loaded[k][1] for k in present], out_dir / f"compare-paper-{name}.html", title=title
+                )
+            )
+    runs = {key: run for key, (run, _) in loaded.items()}
+    metas = {key: meta for key, (_, meta) in loaded.items()}
+    pages.append(paper.render_paper_report(runs, claims, out_dir / "paper.html", metas=metas, links=links))
+    build_index(out_dir)
+    return pages

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import re
 import time
 from collections.abc import Callable
@@ -17,6 +18,7 @@ from matplotlib.figure import Figure
 import icelab
 from icelab.report.figures import figure_html
 
+log = logging.getLogger(__name__)
 TEMPLATES = Path(__file__).parent / "templates"
 META_NAME = "icelab-report"  # <meta name="icelab-report" content="{json}"> in every page
 
@@ -75,8 +77,10 @@ def write_page(template: str, out_path: str | Path, page_meta: dict[str, Any], *
     embedded in the page so the index can be rebuilt from the files alone."""
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    meta = {"generated": now_iso(), **page_meta}
+    t0 = time.perf_counter()
     figures = context.get("figures") or [f for s in context.get("sections", []) for f in s["figures"]]
+    meta = {"generated": now_iso(), **page_meta}
+    meta["figures_s"] = round(sum(f.get("render_s", 0.0) for f in figures), 3)
     html = (
         environment()
         .get_template(template)
@@ -93,4 +97,5 @@ def write_page(template: str, out_path: str | Path, page_meta: dict[str, Any], *
         )
     )
     out_path.write_text(html, encoding="utf-8")
+    log.info("wrote %s (figures %.2f s, page %.2f s)", out_path, meta["figures_s"], time.perf_counter() - t0)
     return out_path

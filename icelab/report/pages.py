@@ -39,8 +39,9 @@ def experiment_of(runs: Sequence[RunResult]) -> str:
     return ", ".join(names)
 
 
-def banner(run: RunResult, label: str) -> dict[str, str]:
-    return {**tables.status_info(run), "label": label}
+def banner(run: RunResult, label: str, href: str = "") -> dict[str, str]:
+    """Status banner data; ``href`` links the label (e.g. to the run's own page)."""
+    return {**tables.status_info(run), "label": label, "href": href}
 
 
 def overrides_text(meta: Mapping[str, Any] | None) -> str:

@@ -48,6 +48,7 @@ def _p_proportional(run: RunResult) -> Figure:
 
 _W, _EFF = plots.plot_critic_weights, plots.plot_effectors
 SIM1_PAIR, SIM2_ALL = (SIM1_ADP, SIM1_INDIPI), (SIM2_LOW, SIM2_MID, SIM2_HIGH)
+SIM1_KEYS = (SIM1_ADP, SIM1_INDIPI, SIM1_PROP)
 SECTIONS: tuple[tuple[str, str, tuple[Spec, ...]], ...] = (
     (
         "sim1",
@@ -159,9 +160,12 @@ def render_paper_report(
     claims: list[dict],
     out_path: str | Path,
     metas: Mapping[str, Mapping[str, Any]] | None = None,
+    links: Mapping[str, str] | None = None,
     **kw: Any,
 ) -> Path:
     """One page: run banners, claims table, figure map (paper Fig. N -> ours), metrics and our figures.
+
+    ``metas``: provenance per run key; ``links``: run key -> relative href of that run's own page.
 
     ``runs`` keys: ``RUN_KEYS`` (``sim1_adp``, ``sim1_indipi``, ``sim1_proportional``, ``sim2_db5.6``,
     ``sim2_db17.8``, ``sim2_db56.4``, as in ``icelab.claims.RUNS``); extra keys appear in the banners
@@ -189,7 +193,7 @@ def render_paper_report(
         "paper.html",
         out_path,
         page_meta,
-        banners=[banner(runs[k], k) for k in keys],
+        banners=[banner(runs[k], k, (links or {}).get(k, "")) for k in keys],
         claims=claim_rows(claims),
         claims_summary=claims_summary(claims),
         figmap=figmap,
