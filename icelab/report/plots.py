@@ -11,6 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from icelab import schema
 from icelab.report.figures import (
@@ -57,8 +58,9 @@ def _run_style(runs: Sequence[RunResult], i: int) -> dict:
 
 
 def _finish(ax, ylabel: str, title: str, xlabel: bool = True) -> None:
+    ax.yaxis.set_major_locator(MaxNLocator(5))  # fewer ticks: lighter, and faster to draw
     ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    ax.set_title(title, y=1.0)  # fixed position: skips the costly automatic title placement
     if xlabel:
         ax.set_xlabel("t (s)")
 
@@ -207,8 +209,9 @@ def plot_effectors(runs: Runs, commands: bool = False, zoom: bool = False) -> Fi
         ax.axhline(lo, **LIMIT_STYLE, label="position limit")
         ax.axhline(hi, **LIMIT_STYLE)
         ax.set_ylim(*_effector_ylim(lo, hi, [r[col] for r in runs if col in r.data], zoom))
-        ax.set_title(f"{name}  [{lo:g}, {hi:g}] deg", fontsize=9)
+        ax.set_title(f"{name}  [{lo:g}, {hi:g}] deg", fontsize=9, y=1.0)
         ax.set_ylabel("deflection (deg)")
+        ax.yaxis.set_major_locator(MaxNLocator(5))
     axes[8].xaxis.set_tick_params(labelbottom=True)  # nothing below it: the legend slot
     for ax in axes[8:11]:
         ax.set_xlabel("t (s)")

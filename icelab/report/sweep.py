@@ -129,7 +129,7 @@ def plot_metrics_vs_param(
         ax.plot(x[ok], y[ok], "o", color="#1f77b4", label="completed")
         if (~ok).any():
             ax.plot(x[~ok], y[~ok], "x", color="#b00020", markersize=9, mew=2, label="diverged / failed")
-        ax.set_title(mpl_text(metric_name(metric)))
+        ax.set_title(mpl_text(metric_name(metric)), y=1.0)
         ax.set_ylabel(mpl_text(_unit_label(metric_name(metric))))
         ax.set_xlabel(mpl_text(param))
         if ticks is not None:
