@@ -23,7 +23,14 @@ def test_settling_time_none_when_still_moving():
 def test_tracking_errors_rms_and_max():
     n = 100
     data = {}
-    for name, unit in [("alpha", "deg"), ("beta", "deg"), ("mu", "deg"), ("p", "dps"), ("q", "dps"), ("r", "dps")]:
+    for name, unit in [
+        ("alpha", "deg"),
+        ("beta", "deg"),
+        ("mu", "deg"),
+        ("p", "dps"),
+        ("q", "dps"),
+        ("r", "dps"),
+    ]:
         data[f"{name}_{unit}"] = np.ones(n)
         data[f"{name}_c_{unit}"] = np.zeros(n)
     data["alpha_deg"] = np.r_[np.full(50, 1.0), np.full(50, -3.0)]

@@ -177,3 +177,21 @@ def test_split_columns_without_prefix():
     frame = pd.DataFrame({"run_id": ["a"], "sim.dt_s": [0.01], "status": ["completed"], "rms": [1.0]})
     assert sweep.split_columns(frame) == (["sim.dt_s"], ["rms"])
     assert sweep.split_columns(frame, params=["rms"]) == (["rms"], ["sim.dt_s"])
+
+
+def test_swept_params_are_the_varying_ones():
+    import pandas as pd
+
+    frame = pd.DataFrame(
+        {
+            "run_id": ["a", "b"],
+            "status": ["completed"] * 2,
+            "delta_bar": [5.6, 17.8],  # the store names a param as typed (a short name here)
+            "sim.duration_s": [8, 8],
+            "m.status": ["completed"] * 2,
+            "m.t_fail_s": [None, 1.0],
+        }
+    )
+    params, metrics = sweep.split_columns(frame)
+    assert params == ["delta_bar", "sim.duration_s"] and metrics == ["m.t_fail_s"]  # m.status is not a metric
+    assert sweep.swept(frame, params) == ["delta_bar"]

@@ -61,3 +61,16 @@ def test_flatten_config_yaml_and_diff():
     assert "dt_s: 0.01" in text and "- a" in text
     assert tables.config_yaml({}) == "(no config stored)"
     assert tables.provenance_rows({"git": {"commit": "abc"}, "n": 3}) == [("git.commit", "abc"), ("n", "3")]
+
+
+def test_colliding_labels_get_the_differing_config_values():
+    from icelab.report.pages import distinct_labels
+
+    runs = [synth_run("adp", delta_bar=d, label="sim2:adp") for d in (5.6, 17.8)]
+    assert [r.label for r in distinct_labels(runs, [{}, {}])] == [
+        "sim2:adp delta_bar=5.6",
+        "sim2:adp delta_bar=17.8",
+    ]
+    same = [synth_run("adp", label="x"), synth_run("adp", label="x")]
+    assert [r.label for r in distinct_labels(same, [{"run_id": "a"}, {"run_id": "b"}])] == ["a", "b"]
+    assert runs[0].label == "sim2:adp"  # the inputs are not changed

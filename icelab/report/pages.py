@@ -70,6 +70,23 @@ def time_series_figures(runs: Sequence[RunResult], ids: Sequence[str] | None = N
     return items
 
 
+def distinct_labels(runs: list[RunResult], metas: Sequence[Mapping[str, Any] | None]) -> list[RunResult]:
+    """Runs whose labels collide get the config values that tell them apart (else their run id)."""
+    labels = [run_label(r, i) for i, r in enumerate(runs)]
+    if len(set(labels)) == len(labels):
+        return runs
+    diff = tables.config_diff(runs)
+    keys = [k for k in diff.index if not k.startswith("sim.seed")][:3] or list(diff.index)[:3]
+    out = []
+    for i, (run, meta) in enumerate(zip(runs, metas, strict=True)):
+        extra = ", ".join(
+            f"{_short(k)}={tables.format_value(diff.iloc[diff.index.get_loc(k), i])}" for k in keys
+        )
+        label = f"{labels[i]} {extra}" if extra else str((meta or {}).get("run_id", labels[i]))
+        out.append(replace(run, label=label))
+    return out
+
+
 def render_run_page(run: RunResult, meta: Mapping[str, Any] | None, out_path: str | Path, **kw: Any) -> Path:
     """One run: status banner, the paper's plots, metrics, resolved config and provenance."""
     meta = dict(meta or {})
@@ -104,8 +121,8 @@ def render_comparison_page(
     **kw: Any,
 ) -> Path:
     """Several runs overlaid on shared axes, metrics side by side, config differences."""
-    runs = list(runs)
     metas = list(metas) if metas is not None else [{} for _ in runs]
+    runs = distinct_labels(list(runs), metas)
     labels = [run_label(r, i) for i, r in enumerate(runs)]
     title = kw.pop("title", None) or "Comparison: " + " vs ".join(labels)
     page_meta = {
@@ -157,38 +174,89 @@ def render_sweep_page(
     meta: Mapping[str, Any] | None = None,
     **kw: Any,
 ) -> Path:
-    """Params x metrics table, each headline metric vs the swept parameter, weights overlaid.
+    """Params x metrics table, each headline metric vs each swept parameter, weights overlaid.
 
     ``runs`` maps the summary's ``run_id`` to loaded runs (for the weight overlay); rows whose
-    status is not ``completed`` are listed as failed/diverged.
+    status is not ``completed`` are listed as failed/diverged, never dropped.
     """
+    runs = runs or {}
     params, metrics = sweep.split_columns(summary, params)
+    varied = sweep.swept(summary, params)
+    summary = _sorted(summary, varied)
     rows = summary.to_dict("records")
     status = [str(r.get("status", "completed")) for r in rows]
-    failed = [
+    meta = dict(meta or {})
+    name = kw.pop("name", None) or meta.get("name") or Path(out_path).stem
+    page_meta = {
+        "kind": "sweep",
+        "title": kw.pop("title", None) or f"Sweep {name}: " + ", ".join(varied),
+        "experiment": str(meta.get("experiment", "")) or experiment_of(list(runs.values())),
+        "status": tables.status_summary(status),
+        "bad": any(s != "completed" for s in status),
+        "runs": [str(r.get("run_id", "")) for r in rows],
+    }
+    header = (["run_id"] if "run_id" in summary else []) + params + ["status"] + metrics
+    return write_page(
+        "sweep.html",
+        out_path,
+        page_meta,
+        summary_text=f"{len(rows)} runs: {tables.status_summary(status)}",
+        failed=_failed_rows(rows, status, varied, runs),
+        params=varied,
+        fixed=[f"{p}={tables.format_value(summary[p].iloc[0])}" for p in params if p not in varied],
+        summary={
+            "header": [sweep.metric_name(c) for c in header],
+            "rows": [
+                {
+                    "cells": [tables.format_value(r.get(c, s if c == "status" else None)) for c in header],
+                    "bad": s != "completed",
+                }
+                for r, s in zip(rows, status, strict=True)
+            ],
+        },  # fmt: skip
+        figures=_sweep_figures(summary, varied, metrics, rows, runs),
+        provenance=tables.provenance_rows({k: v for k, v in meta.items() if k != "jobs"}),
+        **kw,
+    )
+
+
+def _sorted(summary: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
+    try:
+        return summary.sort_values(list(by), kind="stable") if by and len(summary) else summary
+    except TypeError:  # mixed types in a column: keep the stored order
+        return summary
+
+
+def _failed_rows(rows, status, params, runs) -> list[dict[str, Any]]:
+    return [
         {
             "run": r.get("run_id", i),
             "params": [tables.format_value(r.get(p)) for p in params],
             "status": s,
-            "detail": _fail_detail(r, (runs or {}).get(str(r.get("run_id")))),
+            "detail": _fail_detail(r, runs.get(str(r.get("run_id")))),
         }
         for i, (r, s) in enumerate(zip(rows, status, strict=True))
         if s != "completed"
     ]
+
+
+def _sweep_figures(summary, varied, metrics, rows, runs) -> list[dict[str, Any]]:
+    head = sweep.headline_metrics(summary, metrics)
     figures = [
         figure_item(
             f"metric-{_short(p)}",
             f"Metrics vs {_short(p)}",
-            lambda p=p: sweep.plot_metrics_vs_param(summary, p, sweep.headline_metrics(summary, metrics)),
+            lambda p=p: sweep.plot_metrics_vs_param(summary, p, head),
             f"Each headline metric against {p}; red crosses: diverged or failed runs.",
         )
-        for p in params
+        for p in varied
+        if head
     ]
-    labelled = []
-    for r in rows:
-        run = (runs or {}).get(str(r.get("run_id")))
-        if run is not None:
-            labelled.append(replace(run, label=sweep_run_label(r, params)))
+    labelled = [
+        replace(runs[str(r.get("run_id"))], label=sweep_run_label(r, varied))
+        for r in rows
+        if str(r.get("run_id")) in runs
+    ]
     figures.append(
         figure_item(
             "weights",
@@ -199,37 +267,7 @@ def render_sweep_page(
             note="No run of this sweep has critic weights (or no run could be loaded).",
         )
     )
-    header_cols = (["run_id"] if "run_id" in summary else []) + params + ["status"] + metrics
-    table = {
-        "header": [sweep.metric_name(c) for c in header_cols],
-        "rows": [
-            {"cells": [tables.format_value(r.get(c, s if c == "status" else None)) for c in header_cols],
-             "bad": s != "completed"}
-            for r, s in zip(rows, status, strict=True)
-        ],
-    }  # fmt: skip
-    meta = dict(meta or {})
-    name = kw.pop("name", None) or meta.get("name") or Path(out_path).stem
-    page_meta = {
-        "kind": "sweep",
-        "title": kw.pop("title", None) or f"Sweep {name}: " + ", ".join(params),
-        "experiment": str(meta.get("experiment", "")) or experiment_of(list((runs or {}).values())),
-        "status": tables.status_summary(status),
-        "bad": bool(failed),
-        "runs": [str(r.get("run_id", "")) for r in rows],
-    }
-    return write_page(
-        "sweep.html",
-        out_path,
-        page_meta,
-        summary_text=f"{len(rows)} runs: {tables.status_summary(status)}",
-        failed=failed,
-        params=params,
-        summary=table,
-        figures=figures,
-        provenance=tables.provenance_rows({k: v for k, v in meta.items() if k != "jobs"}),
-        **kw,
-    )
+    return figures
 
 
 def _fail_detail(row: Mapping[str, Any], run: RunResult | None) -> str:

@@ -52,7 +52,13 @@ def split_columns(summary: pd.DataFrame, params: Sequence[str] | None = None) ->
             params = [c for c in cols if "." in c and c not in ID_COLUMNS]
     params = [p for p in params if p in cols]
     metrics = prefixed or [c for c in cols if c not in params and c not in ID_COLUMNS]
-    return params, [m for m in metrics if m not in params]
+    return params, [m for m in metrics if m not in params and metric_name(m) not in ID_COLUMNS]
+
+
+def swept(summary: pd.DataFrame, params: Sequence[str]) -> list[str]:
+    """The params that take more than one value (an override shared by every job is not swept)."""
+    varying = [p for p in params if summary[p].astype(str).nunique() > 1]
+    return varying or list(params)
 
 
 def headline_metrics(summary: pd.DataFrame, metrics: Sequence[str], limit: int = 8) -> list[str]:
@@ -131,13 +137,7 @@ def plot_metrics_vs_param(
             ax.plot(x[~ok], y[~ok], "x", color="#b00020", markersize=9, mew=2, label="diverged / failed")
         ax.set_title(mpl_text(metric_name(metric)), y=1.0)
         ax.set_ylabel(mpl_text(_unit_label(metric_name(metric))))
-        ax.set_xlabel(mpl_text(param))
-        if ticks is not None:
-            ax.set_xticks(range(len(ticks)), [mpl_text(t) for t in ticks])
-        elif _log_x(x):
-            ax.set_xscale("log")
-            ax.set_xticks(sorted(set(x[np.isfinite(x)])), [f"{v:g}" for v in sorted(set(x[np.isfinite(x)]))])
-            ax.minorticks_off()
+        _x_axis(ax, x, ticks, mpl_text(param))
         if _is_bool(summary[metric]):
             ax.set_yticks([0, 1], ["no", "yes"])
             ax.set_ylim(-0.2, 1.2)
@@ -146,6 +146,28 @@ def plot_metrics_vs_param(
     fit(fig, top_in=0.95, hspace=0.7, wspace=0.3)
     title_and_legend(fig, f"Metrics vs {mpl_text(param)}", axes[:1] if ok.all() else axes)
     return fig
+
+
+def _x_axis(ax, x: np.ndarray, ticks: list[str] | None, label: str) -> None:
+    """Ticks at the param values; every panel spans every value (even where its metric is missing)."""
+    ax.set_xlabel(label)
+    if ticks is not None:
+        ax.set_xticks(range(len(ticks)), [mpl_text(t) for t in ticks])
+        ax.set_xlim(-0.5, len(ticks) - 0.5)
+        return
+    values = sorted(set(x[np.isfinite(x)]))
+    if not values:
+        return
+    lo, hi = values[0], values[-1]
+    if _log_x(x):
+        ax.set_xscale("log")
+        ax.minorticks_off()
+        pad = (hi / lo) ** 0.08
+        ax.set_xlim(lo / pad, hi * pad)
+    else:
+        pad = 0.05 * (hi - lo) or 0.5
+        ax.set_xlim(lo - pad, hi + pad)
+    ax.set_xticks(values, [f"{v:g}" for v in values])
 
 
 def _x_values(values: pd.Series) -> tuple[np.ndarray, list[str] | None]:
