@@ -222,3 +222,12 @@ def test_report_paper_writes_the_site_and_maps_every_figure(tmp_path):
     assert 'class="yes">yes' in html and 'class="no">no' in html
     assert "1 of 2 claims reproduced, 1 not reproduced, 0 not run." in html
     assert _external_refs(html) == []
+
+
+def test_ids_are_unique_in_a_page_with_many_figures(tmp_path):
+    runs = [synth_run("adp"), synth_run("indipi", seed=1)]
+    html = render_comparison_page(runs, None, tmp_path / "cmp.html").read_text()
+    ids = re.findall(r'\bid="([^"]+)"', html)
+    assert len(ids) == len(set(ids)), sorted({i for i in ids if ids.count(i) > 1})[:10]
+    for ref in set(re.findall(r'url\(#([^)]+)\)|href="#([^"]+)"', html)):
+        assert (ref[0] or ref[1]) in ids  # every internal reference resolves

@@ -160,6 +160,7 @@ def mark_failure(ax, run: RunResult, color: str, label: str = "") -> None:
 
 
 _SVG_HEAD = re.compile(r"^.*?(?=<svg)", re.S)
+_GROUP_ID = re.compile(r'<g id="[^"]*"')
 
 
 def figure_to_svg(fig: Figure) -> str:
@@ -167,7 +168,10 @@ def figure_to_svg(fig: Figure) -> str:
     buf = io.StringIO()
     with matplotlib.rc_context(RC):
         fig.savefig(buf, format="svg")
-    return _SVG_HEAD.sub("", buf.getvalue(), count=1)
+    svg = _SVG_HEAD.sub("", buf.getvalue(), count=1)
+    # matplotlib names its groups figure_1, axes_1, ... in every figure: drop them, so the page's ids
+    # stay unique (clip paths and markers keep their hashed ids, which are referenced).
+    return _GROUP_ID.sub("<g", svg)
 
 
 def figure_to_png_uri(fig: Figure, dpi: int = 110) -> str:
