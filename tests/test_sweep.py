@@ -120,6 +120,7 @@ def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
     assert "m.rms_alpha_err_deg" in summary
     definition, table = load_sweep(sweep.path)
     assert definition["overrides"] == ["seed=0,1,2,3"] and len(definition["jobs"]) == 4 and len(table) == 4
+    assert definition["params"] == ["seed", "sim.duration_s"]
     assert list_sweeps(tmp_path) == [sweep.path]
 
 

@@ -84,12 +84,23 @@ class SweepDir:
         _, path, d = max(found, key=lambda f: (f[0], str(f[1])))
         return cls(path, experiment, list(overrides), d.get("jobs", []))
 
+    def params(self) -> list[str]:
+        """The overridden keys, as typed (summary columns); the swept ones take several values."""
+        keys: list[str] = []
+        for job in self.jobs:
+            for ov in job["overrides"]:
+                key = ov.partition("=")[0].lstrip("+~")
+                if key not in keys:
+                    keys.append(key)
+        return keys
+
     def _write_definition(self, digest: str) -> None:
         body = {
             "experiment": self.experiment,
             "overrides": self.overrides,
             "definition_hash": digest,
             "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            "params": self.params(),
             "n_jobs": len(self.jobs),
             "jobs": self.jobs,
         }
