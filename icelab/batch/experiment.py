@@ -97,7 +97,7 @@ def run_sweep(
         bar.close()
     for spec in specs:  # jobs that did not run (interrupted) still get a row
         if spec.run_id not in sweep.rows:
-            sweep.rows[spec.run_id] = {"run_id": spec.run_id, "status": "missing", "reason": "not run"}
+            sweep.record(spec.run_id, list(spec.overrides), None, "not run")
     sweep.write_summary()
     return report, sweep
 
