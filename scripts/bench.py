@@ -11,7 +11,7 @@ commands, metrics included); `kernel_rtf` times the compiled loop alone (the fas
 from __future__ import annotations
 
 import argparse
-import io
+import dataclasses
 import json
 import os
 import platform
@@ -19,8 +19,8 @@ import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -96,50 +96,83 @@ def bench_step_split() -> dict:
     return {"fast": fast_split(sim1_config("adp")), "reference": reference_split(sim1_config("adp"))}
 
 
-def _sweep_run(seed: int) -> float:
-    r = simulate(sim1_config("adp", seed=seed))
-    return float(r.metrics.get("rms_alpha_err_deg", float("nan")))  # a sweep keeps metrics, not series
-
-
-def _warm(_: int) -> int:
-    simulate(sim1_config("adp", duration_s=0.5))
-    return os.getpid()
-
-
 def bench_sweep(n_runs: int) -> dict:
-    """Runs per minute of n_runs sim1 ADP runs (different seeds) with 1 and 2 worker processes."""
-    out = {"n_runs": n_runs, "runner": "ProcessPoolExecutor over simulate (fast engine)"}
+    """Runs per minute of n_runs sim1 ADP runs (different seeds) through the batch runner, 1 and 2 workers.
+
+    icelab.batch.runner.run_batch on its default spawned process pool, storing every run (the parent
+    writes the run directories); worker start-up (imports, numba cache load) is included, as in a real sweep.
+    """
+    from icelab.batch.runner import make_spec, run_batch
+
+    out: dict = {"n_runs": n_runs, "runner": "icelab.batch.runner.run_batch (process pool, runs stored)"}
     for workers in (1, 2):
-        with ProcessPoolExecutor(max_workers=workers, initializer=_warm, initargs=(0,)) as pool:
-            list(pool.map(_warm, range(2 * workers)))
+        specs = [
+            make_spec("sim1", [f"sim.seed={i}"], dataclasses.asdict(sim1_config("adp", seed=i)))
+            for i in range(n_runs)
+        ]
+        done: list[float] = []
+        with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:
             t0 = time.perf_counter()
-            list(pool.map(_sweep_run, range(n_runs)))
+            rep = run_batch(
+                specs,
+                Path(root),
+                jobs=workers,
+                force=True,
+                on_record=lambda _r, done=done: done.append(time.perf_counter()),
+            )
             wall = time.perf_counter() - t0
-        out[f"workers_{workers}"] = {"wall_s": wall, "runs_per_min": 60.0 * n_runs / wall}
-    out["ratio_2_over_1"] = out["workers_2"]["runs_per_min"] / out["workers_1"]["runs_per_min"]
+        steady = (n_runs - workers) / (done[-1] - done[workers - 1]) if n_runs > workers else float("nan")
+        out[f"workers_{workers}"] = {
+            "wall_s": wall,
+            "runs_per_min": 60.0 * n_runs / wall,
+            "steady_runs_per_min": 60.0 * steady,
+            "statuses": sorted({r.status for r in rep.records}),
+        }
+    w1, w2 = out["workers_1"], out["workers_2"]
+    out["ratio_2_over_1"] = w2["runs_per_min"] / w1["runs_per_min"]
+    out["steady_ratio_2_over_1"] = w2["steady_runs_per_min"] / w1["steady_runs_per_min"]
+    out["note"] = (
+        "runs_per_min includes spawning the workers (~1.5 s each: imports, numba cache); steady_* "
+        "counts completions after each worker's first. The 2 cores are shared with other work."
+    )
     return out
 
 
+def _store_one(root: Path):
+    """Store one 50 s sim1 ADP run with the run store; -> its run directory."""
+    from icelab.batch.runner import make_spec, store_outcome
+    from icelab.batch.worker import execute
+
+    cfg = dataclasses.asdict(sim1_config("adp"))
+    spec = make_spec("sim1", [], cfg)
+    return store_outcome(root, spec, execute(simulate, cfg))
+
+
 def bench_bytes() -> dict:
-    """Bytes of one stored 50 s ADP run: the run store if it exists, else Parquet (zstd) of to_frame()."""
-    r = simulate(sim1_config("adp"))
-    buf = io.BytesIO()
-    r.to_frame().to_parquet(buf, compression="zstd")
+    """Bytes of one stored 50 s ADP run in the run store (timeseries.parquet and the whole directory)."""
+    with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:
+        run_dir = _store_one(Path(root))
+        files = {p.name: p.stat().st_size for p in run_dir.iterdir()}
     return {
-        "method": "parquet zstd of RunResult.to_frame() (no run store on main yet)",
-        "rows": len(r.t),
-        "columns": len(r.data),
-        "bytes": buf.getbuffer().nbytes,
+        "method": "icelab.store run directory (zstd Parquet time series)",
+        "files": files,
+        "bytes": sum(files.values()),
+        "timeseries_bytes": files.get("timeseries.parquet"),
         "target_bytes": 2_000_000,
     }
 
 
-def bench_report() -> dict:
+def bench_report(repeats: int) -> dict:
+    """Seconds to render the HTML page of one stored 50 s run (icelab.report.api.report_runs)."""
     try:
-        import icelab.report  # noqa: F401
-    except ImportError:
-        return {"seconds": None, "reason": "icelab.report has not landed on main"}
-    return {"seconds": None, "reason": "icelab.report has no render entry point known to the bench yet"}
+        from icelab.report.api import report_runs
+    except ImportError as exc:
+        return {"seconds": None, "reason": f"icelab.report is not available: {exc}"}
+    with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:
+        run_dir = _store_one(Path(root) / "runs")
+        report_runs([run_dir], Path(root) / "reports")  # warm: matplotlib, templates
+        med, _ = median_time(lambda: report_runs([run_dir], Path(root) / "reports"), repeats)
+    return {"seconds": med, "what": "report_runs on one stored run (run page + index)", "repeats": repeats}
 
 
 def bench_memory(duration_s: float) -> dict:
@@ -229,8 +262,10 @@ def print_table(res: dict) -> None:
         print(f"per step ({engine}): " + ", ".join(f"{k} {v:.1f}" for k, v in split.items() if k != "note"))
     sw = res["sweep"]
     print(
-        f"sweep: {sw['workers_1']['runs_per_min']:.0f} runs/min (1 worker), "
-        f"{sw['workers_2']['runs_per_min']:.0f} (2), ratio {sw['ratio_2_over_1']:.2f}"
+        f"sweep ({sw['n_runs']} runs): {sw['workers_1']['runs_per_min']:.0f} runs/min (1 worker), "
+        f"{sw['workers_2']['runs_per_min']:.0f} (2), ratio {sw['ratio_2_over_1']:.2f}; steady state "
+        f"{sw['workers_1']['steady_runs_per_min']:.0f} vs {sw['workers_2']['steady_runs_per_min']:.0f}, "
+        f"ratio {sw['steady_ratio_2_over_1']:.2f}"
     )
     print(f"bytes per stored 50 s run: {res['bytes_per_run']['bytes']:,}")
     m = res["memory"]
@@ -245,7 +280,8 @@ def print_table(res: dict) -> None:
             f"JSBSim f16: {js['us_per_step']:.1f} us/step, RTF {js['rtf']:.0f}x; icelab ADP fast / JSBSim: "
             f"{ours['rtf'] / js['rtf']:.2f} (simulate), {ours['kernel_rtf'] / js['rtf']:.2f} (kernel)"
         )
-    print(f"report render: {res['report_render']}")
+    rr = res["report_render"]
+    print(f"report render: {rr['seconds']:.2f} s" if rr["seconds"] is not None else f"report render: {rr}")
 
 
 def main(argv=None) -> int:
@@ -260,7 +296,7 @@ def main(argv=None) -> int:
         "step_split_us": bench_step_split(),
         "sweep": bench_sweep(4 if a.quick else 12),
         "bytes_per_run": bench_bytes(),
-        "report_render": bench_report(),
+        "report_render": bench_report(1 if a.quick else 3),
         "memory": bench_memory(200.0 if a.quick else 1000.0),
         "jsbsim": bench_jsbsim(5000, 3 if a.quick else 7),
     }
