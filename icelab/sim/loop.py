@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import logging
 import time
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from icelab import schema
+from icelab.aero.kernels import HAVE_NUMBA
 from icelab.control.base import Measurement, Reference
 from icelab.result import RunResult
 from icelab.sim.metrics import compute_metrics
@@ -126,6 +128,9 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
     s = setup_run(cfg)
     cfg = s.cfg
     engine = getattr(cfg.sim, "engine", "reference")
+    if engine == "fast" and not HAVE_NUMBA:  # the fast engine needs the `fast` extra (numba)
+        logging.getLogger(__name__).warning("sim.engine=fast needs numba; using the reference engine")
+        engine = "reference"
     if engine == "fast":
         from icelab.fast.loop_nb import fast_loop
 
