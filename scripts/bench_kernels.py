@@ -1,7 +1,8 @@
 """Per-step cost split for scripts/bench.py: plant derivative, aero lookup and controller, both engines.
 
-Each piece is timed on its own over states near trim (best of several repeats, in a compiled loop for the
-fast engine); the controller time is the run's own ctrl_time_us. `other` is what the step costs beyond the
+Each piece is timed on its own over states near trim, best of several repeats (in a compiled loop for the
+fast engine), and so is the whole step (a 50 s fast / 5 s reference sim1 ADP run, best of 5 / 2); the
+controller time is the run's own mean ctrl_time_us. `other` is what the step costs beyond the
 pieces (RK4 bookkeeping, the row, the Python loop for the reference engine).
 """
 
@@ -29,6 +30,16 @@ def _plant_loop(n, x0, u, thrust, d, prm, ak, C, Jc, Fv, Mb, out):
         x[7] = x0[7] + 1e-9 * (i % 97)
         plant_nb.plant_deriv_nb(x, u, thrust, d, prm, ak, C, Jc, Fv, Mb, out)
         acc += out[7]
+    return acc
+
+
+@njit(cache=True)
+def _values_loop(n, x0, prm, ak, C, Jc):
+    acc = 0.0
+    for i in range(n):
+        x0[7] = 1e-9 * (i % 97)
+        plant_nb.aero_nb(x0, prm, ak, C, Jc, False)
+        acc += C[0]
     return acc
 
 
@@ -82,19 +93,27 @@ def fast_split(cfg) -> dict:
     deriv = _best_us(
         lambda n: _plant_loop(n, x0, u, s.tp.thrust_lbf, d, prm, akp, C, Jc, Fv, Mb, out), N_CALLS
     )
-    aero_p = _best_us(lambda n: _aero_loop(n, x0, akp, C, Jc), N_CALLS)
-    aero_c = _best_us(lambda n: _aero_loop(n, x0, akc, C, Jc), N_CALLS)
-    t0 = time.perf_counter()
+    aero_p = _best_us(lambda n: _values_loop(n, x0.copy(), prm, akp, C, Jc), N_CALLS)  # values only (RK4)
+    aero_c = _best_us(lambda n: _aero_loop(n, x0, akc, C, Jc), N_CALLS)  # with the Jacobian
     rows, k_end, _, _ = fast_loop(s)
-    step = (time.perf_counter() - t0) / k_end * 1e6
+    step = min(_timed(lambda _n: fast_loop(s), 0) for _ in range(5)) / k_end * 1e6  # best of 5, as the pieces
     ctrl = float(np.mean(rows[:k_end, schema.TIMESERIES_COLUMNS.index("ctrl_time_us")]))
     return _split(
-        step, 4 * deriv, 4 * aero_p + aero_c, ctrl, "4 plant derivatives (RK4; k1 reuses the measurement)"
+        step,
+        4 * deriv,
+        4 * aero_p + aero_c,
+        ctrl,
+        "4 plant derivatives (RK4; k1 reuses the measurement), plant lookups without the Jacobian",
+        (deriv, aero_p, aero_c),
     )
 
 
-def _split(step, plant, aero, ctrl, note) -> dict:
+def _split(step, plant, aero, ctrl, note, per_call) -> dict:
+    """per_call: (plant derivative, plant aero lookup, controller aero lookup), us per call."""
     return {
+        "plant_deriv_call": per_call[0],
+        "plant_aero_call": per_call[1],
+        "ctrl_aero_call": per_call[2],
         "step_total": step,
         "plant": plant,
         "aero_lookup": aero,
@@ -111,9 +130,8 @@ def reference_split(cfg) -> dict:
     deriv = _best_us(lambda n: [plant_derivative(x, u, thrust, d, s.plant) for _ in range(n)], 2000)
     aero_p = _best_us(lambda n: [s.plant.aero.coefficients(3.7, 0.0, u) for _ in range(n)], 2000)
     aero_c = _best_us(lambda n: [moment_model(x, u, s.ctrl.prm.aero, s.plant) for _ in range(n)], 2000)
-    t0 = time.perf_counter()
     r = simulate(cfg)
-    step = (time.perf_counter() - t0) / len(r.t) * 1e6
+    step = min(_timed(lambda _n: simulate(cfg), 0) for _ in range(2)) / len(r.t) * 1e6
     ctrl = float(np.mean(r["ctrl_time_us"]))
     return _split(
         step,
@@ -121,4 +139,5 @@ def reference_split(cfg) -> dict:
         5 * aero_p + aero_c,
         ctrl,
         "5 plant derivatives (measurement, k1's actuators, k2-k4), the record's forces_moments aside",
+        (deriv, aero_p, aero_c),
     )
