@@ -88,7 +88,7 @@ def fast_split(cfg) -> dict:
     s = setup_run(cfg)
     x0, u, d = s.x0.copy(), s.x0[12:23].copy(), np.zeros(3)
     prm = plant_nb.pack_plant(s.plant)
-    C, Jc, Fv, Mb, out = np.zeros(6), np.zeros((6, 11)), np.zeros(3), np.zeros(3), np.zeros(35)
+    C, Jc, Fv, Mb, out = np.zeros(6), np.zeros((6, 11)), np.zeros(3), np.zeros(3), np.zeros(schema.N_STATE)
     akp, akc = s.plant.aero.kernel_args, s.ctrl.prm.aero.kernel_args
     deriv = _best_us(
         lambda n: _plant_loop(n, x0, u, s.tp.thrust_lbf, d, prm, akp, C, Jc, Fv, Mb, out), N_CALLS

@@ -9,6 +9,8 @@ faster for the cubic plant model.
 
 from __future__ import annotations
 
+import numpy as np
+
 from icelab.aero.kernels import N_AX_FIXED, njit
 
 
@@ -61,7 +63,7 @@ def _table2(kp, a0, a1, off, B, st, ncoef, coefs, C):
     for i in range(kp):
         for j in range(kp):
             w = B[a0, i] * B[a1, j]
-            base = off + ((s0 + i) * n1 + s1 + j) * 6
+            base = np.uint64(off + ((s0 + i) * n1 + s1 + j) * 6)  # unsigned: no wraparound test
             c0 += w * coefs[base]
             c1 += w * coefs[base + 1]
             c2 += w * coefs[base + 2]
@@ -81,7 +83,7 @@ def _table3(kp, a0, a1, a2, off, B, st, ncoef, coefs, C):
             base = off + (((s0 + i) * n1 + s1 + j) * n2 + s2) * 6
             for l in range(kp):
                 w = wij * B[a2, l]
-                b = base + 6 * l
+                b = np.uint64(base + 6 * l)
                 c0 += w * coefs[b]
                 c1 += w * coefs[b + 1]
                 c2 += w * coefs[b + 2]

@@ -1,0 +1,64 @@
+"""Keep numba's on-disk cache of the fast engine consistent with the sources it was compiled from.
+
+numba's ``cache=True`` keys each function on its own file only: a kernel compiled together with callees or
+constants from another file (the aero kernels, schema sizes, atmosphere constants) keeps the old ones after
+that file changes. `ensure_fresh` hashes every source the fast engine compiles from and, when the hash
+differs from the stamp left by the last check, deletes the fast engine's cache files so they are rebuilt.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+PKG = Path(__file__).resolve().parents[1]  # icelab/
+SOURCES = (
+    "schema.py",
+    "aircraft/atmosphere.py",
+    "aircraft/params.py",
+    "aero/kernels.py",
+    "fast/aero_values.py",
+    "fast/plant_nb.py",
+    "fast/control_nb.py",
+    "fast/loop_nb.py",
+    "fast/timing.py",
+)
+MODULES = ("aero_values", "plant_nb", "control_nb", "loop_nb", "timing")  # icelab/fast/<module>.py caches
+STAMP = "sources.sha256"
+
+
+def sources_digest() -> str:
+    h = hashlib.sha256()
+    for rel in SOURCES:
+        h.update(rel.encode())
+        h.update((PKG / rel).read_bytes())
+    return h.hexdigest()
+
+
+def cache_dirs() -> list[Path]:
+    """Where numba keeps icelab/fast's cache: __pycache__ beside the sources, or under NUMBA_CACHE_DIR."""
+    dirs = [PKG / "fast" / "__pycache__"]
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+    return dirs
+
+
+def ensure_fresh() -> bool:
+    """Drop stale cache files; True if any were dropped. Never raises (a read-only tree just recompiles)."""
+    try:
+        digest = sources_digest()
+        stamp = cache_dirs()[0] / STAMP
+        if stamp.is_file() and stamp.read_text().strip() == digest:
+            return False
+        dropped = False
+        for d in cache_dirs():
+            for mod in MODULES:
+                for f in list(d.rglob(f"{mod}.*.nbi")) + list(d.rglob(f"{mod}.*.nbc")) if d.is_dir() else []:
+                    f.unlink(missing_ok=True)
+                    dropped = True
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(digest + "\n")
+        return dropped
+    except OSError:
+        return False

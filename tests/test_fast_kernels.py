@@ -1,0 +1,81 @@
+"""The compiled pieces of the fast engine against their reference: values-only aero lookup vs
+icelab.aero.kernels.evaluate, compiled plant derivative vs icelab.sim.plant.plant_derivative.
+
+Tolerance 1e-13 relative to each output's magnitude (floor 1e-12 absolute): the kernels sum in another
+order (fastmath), nothing else differs.
+"""
+
+import numpy as np
+import pytest
+
+from icelab import schema
+from icelab.config import Config
+from icelab.fast.aero_values import evaluate_values
+from icelab.fast.plant_nb import pack_plant, plant_deriv_nb
+from icelab.sim.plant import plant_derivative
+from icelab.sim.setup import build_plant, trim_plant
+
+RTOL, ATOL = 1e-13, 1e-12
+
+
+@pytest.fixture(scope="module")
+def models():
+    cfg = Config()
+    plant, lin = build_plant(cfg)
+    return plant, lin, trim_plant(plant, cfg)
+
+
+def _points(tp, n=40, seed=0):
+    """Flight conditions around trim, some beyond the table envelope (the lookup clips there)."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        alpha = tp.alpha_deg + rng.uniform(-25.0, 40.0)
+        beta = rng.uniform(-40.0, 40.0)
+        delta = tp.delta + rng.uniform(-50.0, 50.0, size=tp.delta.size)
+        yield alpha, beta, delta, *rng.uniform(-0.05, 0.05, size=3)
+
+
+@pytest.mark.parametrize("kind", ["linear", "cubic"])
+def test_values_only_lookup_matches_evaluate(models, kind):
+    plant, lin, tp = models
+    model = plant.aero if kind == "cubic" else lin
+    C = np.zeros(6)
+    for alpha, beta, delta, p, q, r in _points(tp):
+        ref, _ = model.coefficients_and_jacobian(alpha, beta, delta, p, q, r)
+        evaluate_values(alpha, beta, delta, p, q, r, *model.kernel_args, C)
+        np.testing.assert_allclose(C, ref, rtol=RTOL, atol=ATOL)
+
+
+def test_compiled_plant_derivative_matches_reference(models):
+    plant, _, tp = models
+    rng = np.random.default_rng(1)
+    prm = pack_plant(plant)
+    C, Jc, Fv, Mb, out = np.zeros(6), np.zeros((6, 11)), np.zeros(3), np.zeros(3), np.zeros(schema.N_STATE)
+    for _ in range(20):
+        x = tp.state()
+        x[1:4] += rng.uniform(-0.05, 0.05, size=3)
+        x[6:9] = rng.uniform(-0.3, 0.3, size=3)
+        x[12:23] += rng.uniform(-5.0, 5.0, size=11)
+        x[23:34] = rng.uniform(-100.0, 100.0, size=11)
+        u = tp.delta + rng.uniform(-20.0, 20.0, size=11)
+        d = rng.uniform(-0.1, 0.1, size=3)
+        ref = plant_derivative(x, u, tp.thrust_lbf, d, plant)
+        for want_jac in (False, True):
+            plant_deriv_nb(x, u, tp.thrust_lbf, d, prm, plant.aero.kernel_args, C, Jc, Fv, Mb, out, want_jac)
+            np.testing.assert_allclose(out, ref, rtol=RTOL, atol=ATOL * np.abs(ref).max())
+
+
+def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path, monkeypatch):
+    """numba keys a cached kernel on its own file only; icelab.fast.cache drops it when any source changes."""
+    from icelab.fast import cache
+
+    monkeypatch.setattr(cache, "cache_dirs", lambda: [tmp_path])
+    files = [tmp_path / "loop_nb.run_loop_nb-1.py311.nbi", tmp_path / "loop_nb.run_loop_nb-1.py311.1.nbc"]
+    other = tmp_path / "elsewhere.f-1.py311.nbi"
+    for f in (*files, other):
+        f.write_text("x")
+    (tmp_path / cache.STAMP).write_text(cache.sources_digest() + "\n")
+    assert not cache.ensure_fresh() and all(f.exists() for f in files)  # sources unchanged: kept
+    (tmp_path / cache.STAMP).write_text("an older digest\n")
+    assert cache.ensure_fresh() and not any(f.exists() for f in files) and other.exists()
+    assert (tmp_path / cache.STAMP).read_text().strip() == cache.sources_digest()
