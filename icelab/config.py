@@ -113,7 +113,7 @@ class InterpolationConfig:
 
 @dataclass
 class CommandConfig:
-    alpha_noise_power_deg2s: float = 4.0  # band-limited white noise power (Simulink sense)
+    alpha_noise_power_deg2s: float = 0.1  # band-limited white noise power (Simulink sense), see interpretation.md
     alpha_noise_sample_s: float = 0.1
     alpha_filter_num: list[float] = field(default_factory=lambda: [0.5])
     alpha_filter_den: list[float] = field(default_factory=lambda: [5.0, 2.0, 0.5])

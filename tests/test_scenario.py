@@ -49,9 +49,10 @@ def test_commands_reproducible_with_seed_and_formulas():
     np.testing.assert_allclose(a.x1_c_dot[:, 0], 3 * deg * np.cos(0.5 * T), atol=1e-15)
     assert np.all(a.x1_c[:, 2] == 0) and np.all(a.x1_c_dot[:, 2] == 0)
     assert a.x1_c[0, 1] == 0.0656  # filter starts at rest: alpha_c(0) = trim
-    # alpha_c moves modestly (filtered-noise std, analytically sqrt(4 wn / (4 zeta)) = 0.71 deg)
+    # alpha_c moves modestly: filtered-noise std, analytically sqrt(P wn / (4 zeta)) = 0.11 deg for the
+    # default P = 0.1 deg^2 s; one 50 s realisation (correlation time ~3 s) lies within a factor ~3 of it
     dev = (a.x1_c[:, 1] - 0.0656) / deg
-    assert 0.1 < np.std(dev) < 3.0
+    assert 0.11 / 3 < np.std(dev) < 0.11 * 3
 
 
 def test_zero_commands_hold_trim():

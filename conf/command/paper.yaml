@@ -2,7 +2,7 @@
 # (added to the trim alpha), mu_c = 6 sin(0.5 t) deg, beta_c = 0.
 defaults:
   - /schema/command@_here_
-alpha_noise_power_deg2s: 4.0
+alpha_noise_power_deg2s: 0.1
 alpha_noise_sample_s: 0.1
 alpha_filter_num: [0.5]
 alpha_filter_den: [5.0, 2.0, 0.5]
