@@ -61,66 +61,125 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
             out.append(dict(id=cid, claim=text, paper_shows=paper, measured="run missing", reproduced=None, note=""))
             return
         reproduced, measured, note = fn(*[metrics[n] for n in needs])
-        out.append(dict(id=cid, claim=text, paper_shows=paper, measured=measured, reproduced=bool(reproduced),
-                        note=note))
+        out.append(
+            dict(
+                id=cid,
+                claim=text,
+                paper_shows=paper,
+                measured=measured,
+                reproduced=bool(reproduced),
+                note=note,
+            )
+        )
 
     def c1(adp, ind):
         ok, txt = _tracks_like(adp, ind)
-        return ok and _completed(adp) and _completed(ind), f"ADP vs INDIPI {txt}; {_status(adp)} / {_status(ind)}", (
-            f"criterion: ADP RMS <= max({TRACK_RATIO:g} x INDIPI, INDIPI + {TRACK_SLACK_DEG:g} deg) on each axis")
+        return (
+            ok and _completed(adp) and _completed(ind),
+            f"ADP vs INDIPI {txt}; {_status(adp)} / {_status(ind)}",
+            (f"criterion: ADP RMS <= max({TRACK_RATIO:g} x INDIPI, INDIPI + {TRACK_SLACK_DEG:g} deg) on each axis"),
+        )
 
-    claim(1, "ADP tracks alpha, beta and mu about as well as INDIPI", "Figs. 6-8, 12",
-          ["sim1_adp", "sim1_indipi"], c1)
+    claim(
+        1,
+        "ADP tracks alpha, beta and mu about as well as INDIPI",
+        "Figs. 6-8, 12",
+        ["sim1_adp", "sim1_indipi"],
+        c1,
+    )
 
     def c2(adp, ind):
         a, b = adp["effector_cost_integral"], ind["effector_cost_integral"]
         ratio = a / b if b > 0 else float("inf")
         aa, ba = adp["effector_cost_abs_integral"], ind["effector_cost_abs_integral"]
-        return ratio <= COST_RATIO and _completed(adp) and _completed(ind), (
-            f"integral of delta^T R delta, delta from the ADP's cost origin: ADP {a:.4g}, INDIPI {b:.4g} deg^2 s "
-            f"(ratio {ratio:.3f}); on absolute deflections {aa:.4g} vs {ba:.4g} (ratio {aa / ba:.3f})"), (
-            f"criterion: ratio <= {COST_RATIO:g} on the cost the ADP minimises (controller.adp.delta_origin)")
+        return (
+            ratio <= COST_RATIO and _completed(adp) and _completed(ind),
+            (
+                f"integral of delta^T R delta, delta from the ADP's cost origin: ADP {a:.4g}, INDIPI {b:.4g} deg^2 s "
+                f"(ratio {ratio:.3f}); on absolute deflections {aa:.4g} vs {ba:.4g} (ratio {aa / ba:.3f})"
+            ),
+            (f"criterion: ratio <= {COST_RATIO:g} on the cost the ADP minimises (controller.adp.delta_origin)"),
+        )
 
-    claim(2, "ADP's weighted quadratic sum of deflections is much smaller than INDIPI's", "Fig. 13",
-          ["sim1_adp", "sim1_indipi"], c2)
+    claim(
+        2,
+        "ADP's weighted quadratic sum of deflections is much smaller than INDIPI's",
+        "Fig. 13",
+        ["sim1_adp", "sim1_indipi"],
+        c2,
+    )
 
     def c3(adp, ind):
         na, ni = adp["n_effectors_active"], ind["n_effectors_active"]
-        return na > ni, (f"active effectors: ADP {na} {adp['effectors_active']}, INDIPI {ni} "
-                         f"{ind['effectors_active']} ({ind['n_effectors_saturated']} of them reach a limit); "
-                         f"sharing the work (RMS >= 10 % of the largest): ADP {adp['n_effectors_sharing']}, "
-                         f"INDIPI {ind['n_effectors_sharing']}; peak deviation ADP "
-                         f"{adp['peak_dev_deg']:.2f} deg, INDIPI {ind['peak_dev_deg']:.2f} deg"), (
-            "criterion: more active effectors under ADP; active = moves > 1 deg from its initial deflection "
-            "for > 10 % of the run")
+        return (
+            na > ni,
+            (
+                f"active effectors: ADP {na} {adp['effectors_active']}, INDIPI {ni} "
+                f"{ind['effectors_active']} ({ind['n_effectors_saturated']} of them reach a limit); "
+                f"sharing the work (RMS >= 10 % of the largest): ADP {adp['n_effectors_sharing']}, "
+                f"INDIPI {ind['n_effectors_sharing']}; peak deviation ADP "
+                f"{adp['peak_dev_deg']:.2f} deg, INDIPI {ind['peak_dev_deg']:.2f} deg"
+            ),
+            (
+                "criterion: more active effectors under ADP; active = moves > 1 deg from its initial deflection "
+                "for > 10 % of the run"
+            ),
+        )
 
-    claim(3, "More effectors take part under ADP; INDIPI uses about three, some saturated", "Figs. 15-16",
-          ["sim1_adp", "sim1_indipi"], c3)
+    claim(
+        3,
+        "More effectors take part under ADP; INDIPI uses about three, some saturated",
+        "Figs. 15-16",
+        ["sim1_adp", "sim1_indipi"],
+        c3,
+    )
 
     def c4(adp):
         conv = adp.get("W_converged", False)
         t_peak = adp.get("W_peak_rate_time_s")
         early = t_peak is not None and t_peak <= EARLY_FRACTION * adp["t_end_s"]
-        return conv and early, (f"converged {conv} (settled at {adp.get('W_settle_time_s')} s); "
-                                f"largest |dW/dt| at {t_peak} s"), (
-            f"criterion: converged and the largest weight rate within the first {EARLY_FRACTION:.0%} of the run")
+        return (
+            conv and early,
+            (f"converged {conv} (settled at {adp.get('W_settle_time_s')} s); largest |dW/dt| at {t_peak} s"),
+            (f"criterion: converged and the largest weight rate within the first {EARLY_FRACTION:.0%} of the run"),
+        )
 
     claim(4, "The critic weights converge in sim1 after a large early adjustment", "Fig. 17", ["sim1_adp"], c4)
 
     def c5(prop):
-        return prop["status"] == "diverged", f"proportional: {_status(prop)}", "criterion: the run loses control"
+        note = "criterion: the run loses control"
+        lit_p, lit_a = g("sim1_proportional_printed_W0"), g("sim1_adp_printed_W0")
+        if lit_p is not None and lit_a is not None:
+            note += (
+                f"; with the paper's printed W0 and K (not admissible on our plant, see docs/interpretation.md)"
+                f" proportional is {_status(lit_p)} and ADP {_status(lit_a)}"
+            )
+        return prop["status"] == "diverged", f"proportional: {_status(prop)}", note
 
-    claim(5, "Proportional control with W0 keeps oscillating and finally loses control", "Fig. 14",
-          ["sim1_proportional"], c5)
+    claim(
+        5,
+        "Proportional control with W0 keeps oscillating and finally loses control",
+        "Fig. 14",
+        ["sim1_proportional"],
+        c5,
+    )
 
     def c6(s2, s1):
         ok, txt = _tracks_like(s2, s1)
         conv = s2.get("W_converged", False)
-        return ok and conv and _completed(s2), f"sim2 vs sim1 {txt}; converged {conv}; {_status(s2)}", (
-            "criterion: tracking within the claim-1 tolerance of sim1's ADP, and the weights converge")
+        return (
+            ok and conv and _completed(s2),
+            f"sim2 vs sim1 {txt}; converged {conv}; {_status(s2)}",
+            ("criterion: tracking within the claim-1 tolerance of sim1's ADP, and the weights converge"),
+        )
 
-    claim(6, "In sim2 (delta_bar 17.8) the disturbance does not spoil tracking and the weights converge",
-          "Figs. 18-25", ["sim2_db17.8", "sim1_adp"], c6)
+    claim(
+        6,
+        "In sim2 (delta_bar 17.8) the disturbance does not spoil tracking and the weights converge",
+        "Figs. 18-25",
+        ["sim2_db17.8", "sim1_adp"],
+        c6,
+    )
 
     def c7(s, s1):
         conv = s.get("W_converged", False)
@@ -129,17 +188,29 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
             note += "; sim1's ADP does not converge either, so this is no evidence of the disturbance's effect"
         return not conv, f"converged {conv} (settled at {s.get('W_settle_time_s')} s); {_status(s)}", note
 
-    claim(7, "With delta_bar 5.6 and the disturbance, the weights do not converge", "Fig. 26",
-          ["sim2_db5.6", "sim1_adp"], c7)
+    claim(
+        7,
+        "With delta_bar 5.6 and the disturbance, the weights do not converge",
+        "Fig. 26",
+        ["sim2_db5.6", "sim1_adp"],
+        c7,
+    )
 
     def c8(s):
         t = s.get("t_fail_s")
-        return s["status"] == "diverged" and t is not None and t <= COLLAPSE_S, (
-            f"{_status(s)}; max |W| {s.get('W_max_abs', float('nan')):.4g}"), (
-            f"criterion: diverged within {COLLAPSE_S:g} s")
+        return (
+            s["status"] == "diverged" and t is not None and t <= COLLAPSE_S,
+            (f"{_status(s)}; max |W| {s.get('W_max_abs', float('nan')):.4g}"),
+            (f"criterion: diverged within {COLLAPSE_S:g} s"),
+        )
 
-    claim(8, "With delta_bar 56.4 the weights shift strongly and the loop collapses within about 3 s", "Fig. 27",
-          ["sim2_db56.4"], c8)
+    claim(
+        8,
+        "With delta_bar 56.4 the weights shift strongly and the loop collapses within about 3 s",
+        "Fig. 27",
+        ["sim2_db56.4"],
+        c8,
+    )
     return out
 
 

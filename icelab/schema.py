@@ -75,7 +75,18 @@ COEFFS: tuple[str, ...] = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
 MOMENT_COEFFS = (3, 4, 5)  # rows of COEFFS that are moments (Cl, Cm, Cn)
 
 # Stored time-series columns, one row per step (t = k*dt), with units in their names.
-TS_STATE = ("V_fps", "alpha_deg", "beta_deg", "mu_deg", "chi_deg", "gamma_deg", "p_dps", "q_dps", "r_dps", "h_ft")
+TS_STATE = (
+    "V_fps",
+    "alpha_deg",
+    "beta_deg",
+    "mu_deg",
+    "chi_deg",
+    "gamma_deg",
+    "p_dps",
+    "q_dps",
+    "r_dps",
+    "h_ft",
+)
 TS_COMMAND = ("alpha_c_deg", "beta_c_deg", "mu_c_deg", "p_c_dps", "q_c_dps", "r_c_dps")
 TS_MOMENT = ("l_ftlbf", "m_ftlbf", "n_ftlbf")
 TS_DISTURBANCE = ("d_p_rps2", "d_q_rps2", "d_r_rps2")

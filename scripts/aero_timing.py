@@ -59,9 +59,7 @@ def main():
     tables = load_tables("surrogate")
     d = np.linspace(-5.0, 20.0, schema.N_EFF)
     C, J = np.empty(6), np.empty((6, schema.N_EFF))
-    print(
-        f"{'kind':<7} {'c_and_j (Python)':>17} {'evaluate_into':>14} {'in jitted loop':>15}   [us per call]"
-    )
+    print(f"{'kind':<7} {'c_and_j (Python)':>17} {'evaluate_into':>14} {'in jitted loop':>15}   [us per call]")
     for kind in ("linear", "cubic"):
         m = make_aero_model(tables, kind)
 

@@ -91,10 +91,7 @@ def base_table(models, betas):
             v = np.array([[m.coefficients(a, b, z)[c] for a in al] for m in models])
             s = np.array(
                 [
-                    [
-                        (m.coefficients(a + 1e-4, b, z)[c] - m.coefficients(a - 1e-4, b, z)[c]) / 2e-4
-                        for a in al[1:-1]
-                    ]
+                    [(m.coefficients(a + 1e-4, b, z)[c] - m.coefficients(a - 1e-4, b, z)[c]) / 2e-4 for a in al[1:-1]]
                     for m in models
                 ]
             )

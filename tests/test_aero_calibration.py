@@ -15,9 +15,7 @@ def rows():
 
 def test_calibration_targets_met(rows):
     missed = [
-        f"{name}: {val:.5g} not in [{lo:g}, {hi:g}] {unit}"
-        for name, lo, hi, val, unit in rows
-        if not lo <= val <= hi
+        f"{name}: {val:.5g} not in [{lo:g}, {hi:g}] {unit}" for name, lo, hi, val, unit in rows if not lo <= val <= hi
     ]
     assert not missed, "; ".join(missed)
 

@@ -65,9 +65,7 @@ def test_fast_kernel_matches_scipy_reference(tables, models, kind):
     """Values vs RegularGridInterpolator (linear / its own not-a-knot cubic), 1e-12 absolute."""
     ref = Reference(tables, kind)
     for a, b, d, r in zip(*_points(tables, 15, 2), strict=True):
-        np.testing.assert_allclose(
-            models[kind].coefficients(a, b, d, *r), ref.coefficients(a, b, d, *r), atol=1e-12
-        )
+        np.testing.assert_allclose(models[kind].coefficients(a, b, d, *r), ref.coefficients(a, b, d, *r), atol=1e-12)
 
 
 def test_cubic_jacobian_matches_ndbspline(tables, models):

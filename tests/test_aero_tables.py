@@ -85,6 +85,4 @@ def test_shipped_file_is_reproduced_by_generator(tmp_path, arrays):
     regen = load_tables(out).arrays
     assert sorted(regen) == sorted(arrays)
     drifted = [k for k in arrays if k != "provenance" and not np.array_equal(arrays[k], regen[k])]
-    assert not drifted, (
-        f"arrays differ from the generator, rerun python -m icelab.aero.build_surrogate: {drifted}"
-    )
+    assert not drifted, f"arrays differ from the generator, rerun python -m icelab.aero.build_surrogate: {drifted}"

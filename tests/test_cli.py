@@ -131,12 +131,8 @@ def test_sweep_reports_every_failure_and_exits_1(cli, tmp_path, fake_sim):
 
 def test_a_sweep_on_a_dask_cluster(cli, tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as lc:
-        res = cli(
-            "run", "sim1", "-m", "seed=0,1", SHORT, "--executor", "dask", "--address", lc.scheduler_address
-        )
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
+        res = cli("run", "sim1", "-m", "seed=0,1", SHORT, "--executor", "dask", "--address", lc.scheduler_address)
     assert res.exit_code == 0, res.output
     assert "2/2 runs: 2 completed" in res.stdout
     assert {r.status["status"] for r in list_runs(tmp_path / "runs")} == {"completed"}
@@ -188,3 +184,31 @@ def test_trim_json_has_exactly_the_documented_keys(cli):
     assert body["V_fps"] == 1100.0 and body["residual_norm"] < 1e-8
     text = cli("trim").stdout
     assert "thrust_lbf" in text and "pitch_flap" in text and "residual" in text
+
+
+def test_paper_command_runs_reuses_and_reports(tmp_path):
+    """`icelab paper` on short runs: stores the 8 runs, prints the 8 claims, writes paper.html; a second
+    call reuses every stored run."""
+    from typer.testing import CliRunner
+
+    from icelab.cli.main import app
+
+    runner = CliRunner()
+    args = [
+        "paper",
+        "sim.duration_s=0.3",
+        "--out",
+        str(tmp_path / "runs"),
+        "--reports",
+        str(tmp_path / "rep"),
+    ]
+    first = runner.invoke(app, args)
+    assert first.exit_code == 0, first.output
+    assert first.output.count("REPRODUCED") + first.output.count("NOT RUN") >= 8
+    assert (tmp_path / "rep" / "paper.html").exists() and (tmp_path / "rep" / "index.html").exists()
+    run_dirs = sorted(p.name for p in (tmp_path / "runs").iterdir() if p.is_dir() and p.name != "sweeps")
+    assert len(run_dirs) == 8
+    stamps = {d: (tmp_path / "runs" / d / "meta.json").stat().st_mtime_ns for d in run_dirs}
+    second = runner.invoke(app, args)
+    assert second.exit_code == 0, second.output
+    assert stamps == {d: (tmp_path / "runs" / d / "meta.json").stat().st_mtime_ns for d in run_dirs}

@@ -42,9 +42,7 @@ def test_recorded_moments_reproduce_body_rate_dynamics():
     assert r.status == "completed", r.reason
     cfg = Config()
     a = cfg.aircraft
-    J = np.array(
-        [[a.Ixx_slugft2, 0, a.Ixz_slugft2], [0, a.Iyy_slugft2, 0], [a.Ixz_slugft2, 0, a.Izz_slugft2]]
-    )
+    J = np.array([[a.Ixx_slugft2, 0, a.Ixz_slugft2], [0, a.Iyy_slugft2, 0], [a.Ixz_slugft2, 0, a.Izz_slugft2]])
     w = np.radians(np.column_stack([r["p_dps"], r["q_dps"], r["r_dps"]]))
     M = np.column_stack([r[c] for c in schema.TS_MOMENT])
     d = np.column_stack([r[c] for c in schema.TS_DISTURBANCE])

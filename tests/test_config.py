@@ -126,9 +126,7 @@ def test_conf_dir_can_be_replaced(tmp_path, monkeypatch):
 
     mine = tmp_path / "conf"
     shutil.copytree(compose.conf_dir(), mine)
-    (mine / "experiment" / "mine.yaml").write_text(
-        "# @package _global_\nexperiment: mine\nsim:\n  duration_s: 3.0\n"
-    )
+    (mine / "experiment" / "mine.yaml").write_text("# @package _global_\nexperiment: mine\nsim:\n  duration_s: 3.0\n")
     monkeypatch.setenv("ICELAB_CONF_DIR", str(mine))
     assert compose_config("mine").sim.duration_s == 3.0
     monkeypatch.setenv("ICELAB_CONF_DIR", str(tmp_path / "nowhere"))

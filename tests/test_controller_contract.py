@@ -89,9 +89,7 @@ def test_contract(setup, variant):
         if ccfg["name"] != "indipi":
             assert {f"W{i}" for i in range(1, 8)} | {"lambda_min_P"} <= set(info)
     # determinism: a fresh controller on the same seeded inputs gives bitwise-identical outputs
-    outs2, _, _ = _roll(
-        make_controller({"controller": ccfg, "interpolation": {}}, plant, ctrl_aero, tp, DT), mr
-    )
+    outs2, _, _ = _roll(make_controller({"controller": ccfg, "interpolation": {}}, plant, ctrl_aero, tp, DT), mr)
     for (u1, i1), (u2, i2) in zip(outs, outs2, strict=True):
         np.testing.assert_array_equal(u1, u2)
         assert i1 == i2
@@ -131,9 +129,7 @@ def test_paper_W0_bandwidth_rule(setup):
     _, G = moment_model(tp.state(), tp.delta, ctrl_aero, plant)
     np.testing.assert_allclose(np.sum(G * G, axis=1) * W0[:3], 10.0, rtol=1e-12)
     np.testing.assert_array_equal(W0[3:], 0.0)
-    ctrl = make_controller(
-        {"name": "proportional", "adp": {"W0_bandwidth_rps": 0.0}}, plant, ctrl_aero, tp, DT
-    )
+    ctrl = make_controller({"name": "proportional", "adp": {"W0_bandwidth_rps": 0.0}}, plant, ctrl_aero, tp, DT)
     np.testing.assert_array_equal(_first_step_W(ctrl, tp), [1000, 1000, 1500, 0, 0, 0, 0])
 
 

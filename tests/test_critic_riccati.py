@@ -50,9 +50,7 @@ def test_riccati_2state_paper_gain():
     A = np.array([[0.0, 1.0], [-1.0, -0.5]])
     B = np.array([[0.0], [1.0]])
     Qz, R, v = np.eye(2), np.eye(1), 0.5
-    st, W_dot = learn_online(
-        A, B, Qz, R, v, W0=[1.0, 1.0, 0.0], K=500.0, k=1.0, T=20.0, x0=[1, 0], probe_amp=0.5
-    )
+    st, W_dot = learn_online(A, B, Qz, R, v, W0=[1.0, 1.0, 0.0], K=500.0, k=1.0, T=20.0, x0=[1, 0], probe_amp=0.5)
     W_star = riccati_weights(A, B, Qz, R, v)
     np.testing.assert_allclose(st.W, W_star, rtol=0.02)
     assert np.linalg.norm(W_dot) < 1e-3
@@ -111,8 +109,6 @@ def test_paper_basis_gradient_matches_finite_difference():
     z = np.array([0.3, -0.7, 1.1])
     G = C.PAPER_BASIS.grad(z)
     eps = 1e-6
-    fd = np.stack(
-        [(C.PAPER_BASIS.psi(z + eps * e) - C.PAPER_BASIS.psi(z - eps * e)) / (2 * eps) for e in np.eye(3)]
-    )
+    fd = np.stack([(C.PAPER_BASIS.psi(z + eps * e) - C.PAPER_BASIS.psi(z - eps * e)) / (2 * eps) for e in np.eye(3)])
     np.testing.assert_allclose(G, fd, atol=1e-8)
     np.testing.assert_allclose(C.PAPER_BASIS.psi(z)[4], z[0] * z[1] * z[2])

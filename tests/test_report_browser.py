@@ -21,9 +21,7 @@ pytestmark = pytest.mark.browser
 
 # Debian's chromium + chromium-driver; ICELAB_CHROMIUM / ICELAB_CHROMEDRIVER point elsewhere.
 CHROMIUM = os.environ.get("ICELAB_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
-CHROMEDRIVER = (
-    os.environ.get("ICELAB_CHROMEDRIVER") or shutil.which("chromedriver") or "/usr/bin/chromedriver"
-)
+CHROMEDRIVER = os.environ.get("ICELAB_CHROMEDRIVER") or shutil.which("chromedriver") or "/usr/bin/chromedriver"
 FLAGS = (
     "--headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
     "--disable-component-update --disable-sync --window-size=1280,1800"
@@ -73,9 +71,7 @@ def site(tmp_path_factory):
         "sim1_indipi": synth_run("indipi", n=n),
         "sim2_db17.8": synth_run("adp", n=n),
     }
-    claims = [
-        {"id": "C1", "claim": EVIL, "paper_shows": "x", "measured": "y", "reproduced": True, "note": ""}
-    ]
+    claims = [{"id": "C1", "claim": EVIL, "paper_shows": "x", "measured": "y", "reproduced": True, "note": ""}]
     pages["paper"] = render_paper_report(runs, claims, out / "paper.html")
     pages["index"] = build_index(out)
     return pages
@@ -182,9 +178,7 @@ def test_index_in_browser_and_its_links_resolve(driver, site):
     _check_page(driver, site["index"], min_figures=0)
     _screenshot(driver, "index")
     links = driver.execute_script("return [...document.querySelectorAll('table.index a')].map(a => a.href)")
-    titles = driver.execute_script(
-        "return [...document.querySelectorAll('table.index a')].map(a => a.textContent)"
-    )
+    titles = driver.execute_script("return [...document.querySelectorAll('table.index a')].map(a => a.textContent)")
     assert len(links) == 5
     for href, title in zip(links, titles, strict=True):
         driver.get(href)
@@ -195,11 +189,7 @@ def test_index_in_browser_and_its_links_resolve(driver, site):
 @pytest.mark.parametrize("csp", [False, True])
 def test_the_checks_catch_a_page_that_reaches_out(driver, tmp_path, csp):
     """The harness itself: an external image is caught (as a request, or as a CSP console error)."""
-    head = (
-        """<meta http-equiv="Content-Security-Policy" content="default-src 'none'; img-src data:">"""
-        if csp
-        else ""
-    )
+    head = """<meta http-equiv="Content-Security-Policy" content="default-src 'none'; img-src data:">""" if csp else ""
     page = tmp_path / "leaky.html"
     page.write_text(
         f"<!DOCTYPE html><html><head>{head}<title>x</title></head><body>"

@@ -85,9 +85,7 @@ def test_script_in_config_meta_and_label_is_shown_as_text(tmp_path):
     assert "&lt;script&gt;alert(" in html  # shown, as text, in config, provenance, title and banner
     page = render_comparison_page([run, synth_run("indipi")], [meta, {}], tmp_path / "cmp.html")
     assert "<script" not in page.read_text().lower()
-    claims = [
-        {"id": "C<1>", "claim": EVIL, "paper_shows": EVIL, "measured": EVIL, "reproduced": None, "note": EVIL}
-    ]
+    claims = [{"id": "C<1>", "claim": EVIL, "paper_shows": EVIL, "measured": EVIL, "reproduced": None, "note": EVIL}]
     paper = render_paper_report({"sim1_adp": run}, claims, tmp_path / "paper.html").read_text()
     assert "<script" not in paper.lower() and paper.count("&lt;script&gt;") >= 4
 
@@ -96,9 +94,7 @@ def test_comparison_page_overlays_runs_and_lists_differences(tmp_path):
     runs = [synth_run("adp"), synth_run("indipi", seed=1), synth_run("proportional", diverge_at=2.0)]
     html = render_comparison_page(runs, None, tmp_path / "cmp.html").read_text()
     assert html.count("<svg ") == 6
-    assert html.count('class="banner') == 3 and "1 diverged" in json.dumps(
-        read_page_meta(tmp_path / "cmp.html")
-    )
+    assert html.count('class="banner') == 3 and "1 diverged" in json.dumps(read_page_meta(tmp_path / "cmp.html"))
     assert "controller.name" in html  # config differences
     assert "<th>adp</th><th>indipi</th><th>proportional</th>" in html  # metrics side by side
 
@@ -198,9 +194,7 @@ def test_report_runs_needs_a_path():
 
 def test_report_paper_writes_the_site_and_maps_every_figure(tmp_path):
     """icelab paper's pages: 6 run pages, 2 comparisons, the paper report (figure map, claims), the index."""
-    dirs = {
-        k: write_run_dir(tmp_path / "runs", r, k.replace(".", "_")) for k, r in _paper_runs(n=120).items()
-    }
+    dirs = {k: write_run_dir(tmp_path / "runs", r, k.replace(".", "_")) for k, r in _paper_runs(n=120).items()}
     claims = [
         {"id": 1, "claim": "weights converge", "paper_shows": "Fig. 17", "measured": "4 s",
          "reproduced": True, "note": ""},

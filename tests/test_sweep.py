@@ -70,9 +70,7 @@ def test_dedup_force_and_any_executor(tmp_path):
 
 
 def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
-    composed = [
-        (job, to_plain(cfg)) for job, cfg in compose_sweep("sim1", ["seed=0,1,2,3", "sim.duration_s=0.2"])
-    ]
+    composed = [(job, to_plain(cfg)) for job, cfg in compose_sweep("sim1", ["seed=0,1,2,3", "sim.duration_s=0.2"])]
     calls = []
 
     def ctrl_c_after_first(rec):
@@ -161,14 +159,10 @@ def test_dask_local_cluster(tmp_path):
     distributed = pytest.importorskip("distributed")
     from icelab.batch.executors import DaskExecutor
 
-    with distributed.LocalCluster(
-        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as lc:
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
         dask = DaskExecutor(lc.scheduler_address)
         try:
-            report = run_batch(
-                _specs([1, 13, 2]), tmp_path, task=fake_task, executor=dask, jobs=dask.n_workers()
-            )
+            report = run_batch(_specs([1, 13, 2]), tmp_path, task=fake_task, executor=dask, jobs=dask.n_workers())
         finally:
             dask.close()
     assert {k: r.status for k, r in _by_delta_bar(report).items()} == {
@@ -180,9 +174,7 @@ def test_dask_local_cluster(tmp_path):
 
 
 def test_sweep_dir_records_definition(tmp_path):
-    sweep = SweepDir.create(
-        tmp_path, "sim2", ["delta_bar=1,2"], [{"overrides": ["delta_bar=1"], "run_id": "a"}]
-    )
+    sweep = SweepDir.create(tmp_path, "sim2", ["delta_bar=1,2"], [{"overrides": ["delta_bar=1"], "run_id": "a"}])
     assert (sweep.path / "sweep.yaml").is_file()
     assert SweepDir.find_latest(tmp_path, "sim2", ["delta_bar=1,2"]).path == sweep.path
     assert SweepDir.find_latest(tmp_path, "sim2", ["delta_bar=1,3"]) is None

@@ -17,10 +17,7 @@ def fake_result(cfg: dict) -> RunResult:
     n = int(round(cfg["sim"]["duration_s"] / cfg["sim"]["dt_s"]))
     rng = np.random.default_rng(cfg["sim"]["seed"])
     t = np.arange(n) * cfg["sim"]["dt_s"]
-    data = {
-        c: np.sin(t * (1 + i % 7)) + 0.01 * rng.standard_normal(n)
-        for i, c in enumerate(schema.TIMESERIES_COLUMNS)
-    }
+    data = {c: np.sin(t * (1 + i % 7)) + 0.01 * rng.standard_normal(n) for i, c in enumerate(schema.TIMESERIES_COLUMNS)}
     data["t_s"] = t
     metrics = {
         "rms_alpha_err_deg": float(np.std(data["alpha_deg"])),

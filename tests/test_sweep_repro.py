@@ -18,10 +18,6 @@ def test_in_process_and_pool_worker_runs_are_bit_identical(tmp_path, experiment,
     (pooled,) = run_batch([spec], tmp_path / "pool", executor=process_pool(1), jobs=1).records
     remote = load_run(pooled.path)
     assert local.status == remote.status == "completed", (local.reason, remote.reason)
-    drifted = [
-        c
-        for c in local.data
-        if c != "ctrl_time_us" and not np.array_equal(local[c], remote[c], equal_nan=True)
-    ]
+    drifted = [c for c in local.data if c != "ctrl_time_us" and not np.array_equal(local[c], remote[c], equal_nan=True)]
     assert not drifted, f"columns that differ: {drifted}"
     assert len(local.t) == 30

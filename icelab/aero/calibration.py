@@ -112,9 +112,7 @@ def achieved(model: AeroModel) -> list[tuple[str, float, float, float, str]]:
         rows.append((f"Cm_delta elevon_{side}", -2e-3, -1e-3, J0[CM, E["elevon_" + side]], "/deg"))
     for side in "lr":
         for deg in (60.0, -60.0):
-            rows.append(
-                (f"|dCn| amt_{side} at {deg:+.0f} deg", 0.01, 0.02, abs(at("amt_" + side, deg)[CN]), "-")
-            )
+            rows.append((f"|dCn| amt_{side} at {deg:+.0f} deg", 0.01, 0.02, abs(at("amt_" + side, deg)[CN]), "-"))
         rows.append((f"|dCl| ssd_{side} at 60 deg", 0.005, 0.02, abs(at("ssd_" + side, 60.0)[CLL]), "-"))
         rows.append((f"|dCn| ssd_{side} at 60 deg", 0.003, 0.008, abs(at("ssd_" + side, 60.0)[CN]), "-"))
     pf = J0[:, E["pitch_flap"]]

@@ -192,9 +192,7 @@ def evaluate(
 
 def kernel_signature_note() -> str:
     """Argument order of `evaluate`, for callers that jit their own loop around it."""
-    return (
-        "evaluate(alpha_deg, beta_deg, delta_deg(11), p_hat, q_hat, r_hat, *model.kernel_args, C(6), J(6,11))"
-    )
+    return "evaluate(alpha_deg, beta_deg, delta_deg(11), p_hat, q_hat, r_hat, *model.kernel_args, C(6), J(6,11))"
 
 
 def empty_work(n_ax: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

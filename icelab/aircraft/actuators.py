@@ -28,8 +28,12 @@ class ActuatorArrays:
     def from_params(cls, act: Actuators) -> ActuatorArrays:
         arr = {k: np.asarray(getattr(act, k), dtype=float) for k in ("pole_a", "pole_b", "gain")}
         return cls(
-            a=arr["pole_a"], b=arr["pole_b"], gain=arr["gain"], lo=np.asarray(act.min_deg, dtype=float),
-            hi=np.asarray(act.max_deg, dtype=float), rate=np.asarray(act.rate_dps, dtype=float),
+            a=arr["pole_a"],
+            b=arr["pole_b"],
+            gain=arr["gain"],
+            lo=np.asarray(act.min_deg, dtype=float),
+            hi=np.asarray(act.max_deg, dtype=float),
+            rate=np.asarray(act.rate_dps, dtype=float),
         )
 
 

@@ -68,9 +68,7 @@ class BorrowedExecutor(Executor):
         return getattr(self.inner, "_processes", None)
 
 
-def as_factory(
-    executor: Executor | Callable[[], Executor] | None, jobs: int
-) -> tuple[Callable[[], Executor], bool]:
+def as_factory(executor: Executor | Callable[[], Executor] | None, jobs: int) -> tuple[Callable[[], Executor], bool]:
     """(factory, renewable): a fresh executor per call, or the caller's own one (not renewable)."""
     if executor is None:
         return process_pool(jobs), True
@@ -96,9 +94,7 @@ def terminate_workers(executor: Executor) -> None:
             pass
 
 
-def make_executor(
-    kind: str, jobs: int, address: str | None = None
-) -> tuple[Callable[[], Executor], Any, int]:
+def make_executor(kind: str, jobs: int, address: str | None = None) -> tuple[Callable[[], Executor], Any, int]:
     """(executor factory, close function or None, how many runs to keep in flight) for --executor."""
     if kind == "process":
         return process_pool(jobs), None, jobs
@@ -110,9 +106,7 @@ def make_executor(
         try:
             dask = DaskExecutor(address)
         except ImportError:
-            raise ValueError(
-                "--executor dask needs the distributed extra: pip install 'icelab[distributed]'"
-            ) from None
+            raise ValueError("--executor dask needs the distributed extra: pip install 'icelab[distributed]'") from None
         except OSError as exc:
             raise ValueError(f"cannot reach the dask scheduler at {address}: {exc}") from None
         return dask, dask.close, max(jobs, dask.n_workers())

@@ -78,9 +78,7 @@ def run_sweep(
     if sweep is None:
         sweep = SweepDir.create(out, experiment, overrides, job_list)
     n_unique = len({s.run_id for s in specs})
-    bar = tqdm(
-        total=n_unique, desc=f"sweep {sweep.path.name}", unit="run", file=sys.stderr, dynamic_ncols=True
-    )
+    bar = tqdm(total=n_unique, desc=f"sweep {sweep.path.name}", unit="run", file=sys.stderr, dynamic_ncols=True)
     counts = {"failed": 0, "diverged": 0}
 
     def on_record(rec: RunRecord) -> None:
@@ -111,12 +109,8 @@ def sweep_summary(report: BatchReport, sweep: SweepDir) -> str:
         f"{sum(r.status == 'failed' for r in report.records)} failed ({reused} reused)"
     ]
     for r in report.problems:
-        lines.append(
-            f"  {r.status:8s} {' '.join(r.spec.overrides) or '(no overrides)'}: {r.reason}  [{r.path}]"
-        )
+        lines.append(f"  {r.status:8s} {' '.join(r.spec.overrides) or '(no overrides)'}: {r.reason}  [{r.path}]")
     if report.interrupted:
-        lines.append(
-            f"interrupted: {report.n_missing} runs not run; continue with the same command and --resume"
-        )
+        lines.append(f"interrupted: {report.n_missing} runs not run; continue with the same command and --resume")
     lines.append(f"sweep -> {sweep.path} (summary.csv, summary.parquet)")
     return "\n".join(lines)

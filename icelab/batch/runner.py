@@ -153,9 +153,7 @@ class _Batch:
         while queue or suspects:
             if suspects:
                 spec = suspects.popleft()
-                self._run_alone(spec, make) if renewable else self.finish(
-                    spec, _crashed(spec, BrokenExecutor())
-                )
+                self._run_alone(spec, make) if renewable else self.finish(spec, _crashed(spec, BrokenExecutor()))
                 continue
             ex = make()
             try:

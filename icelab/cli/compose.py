@@ -155,9 +155,7 @@ def _translate(exc: Exception, experiment: str | None, overrides: Sequence[str])
         return ConfigError(f"unknown option {group}={option} (available: {avail})")
     if "Ambiguous value for argument" in msg:
         arg = re.search(r"argument '([^']+)'", msg)
-        return ConfigError(
-            f"{arg.group(1) if arg else 'override'} is a sweep: add -m to run it as a multirun"
-        )
+        return ConfigError(f"{arg.group(1) if arg else 'override'} is a sweep: add -m to run it as a multirun")
     merging = re.match(r"Error merging override (\S+)", msg)
     if merging:
         return ConfigError(f"bad value in {merging.group(1)}: {_one_line(exc).split(': ', 1)[-1]}")

@@ -41,9 +41,7 @@ def runs_table(root: Path, all_metrics: bool = False) -> str:
     metric_cols = list(HEADLINE)
     if all_metrics:
         for r in runs:
-            metric_cols += [
-                k for k, v in r.metrics.items() if isinstance(v, int | float) and k not in metric_cols
-            ]
+            metric_cols += [k for k, v in r.metrics.items() if isinstance(v, int | float) and k not in metric_cols]
     header = ["id", "experiment", "overrides", "status", *metric_cols, "date"]
     rows = []
     for r in runs:

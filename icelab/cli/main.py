@@ -77,9 +77,7 @@ def run(
         ..., metavar="EXPERIMENT", help="Experiment preset in conf/experiment/: sim1, sim2."
     ),
     overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help=OVERRIDES_HELP),
-    multirun: bool = typer.Option(
-        False, "--multirun", "-m", help="Sweep: comma lists, range(), choice(), glob()."
-    ),
+    multirun: bool = typer.Option(False, "--multirun", "-m", help="Sweep: comma lists, range(), choice(), glob()."),
     jobs: int = typer.Option(2, "--jobs", "-j", min=1, help="Runs in parallel (process pool workers)."),
     out: Path = typer.Option(RUNS_DIR, "--out", "-o", help="Run store directory."),
     resume: bool = typer.Option(False, "--resume", help="Continue the newest sweep with this definition."),
@@ -248,10 +246,86 @@ def trim(
 
 
 # --- Reports (icelab.report) -------------------------------------------------------------------------------
-# The commands `report`, `paper`, `reports` and `serve` go here, each a thin call into icelab.report,
-# following the commands above: parse options, resolve runs with icelab.store.resolve_run / load_run,
-# then one call. Their default output directory is REPORTS_DIR (reports/, relative to the cwd).
-# ------------------------------------------------------------------------------------------------------------
+
+
+@app.command(
+    epilog=_examples(
+        "icelab paper                  # the paper's runs (reused when stored) + reports/paper.html",
+        "icelab paper --force          # rerun them all",
+        "icelab paper sim.duration_s=10   # a quick look (claims judged on 10 s runs)",
+    )
+)
+def paper(
+    overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help="Applied to every run."),
+    out: Path = typer.Option(RUNS_DIR, "--out", "-o", help="Run store directory."),
+    reports_dir: Path = typer.Option(REPORTS_DIR, "--reports", help="Report directory."),
+    jobs: int = typer.Option(2, "--jobs", "-j", min=1, help="Runs in parallel."),
+    force: bool = typer.Option(False, "--force", help="Rerun even if identical runs are stored."),
+) -> None:
+    """Reproduce the paper: sim1 (ADP, INDIPI, proportional), sim2 (delta_bar 5.6, 17.8, 56.4), claims, report."""
+    from icelab.claims import format_claims
+    from icelab.paper import run_paper
+    from icelab.store import ensure_writable
+
+    with _bad_input():
+        ensure_writable(out)
+        ensure_writable(reports_dir)
+        try:
+            res = run_paper(out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []))
+        except KeyboardInterrupt:
+            _err("interrupted: finished runs are stored; run `icelab paper` again to continue")
+            raise typer.Exit(EXIT_INTERRUPTED) from None
+    typer.echo(format_claims(res.claims))
+    n_ok = sum(c["reproduced"] is True for c in res.claims)
+    typer.echo(f"\n{n_ok}/{len(res.claims)} claims reproduced on the surrogate. Report: {res.pages[-1]}")
+    for key in res.failed:
+        _err(f"run {key} failed: {res.records[key].reason}")
+    raise typer.Exit(EXIT_RUNS_FAILED if res.failed else EXIT_OK)
+
+
+@app.command(
+    epilog=_examples(
+        "icelab report sim1-adp-3f2a9c01d4            # one run page",
+        "icelab report sim1-adp sim1-indipi sim1-prop  # a comparison (unique id prefixes work)",
+        "icelab report runs/sweeps/2026-12-12-sim2-1a2b3c4d   # a sweep page",
+    )
+)
+def report(
+    refs: list[str] = typer.Argument(..., metavar="RUN|SWEEP_DIR", help="Run ids, run dirs, or one sweep dir."),
+    directory: Path = typer.Option(RUNS_DIR, "--dir", "-d", help="Run store directory."),
+    out: Path = typer.Option(REPORTS_DIR, "--out", "-o", help="Report directory."),
+) -> None:
+    """Write an HTML page: one run, runs overlaid for comparison, or a sweep; then update the index."""
+    from icelab.report import report as write_report
+    from icelab.store import ensure_writable, resolve_run
+
+    with _bad_input():
+        paths = [Path(r) if Path(r, "sweep.yaml").exists() else resolve_run(r, directory) for r in refs]
+        ensure_writable(out)
+    for page in write_report(paths, out):
+        typer.echo(str(page))
+
+
+@app.command(epilog=_examples("icelab reports", "icelab reports --dir my_reports"))
+def reports(directory: Path = typer.Option(REPORTS_DIR, "--dir", "-d", help="Report directory.")) -> None:
+    """List the reports in reports/: date, kind, experiment, status summary, file."""
+    from icelab.report import format_reports_table, list_reports
+
+    typer.echo(format_reports_table(list_reports(directory)))
+
+
+@app.command(epilog=_examples("icelab serve", "icelab serve --port 8080"))
+def serve(
+    port: int = typer.Option(8000, "--port", "-p", min=1, max=65535, help="Port on 127.0.0.1."),
+    directory: Path = typer.Option(REPORTS_DIR, "--dir", "-d", help="Report directory."),
+) -> None:
+    """Serve the reports on http://127.0.0.1:PORT/ (Ctrl-C stops)."""
+    from icelab.report import serve as serve_reports
+
+    if not directory.is_dir():
+        _err(f"no report directory {directory}: run `icelab paper` or `icelab report` first")
+        raise typer.Exit(EXIT_BAD_INPUT)
+    serve_reports(directory, port)
 
 
 def main() -> None:  # pragma: no cover - console entry for `python -m icelab.cli.main`

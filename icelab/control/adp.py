@@ -98,9 +98,7 @@ class ADPController:
         pos = x[schema.ACT_POS]
         g2_pos, G_deg = moment_model(x, pos, prm.aero, prm.plant)
         G_u = G_deg / prm.unit_per_deg
-        if (
-            state.x2_d is None
-        ):  # first step (the trimmed start): W0 by the bandwidth rule, x2_d at the trim moment
+        if state.x2_d is None:  # first step (the trimmed start): W0 by the bandwidth rule, x2_d at the trim moment
             if prm.W0_bandwidth_rps > 0:
                 W0 = state.critic.W.copy()
                 W0[:3] = bandwidth_weights(prm.W0_bandwidth_rps, G_u, prm.R_diag)

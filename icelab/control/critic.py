@@ -70,9 +70,7 @@ def regressor(basis: PolynomialBasis, z: np.ndarray, z_dot_model: np.ndarray, v:
     return -v * basis.psi(z) + basis.grad(z).T @ z_dot_model
 
 
-def running_cost(
-    z: np.ndarray, Qz: np.ndarray, delta: np.ndarray, R: np.ndarray, delta_bar: np.ndarray
-) -> float:
+def running_cost(z: np.ndarray, Qz: np.ndarray, delta: np.ndarray, R: np.ndarray, delta_bar: np.ndarray) -> float:
     """Lambda = delta_bar^T R delta_bar + z^T Q z + delta^T R delta, eq. (31) (= X^T Q_T X for z = e)."""
     return float(delta_bar @ R @ delta_bar + z @ Qz @ z + delta @ R @ delta)
 
@@ -111,9 +109,7 @@ def _phi(x: np.ndarray) -> np.ndarray:
     return np.where(small, 1.0 - 0.5 * x, -np.expm1(-xs) / xs)
 
 
-def critic_step(
-    st: CriticState, Y: np.ndarray, Lam: float, prm: CriticParams
-) -> tuple[CriticState, np.ndarray]:
+def critic_step(st: CriticState, Y: np.ndarray, Lam: float, prm: CriticParams) -> tuple[CriticState, np.ndarray]:
     """Advance (P, Q, W) over one step with Y and Lambda held (see module doc). -> (state, W_dot)."""
     h, k = prm.h_s, prm.k_per_s
     decay = np.exp(-k * h)

@@ -26,8 +26,17 @@ def pack_plant(plant) -> np.ndarray:
     mg = plant.ac.mg
     a = plant.act
     return np.concatenate(
-        [[plant.mass_slug, G0_FPS2, mg.S_ft2, mg.span_ft, mg.mac_ft], plant.J.ravel(), plant.J_inv.ravel(),
-         a.a, a.b, a.gain, a.lo, a.hi, a.rate]
+        [
+            [plant.mass_slug, G0_FPS2, mg.S_ft2, mg.span_ft, mg.mac_ft],
+            plant.J.ravel(),
+            plant.J_inv.ravel(),
+            a.a,
+            a.b,
+            a.gain,
+            a.lo,
+            a.hi,
+            a.rate,
+        ]
     ).astype(np.float64)
 
 
@@ -44,9 +53,27 @@ def aero_nb(x, prm, ak, C, Jc, want_jac):
     """Coefficients at the state x (deflections = actuator positions); returns q_bar."""
     V = x[0]
     b, c = prm[3], prm[4]
-    evaluate(x[1] * 57.29577951308232, x[2] * 57.29577951308232, x[NR : NR + NE], x[6] * b / (2 * V),
-             x[7] * c / (2 * V), x[8] * b / (2 * V), ak[0], ak[1], ak[2], ak[3], ak[4], ak[5], ak[6], ak[7],
-             ak[8], ak[9], ak[10], C, Jc)
+    evaluate(
+        x[1] * 57.29577951308232,
+        x[2] * 57.29577951308232,
+        x[NR : NR + NE],
+        x[6] * b / (2 * V),
+        x[7] * c / (2 * V),
+        x[8] * b / (2 * V),
+        ak[0],
+        ak[1],
+        ak[2],
+        ak[3],
+        ak[4],
+        ak[5],
+        ak[6],
+        ak[7],
+        ak[8],
+        ak[9],
+        ak[10],
+        C,
+        Jc,
+    )
     return 0.5 * density_nb(x[11]) * V * V
 
 

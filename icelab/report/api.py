@@ -33,9 +33,7 @@ def _read_run_dir(path: Path) -> RunResult:
     """Minimal reader of the store's run-directory layout, used only when icelab.store is absent."""
     status = _read_json(path / "status.json")
     config = (
-        yaml.safe_load((path / "config.yaml").read_text(encoding="utf-8"))
-        if (path / "config.yaml").is_file()
-        else {}
+        yaml.safe_load((path / "config.yaml").read_text(encoding="utf-8")) if (path / "config.yaml").is_file() else {}
     )
     return RunResult.from_frame(
         pd.read_parquet(path / "timeseries.parquet"),
@@ -86,9 +84,7 @@ def report_runs(paths: Sequence[str | Path], out_dir: str | Path = "reports") ->
         name = "-".join(ids)
         if len(name) > 80:
             name = f"{len(ids)}runs-" + hashlib.sha1(name.encode()).hexdigest()[:10]
-        page = render_comparison_page(
-            [r for r, _ in loaded], [m for _, m in loaded], out_dir / f"compare-{name}.html"
-        )
+        page = render_comparison_page([r for r, _ in loaded], [m for _, m in loaded], out_dir / f"compare-{name}.html")
     build_index(out_dir)
     return [page]
 
@@ -166,9 +162,7 @@ def report(paths: Sequence[str | Path], out_dir: str | Path = "reports") -> list
     return report_runs(paths, out_dir)
 
 
-def report_paper(
-    run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir: str | Path = "reports"
-) -> list[Path]:
+def report_paper(run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir: str | Path = "reports") -> list[Path]:
     """``icelab paper``'s pages from its run directories (keyed like ``icelab.claims.RUNS``).
 
     Writes a run page per run, the sim1 comparison (ADP, INDIPI, proportional), the sim2 delta_bar

@@ -129,9 +129,7 @@ def mpl_text(text: str) -> str:
     return str(text).replace("$", r"\$")
 
 
-def decimate(
-    t: np.ndarray, y: np.ndarray, max_points: int = MAX_PLOT_POINTS
-) -> tuple[np.ndarray, np.ndarray]:
+def decimate(t: np.ndarray, y: np.ndarray, max_points: int = MAX_PLOT_POINTS) -> tuple[np.ndarray, np.ndarray]:
     """Min/max decimation for plotting: keeps each bucket's extremes, so chattering stays visible.
 
     Returns new arrays; the inputs (stored data) are never modified.

@@ -79,9 +79,7 @@ def distinct_labels(runs: list[RunResult], metas: Sequence[Mapping[str, Any] | N
     keys = [k for k in diff.index if not k.startswith("sim.seed")][:3] or list(diff.index)[:3]
     out = []
     for i, (run, meta) in enumerate(zip(runs, metas, strict=True)):
-        extra = ", ".join(
-            f"{_short(k)}={tables.format_value(diff.iloc[diff.index.get_loc(k), i])}" for k in keys
-        )
+        extra = ", ".join(f"{_short(k)}={tables.format_value(diff.iloc[diff.index.get_loc(k), i])}" for k in keys)
         label = f"{labels[i]} {extra}" if extra else str((meta or {}).get("run_id", labels[i]))
         out.append(replace(run, label=label))
     return out
@@ -161,9 +159,7 @@ def _short(param: str) -> str:
 
 def sweep_run_label(row: Mapping[str, Any], params: Sequence[str]) -> str:
     """'delta_bar=5.6' style label of one sweep row."""
-    return ", ".join(f"{_short(p)}={tables.format_value(row.get(p))}" for p in params) or str(
-        row.get("run_id", "")
-    )
+    return ", ".join(f"{_short(p)}={tables.format_value(row.get(p))}" for p in params) or str(row.get("run_id", ""))
 
 
 def render_sweep_page(

@@ -142,9 +142,7 @@ def claim_rows(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     rows = []
     for c in claims:
         verdict, css = VERDICT.get(c.get("reproduced"), VERDICT[None])
-        text = {
-            k: tables.format_value(c.get(k, "")) for k in ("id", "claim", "paper_shows", "measured", "note")
-        }
+        text = {k: tables.format_value(c.get(k, "")) for k in ("id", "claim", "paper_shows", "measured", "note")}
         rows.append({**text, "verdict": verdict, "css": css})
     return rows
 
@@ -181,8 +179,7 @@ def render_paper_report(
     ordered = [replace(runs[k], label=k) for k in keys]
     page_meta = {
         "kind": "paper",
-        "title": kw.pop("title", None)
-        or "Paper reproduction: He et al., Drones 2023 (ADP attitude tracking)",
+        "title": kw.pop("title", None) or "Paper reproduction: He et al., Drones 2023 (ADP attitude tracking)",
         "experiment": "paper",
         "status": tables.status_summary(ordered) + "; " + claims_summary(claims),
         "bad": any(c.get("reproduced") is False for c in claims),

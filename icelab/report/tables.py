@@ -94,10 +94,7 @@ def _unique(labels: list[str]) -> list[str]:
 def table_rows(frame: pd.DataFrame) -> dict[str, Any]:
     """A DataFrame as ``{"header": [...], "rows": [[...], ...]}`` of strings (index first)."""
     header = [frame.index.name or ""] + [str(c) for c in frame.columns]
-    rows = [
-        [str(idx)] + [format_value(v) for v in row]
-        for idx, row in zip(frame.index, frame.values, strict=True)
-    ]
+    rows = [[str(idx)] + [format_value(v) for v in row] for idx, row in zip(frame.index, frame.values, strict=True)]
     return {"header": header, "rows": rows}
 
 

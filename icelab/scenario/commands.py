@@ -79,9 +79,7 @@ def build_commands(cmd_cfg: Any, t_s: np.ndarray, alpha_trim_rad: float, seed: i
     return CommandHistory(t, x1c, x1cd)
 
 
-def attitude_commands(
-    cmd_cfg: Any, alpha_trim_deg: float, t_s: np.ndarray, seed: int
-) -> tuple[np.ndarray, np.ndarray]:
+def attitude_commands(cmd_cfg: Any, alpha_trim_deg: float, t_s: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """(x1_c (N, 3) rad, x1_c_dot (N, 3) rad/s) for the loop; alpha_trim in deg (TrimPoint.alpha_deg)."""
     h = build_commands(cmd_cfg, t_s, alpha_trim_deg * DEG, seed)
     return h.x1_c, h.x1_c_dot

@@ -14,7 +14,12 @@ from icelab.aircraft.params import G0_FPS2
 
 
 def rigid_body_derivative(
-    xr: np.ndarray, F_v: np.ndarray, M_b: np.ndarray, d_rps2: np.ndarray, mass_slug: float, J: np.ndarray,
+    xr: np.ndarray,
+    F_v: np.ndarray,
+    M_b: np.ndarray,
+    d_rps2: np.ndarray,
+    mass_slug: float,
+    J: np.ndarray,
     J_inv: np.ndarray,
 ) -> np.ndarray:
     """d/dt of (V, alpha, beta, mu, gamma, chi, p, q, r, north, east, h).

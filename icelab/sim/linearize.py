@@ -41,7 +41,7 @@ def modes(A: np.ndarray) -> list[dict]:
     mode (roll subsidence when stable) and the slowest the spiral.
     """
     out = []
-    for block, labels in ((LON, None), (LAT, None)):
+    for block in (LON, LAT):
         w = np.linalg.eigvals(A[np.ix_(block, block)])
         w = w[np.argsort(-np.abs(w))]
         if block == LON:

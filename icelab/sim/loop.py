@@ -108,17 +108,32 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
             if progress is not None and k % 500 == 0:
                 progress(k, n)
     data = {c: rows[:k_end, i].copy() for c, i in COL.items()}
-    result = RunResult(data=data, status=status, t_fail_s=t_fail, reason=reason,
-                       config=OmegaConf.to_container(OmegaConf.structured(cfg), resolve=True),
-                       label=f"{cfg.experiment}:{cfg.controller.name}")
+    result = RunResult(
+        data=data,
+        status=status,
+        t_fail_s=t_fail,
+        reason=reason,
+        config=OmegaConf.to_container(OmegaConf.structured(cfg), resolve=True),
+        label=f"{cfg.experiment}:{cfg.controller.name}",
+    )
     result.metrics = compute_metrics(result, cfg, tp)
     return result
 
 
 def _record(row, t, x, x1_c, info, d, u, thrust, plant, R_units, cost_origin, ctrl_us) -> None:
     row[COL["t_s"]] = t
-    state_deg = (x[0], x[1] * RAD2DEG, x[2] * RAD2DEG, x[3] * RAD2DEG, x[5] * RAD2DEG, x[4] * RAD2DEG,
-                 x[6] * RAD2DEG, x[7] * RAD2DEG, x[8] * RAD2DEG, x[11])
+    state_deg = (
+        x[0],
+        x[1] * RAD2DEG,
+        x[2] * RAD2DEG,
+        x[3] * RAD2DEG,
+        x[5] * RAD2DEG,
+        x[4] * RAD2DEG,
+        x[6] * RAD2DEG,
+        x[7] * RAD2DEG,
+        x[8] * RAD2DEG,
+        x[11],
+    )
     for name, v in zip(schema.TS_STATE, state_deg):
         row[COL[name]] = v
     row[COL["mu_c_deg"]], row[COL["alpha_c_deg"]], row[COL["beta_c_deg"]] = x1_c * RAD2DEG

@@ -117,12 +117,22 @@ def compute_metrics(result, cfg, tp) -> dict[str, Any]:
     from icelab.sim.setup import aircraft_from_config
 
     act = aircraft_from_config(cfg.aircraft).act
-    m: dict[str, Any] = {"status": result.status, "t_end_s": float(data["t_s"][-1] + dt) if len(data["t_s"]) else 0.0}
+    m: dict[str, Any] = {
+        "status": result.status,
+        "t_end_s": float(data["t_s"][-1] + dt) if len(data["t_s"]) else 0.0,
+    }
     m["t_fail_s"] = result.t_fail_s
     m.update(tracking_metrics(data))
     m.update(effector_metrics(data, act.min_deg, act.max_deg, dt))
-    m.update(critic_metrics(data, dt, float(cfg.controller.adp.converge_band), result.status == "completed",
-                            float(cfg.sim.duration_s)))
+    m.update(
+        critic_metrics(
+            data,
+            dt,
+            float(cfg.controller.adp.converge_band),
+            result.status == "completed",
+            float(cfg.sim.duration_s),
+        )
+    )
     ct = data["ctrl_time_us"]
     m["ctrl_time_mean_us"] = float(np.mean(ct)) if len(ct) else float("nan")
     m["trim_alpha_deg"] = tp.alpha_deg

@@ -33,7 +33,11 @@ class Plant:
     def build(cls, ac: Aircraft, aero: Any) -> Plant:
         J = ac.mg.inertia
         return cls(
-            ac=ac, aero=aero, J=J, J_inv=np.linalg.inv(J), mass_slug=ac.mg.mass_slug,
+            ac=ac,
+            aero=aero,
+            J=J,
+            J_inv=np.linalg.inv(J),
+            mass_slug=ac.mg.mass_slug,
             act=ActuatorArrays.from_params(ac.act),
             ref_len_ft=np.array([ac.mg.span_ft, ac.mg.mac_ft, ac.mg.span_ft]),
         )

@@ -29,8 +29,15 @@ def to_config(cfg: Any) -> Config:
 
 def aircraft_from_config(a: AircraftConfig) -> Aircraft:
     mg = MassGeometry(
-        weight_lbf=a.weight_lbf, Ixx_slugft2=a.Ixx_slugft2, Iyy_slugft2=a.Iyy_slugft2, Izz_slugft2=a.Izz_slugft2,
-        Ixz_slugft2=a.Ixz_slugft2, span_ft=a.span_ft, mac_ft=a.mac_ft, S_ft2=a.S_ft2, x_cg_mac=a.x_cg_mac,
+        weight_lbf=a.weight_lbf,
+        Ixx_slugft2=a.Ixx_slugft2,
+        Iyy_slugft2=a.Iyy_slugft2,
+        Izz_slugft2=a.Izz_slugft2,
+        Ixz_slugft2=a.Ixz_slugft2,
+        span_ft=a.span_ft,
+        mac_ft=a.mac_ft,
+        S_ft2=a.S_ft2,
+        x_cg_mac=a.x_cg_mac,
         x_ac_mac=a.x_ac_mac,
     )
     gain = tuple(a.actuator_le_gain if le else a.actuator_fast_gain for le in schema.LEADING_EDGE)
@@ -90,5 +97,14 @@ def initial_state(cfg: Config, tp: TrimPoint) -> np.ndarray:
         raise ValueError(f"initial.mode must be 'trim' or 'explicit', not {cfg.initial.mode!r}")
     i = cfg.initial
     pqr = np.array([i.p_dps, i.q_dps, i.r_dps]) * DEG
-    return make_state(i.V_fps, i.alpha_deg * DEG, i.beta_deg * DEG, i.mu_deg * DEG, i.gamma_deg * DEG,
-                      i.chi_deg * DEG, pqr, i.h_ft, tp.delta)
+    return make_state(
+        i.V_fps,
+        i.alpha_deg * DEG,
+        i.beta_deg * DEG,
+        i.mu_deg * DEG,
+        i.gamma_deg * DEG,
+        i.chi_deg * DEG,
+        pqr,
+        i.h_ft,
+        tp.delta,
+    )

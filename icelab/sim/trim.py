@@ -38,8 +38,17 @@ class TrimPoint:
 
     def state(self) -> np.ndarray:
         """The trimmed plant state vector (schema layout)."""
-        return make_state(self.V_fps, self.alpha_deg * DEG, self.beta_deg * DEG, self.mu_deg * DEG,
-                          self.gamma_deg * DEG, 0.0, np.zeros(3), self.h_ft, self.delta)
+        return make_state(
+            self.V_fps,
+            self.alpha_deg * DEG,
+            self.beta_deg * DEG,
+            self.mu_deg * DEG,
+            self.gamma_deg * DEG,
+            0.0,
+            np.zeros(3),
+            self.h_ft,
+            self.delta,
+        )
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -90,8 +99,9 @@ def _min_norm_step(z, r, A, held):
     return z_new
 
 
-def trim(plant: Plant, V_fps: float, h_ft: float, gamma_deg: float = 0.0, tol: float = 1e-11,
-         max_iter: int = 60) -> TrimPoint:
+def trim(
+    plant: Plant, V_fps: float, h_ft: float, gamma_deg: float = 0.0, tol: float = 1e-11, max_iter: int = 60
+) -> TrimPoint:
     """Trim the plant; raises RuntimeError if no trim is found within the limits.
 
     residual_norm is the 2-norm of the 9 rigid-body rates (V, alpha, beta, mu, gamma, chi, p, q, r) in
@@ -117,8 +127,14 @@ def trim(plant: Plant, V_fps: float, h_ft: float, gamma_deg: float = 0.0, tol: f
     if not np.isfinite(residual) or residual > 1e-6 or z[1] < 0:
         raise RuntimeError(f"no trim at V={V_fps} ft/s, h={h_ft} ft (residual {residual:.3g}, thrust {z[1]:.1f} lbf)")
     return TrimPoint(
-        alpha_deg=float(z[0] / DEG), beta_deg=0.0, mu_deg=0.0, V_fps=float(V_fps), h_ft=float(h_ft),
-        gamma_deg=float(gamma_deg), thrust_lbf=float(z[1]),
-        delta_deg={e: float(v) for e, v in zip(schema.EFFECTORS, z[2:])}, residual_norm=residual, iterations=it,
+        alpha_deg=float(z[0] / DEG),
+        beta_deg=0.0,
+        mu_deg=0.0,
+        V_fps=float(V_fps),
+        h_ft=float(h_ft),
+        gamma_deg=float(gamma_deg),
+        thrust_lbf=float(z[1]),
+        delta_deg={e: float(v) for e, v in zip(schema.EFFECTORS, z[2:])},
+        residual_norm=residual,
+        iterations=it,
     )
-

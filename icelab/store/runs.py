@@ -204,9 +204,7 @@ def read_run(path: Path) -> StoredRun | None:
         overrides = yaml.safe_load((path / "overrides.yaml").read_text()) or {}
     except (OSError, yaml.YAMLError):
         overrides = {}
-    return StoredRun(
-        path, status, _read_json(path / "meta.json"), overrides, _read_json(path / "metrics.json")
-    )
+    return StoredRun(path, status, _read_json(path / "meta.json"), overrides, _read_json(path / "metrics.json"))
 
 
 def find_finished(root: Path, run_id: str, digest: str) -> StoredRun | None:

@@ -1,0 +1,78 @@
+"""`icelab paper`: the paper's six runs through the run store (dedup), the claims check and the paper report."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from icelab.claims import RUNS, check_claims
+
+# key -> (experiment, overrides): the paper's Simulations 1 and 2 (claims.RUNS names them).
+PAPER_JOBS: dict[str, tuple[str, list[str]]] = {
+    "sim1_adp": ("sim1", []),
+    "sim1_indipi": ("sim1", ["controller=indipi"]),
+    "sim1_proportional": ("sim1", ["controller=proportional"]),
+    "sim2_db5.6": ("sim2", ["delta_bar=5.6"]),
+    "sim2_db17.8": ("sim2", ["delta_bar=17.8"]),
+    "sim2_db56.4": ("sim2", ["delta_bar=56.4"]),
+}
+# Supplementary runs: the paper's printed W0 and K, without our admissibility rescaling (Remark 8).
+PRINTED_W0 = ["controller.adp.W0_bandwidth_rps=0", "controller.adp.K_scale_with_W0=false"]
+SUPPLEMENTARY: dict[str, tuple[str, list[str]]] = {
+    "sim1_adp_printed_W0": ("sim1", PRINTED_W0),
+    "sim1_proportional_printed_W0": ("sim1", ["controller=proportional", *PRINTED_W0]),
+}
+assert set(PAPER_JOBS) == set(RUNS)
+
+
+@dataclass
+class PaperResult:
+    claims: list[dict[str, Any]]
+    pages: list[Path]
+    records: dict[str, Any]  # key -> batch RunRecord
+
+    @property
+    def failed(self) -> list[str]:
+        return [k for k, r in self.records.items() if r.status == "failed"]
+
+
+def paper_specs(extra: Sequence[str] = ()) -> dict[str, Any]:
+    """Compose every paper job (plus ``extra`` overrides, e.g. a shorter duration) into run specs."""
+    from icelab.batch.runner import make_spec
+    from icelab.cli import compose
+
+    specs = {}
+    for key, (exp, over) in {**PAPER_JOBS, **SUPPLEMENTARY}.items():
+        overrides = [*over, *extra]
+        cfg = compose.compose_config(exp, overrides)
+        compose.check_aero(cfg)
+        specs[key] = make_spec(exp, overrides, compose.to_plain(cfg))
+    return specs
+
+
+def run_paper(
+    runs_dir: Path,
+    reports_dir: Path,
+    *,
+    jobs: int = 2,
+    force: bool = False,
+    extra: Sequence[str] = (),
+    executor: Any = None,
+) -> PaperResult:
+    """Run (or reuse) the paper's runs, check the claims, and render the paper report and its pages."""
+    from icelab.batch.runner import run_batch
+    from icelab.report import report_paper
+
+    specs = paper_specs(extra)
+    report = run_batch(list(specs.values()), Path(runs_dir), jobs=jobs, force=force, executor=executor)
+    if report.interrupted:
+        raise KeyboardInterrupt
+    by_id = {r.spec.run_id: r for r in report.records}
+    records = {key: by_id[spec.run_id] for key, spec in specs.items()}
+    metrics = {key: rec.metrics for key, rec in records.items() if rec.status != "failed"}
+    claims = check_claims(metrics)
+    run_dirs = {key: records[key].path for key in PAPER_JOBS if records[key].path is not None}
+    pages = report_paper(run_dirs, claims, reports_dir)
+    return PaperResult(claims=claims, pages=pages, records=records)
