@@ -34,7 +34,10 @@ def wind_rate_matrix(alpha: float, beta: float) -> np.ndarray:
 
 
 def velocity_frame_rate(gamma: float, chi_dot: float, gamma_dot: float) -> np.ndarray:
-    """Angular rate of the velocity frame w.r.t. earth, in velocity axes: (-chi_dot s_gamma, gamma_dot, chi_dot c_gamma)."""
+    """Angular rate of the velocity frame w.r.t. earth, in velocity axes.
+
+    (-chi_dot s_gamma, gamma_dot, chi_dot c_gamma).
+    """
     return np.array([-chi_dot * np.sin(gamma), gamma_dot, chi_dot * np.cos(gamma)])
 
 
