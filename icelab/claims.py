@@ -43,6 +43,10 @@ def _tracks_like(m: dict, ref: dict) -> tuple[bool, str]:
     return ok, "RMS error (deg): " + ", ".join(parts)
 
 
+def _t(v) -> str:
+    return "never" if v is None else f"{v:.2f} s"
+
+
 def _completed(m: dict) -> bool:
     return m.get("status") == "completed"
 
@@ -140,7 +144,7 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
         early = t_peak is not None and t_peak <= EARLY_FRACTION * adp["t_end_s"]
         return (
             conv and early,
-            (f"converged {conv} (settled at {adp.get('W_settle_time_s')} s); largest |dW/dt| at {t_peak} s"),
+            (f"converged {conv} (settled: {_t(adp.get('W_settle_time_s'))}); largest |dW/dt| at {_t(t_peak)}"),
             (f"criterion: converged and the largest weight rate within the first {EARLY_FRACTION:.0%} of the run"),
         )
 
@@ -186,7 +190,7 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
         note = "criterion: the weights do not converge"
         if not s1.get("W_converged", False):
             note += "; sim1's ADP does not converge either, so this is no evidence of the disturbance's effect"
-        return not conv, f"converged {conv} (settled at {s.get('W_settle_time_s')} s); {_status(s)}", note
+        return not conv, f"converged {conv} (settled: {_t(s.get('W_settle_time_s'))}); {_status(s)}", note
 
     claim(
         7,
