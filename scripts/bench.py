@@ -107,8 +107,7 @@ def bench_sweep(n_runs: int) -> dict:
     out: dict = {"n_runs": n_runs, "runner": "icelab.batch.runner.run_batch (process pool, runs stored)"}
     for workers in (1, 2):
         specs = [
-            make_spec("sim1", [f"sim.seed={i}"], dataclasses.asdict(sim1_config("adp", seed=i)))
-            for i in range(n_runs)
+            make_spec("sim1", [f"sim.seed={i}"], dataclasses.asdict(sim1_config("adp", seed=i))) for i in range(n_runs)
         ]
         done: list[float] = []
         with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:
@@ -254,10 +253,7 @@ def print_table(res: dict) -> None:
         for engine, r in by_engine.items():
             k = r.get("kernel_rtf")
             us = r.get("kernel_us_per_step", r["median_wall_s"] / r["sim_s"] * 1e4)
-            print(
-                f"{name:14s}{engine:11s}{r['status']:11s}{r['rtf']:8.0f}{(f'{k:.0f}' if k else '-'):>12s}"
-                f"{us:9.1f}"
-            )
+            print(f"{name:14s}{engine:11s}{r['status']:11s}{r['rtf']:8.0f}{(f'{k:.0f}' if k else '-'):>12s}{us:9.1f}")
     for engine, split in res["step_split_us"].items():
         print(f"per step ({engine}): " + ", ".join(f"{k} {v:.1f}" for k, v in split.items() if k != "note"))
     sw = res["sweep"]
@@ -301,9 +297,7 @@ def main(argv=None) -> int:
         "jsbsim": bench_jsbsim(5000, 3 if a.quick else 7),
     }
     if res["jsbsim"].get("installed"):
-        res["jsbsim"]["icelab_adp_fast_rtf_over_jsbsim"] = (
-            res["rtf"]["adp"]["fast"]["rtf"] / res["jsbsim"]["rtf"]
-        )
+        res["jsbsim"]["icelab_adp_fast_rtf_over_jsbsim"] = res["rtf"]["adp"]["fast"]["rtf"] / res["jsbsim"]["rtf"]
     res["max_rss_bytes"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     print_table(res)
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)

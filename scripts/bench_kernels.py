@@ -22,7 +22,7 @@ from icelab.sim.plant import moment_model, plant_derivative
 N_CALLS = 20000
 
 
-@njit(cache=True)
+@njit(cache=False)  # calls icelab.fast kernels: a disk cache here would go stale with them
 def _plant_loop(n, x0, u, thrust, d, prm, ak, C, Jc, Fv, Mb, out):
     x = x0.copy()
     acc = 0.0
@@ -33,7 +33,7 @@ def _plant_loop(n, x0, u, thrust, d, prm, ak, C, Jc, Fv, Mb, out):
     return acc
 
 
-@njit(cache=True)
+@njit(cache=False)  # calls icelab.fast kernels: a disk cache here would go stale with them
 def _values_loop(n, x0, prm, ak, C, Jc):
     acc = 0.0
     for i in range(n):
@@ -43,7 +43,7 @@ def _values_loop(n, x0, prm, ak, C, Jc):
     return acc
 
 
-@njit(cache=True)
+@njit(cache=False)  # calls icelab.fast kernels: a disk cache here would go stale with them
 def _aero_loop(n, x0, ak, C, Jc):
     acc = 0.0
     for i in range(n):
@@ -90,9 +90,7 @@ def fast_split(cfg) -> dict:
     prm = plant_nb.pack_plant(s.plant)
     C, Jc, Fv, Mb, out = np.zeros(6), np.zeros((6, 11)), np.zeros(3), np.zeros(3), np.zeros(schema.N_STATE)
     akp, akc = s.plant.aero.kernel_args, s.ctrl.prm.aero.kernel_args
-    deriv = _best_us(
-        lambda n: _plant_loop(n, x0, u, s.tp.thrust_lbf, d, prm, akp, C, Jc, Fv, Mb, out), N_CALLS
-    )
+    deriv = _best_us(lambda n: _plant_loop(n, x0, u, s.tp.thrust_lbf, d, prm, akp, C, Jc, Fv, Mb, out), N_CALLS)
     aero_p = _best_us(lambda n: _values_loop(n, x0.copy(), prm, akp, C, Jc), N_CALLS)  # values only (RK4)
     aero_c = _best_us(lambda n: _aero_loop(n, x0, akc, C, Jc), N_CALLS)  # with the Jacobian
     rows, k_end, _, _ = fast_loop(s)

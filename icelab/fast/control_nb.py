@@ -70,9 +70,7 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
     kind = KINDS[ctrl.name]
     if kind == KIND_INDIPI:
         if prm.allocate.__name__ != "pinv_allocate":
-            raise NotImplementedError(
-                f"the fast engine has only the pinv allocator, not {prm.allocate.__name__}"
-            )
+            raise NotImplementedError(f"the fast engine has only the pinv allocator, not {prm.allocate.__name__}")
         put("Krate", prm.K_rate_per_s)
         put("ff", float(prm.feedforward))
         put("lo", prm.limits.lo_deg)

@@ -84,9 +84,7 @@ def stage_nb(x, h, k, out):
 
 
 @njit(cache=True)
-def run_loop_nb(
-    x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E, akc, shared, ci, rows, x_fail
-):
+def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E, akc, shared, ci, rows, x_fail):
     """Fly len(t_grid) steps from x0, writing rows; returns (k_end, reason code). See the module docstring.
 
     D (n, 3, 3): disturbance at (t, t + dt/2, t + dt). sp: scalars, offsets SP_* (dt, thrust law, envelope,
@@ -174,9 +172,7 @@ def disturbance_table(dist_cfg: Any, d_fn, t_grid: np.ndarray, dt: float) -> np.
     if kind == "sinusoidal":
         amp = np.asarray(dist_cfg.amplitude_rps2, dtype=float)
         fns = {"sin": np.sin, "cos": np.cos}
-        return np.stack(
-            [amp[i] * fns[ph](dist_cfg.omega_rps * times) for i, ph in enumerate(dist_cfg.phase)], axis=-1
-        )
+        return np.stack([amp[i] * fns[ph](dist_cfg.omega_rps * times) for i, ph in enumerate(dist_cfg.phase)], axis=-1)
     return np.array([[d_fn(t) for t in row] for row in times])  # any other kind: the closure itself
 
 
@@ -187,9 +183,7 @@ def fast_loop(s) -> tuple[np.ndarray, int, int, np.ndarray]:
     akc = s.ctrl.prm.aero.kernel_args
     mode = {"hold": 0.0, "autothrottle": 1.0}.get(cfg.aircraft.thrust_mode)
     if mode is None:
-        raise ValueError(
-            f"aircraft.thrust_mode must be 'hold' or 'autothrottle', not {cfg.aircraft.thrust_mode!r}"
-        )
+        raise ValueError(f"aircraft.thrust_mode must be 'hold' or 'autothrottle', not {cfg.aircraft.thrust_mode!r}")
     thr = (mode, tp.thrust_lbf, tp.V_fps, cfg.aircraft.autothrottle_gain_lbf_per_fps)
     env = (*plant.aero.alpha_range_deg, *plant.aero.beta_range_deg)
     col = {c: i for i, c in enumerate(schema.TIMESERIES_COLUMNS)}

@@ -195,8 +195,18 @@ def _reference_loop(s: RunSetup, progress: Any):
 
 def _record(row, t, x, x1_c, info, d, u, thrust, plant, R_units, cost_origin, ctrl_us) -> None:
     row[COL["t_s"]] = t
-    state_deg = (x[0], x[1] * RAD2DEG, x[2] * RAD2DEG, x[3] * RAD2DEG, x[5] * RAD2DEG, x[4] * RAD2DEG,
-                 x[6] * RAD2DEG, x[7] * RAD2DEG, x[8] * RAD2DEG, x[11])
+    state_deg = (
+        x[0],
+        x[1] * RAD2DEG,
+        x[2] * RAD2DEG,
+        x[3] * RAD2DEG,
+        x[5] * RAD2DEG,
+        x[4] * RAD2DEG,
+        x[6] * RAD2DEG,
+        x[7] * RAD2DEG,
+        x[8] * RAD2DEG,
+        x[11],
+    )
     for name, v in zip(schema.TS_STATE, state_deg):
         row[COL[name]] = v
     row[COL["mu_c_deg"]], row[COL["alpha_c_deg"]], row[COL["beta_c_deg"]] = x1_c * RAD2DEG
