@@ -5,6 +5,10 @@ tensor-product B-spline sum on the same packed arrays (layout in icelab.aero.ker
 of the basis and the J accumulation left out, and each table's six channels summed in registers. Sums run
 in another order than in `evaluate`, so C agrees to rounding (tests/test_fast_kernels.py), about 30 %
 faster for the cubic plant model.
+
+No fastmath here, on purpose: numba links a callee into a cached caller by name, so with fastmath the
+numbers of the loop kernel depended on whether this function had been called from Python first in the
+process (different code generation of the same source). Strict IEEE code is as fast here.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ import numpy as np
 from icelab.aero.kernels import N_AX_FIXED, njit
 
 
-@njit(cache=True, fastmath=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def basis_values(x, t, t0, k, n, B, row):
     """B[row, 0..k]: the nonzero B-spline basis values of degree k at x (clipped); returns the first index."""
     lo, hi = t[t0 + k], t[t0 + n]
@@ -46,7 +50,7 @@ def basis_values(x, t, t0, k, n, B, row):
     return mu - k
 
 
-@njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _add(C, c0, c1, c2, c3, c4, c5):
     C[0] += c0
     C[1] += c1
@@ -56,7 +60,7 @@ def _add(C, c0, c1, c2, c3, c4, c5):
     C[5] += c5
 
 
-@njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _table2(kp, a0, a1, off, B, st, ncoef, coefs, C):
     s0, s1, n1 = st[a0], st[a1], ncoef[a1]
     c0 = c1 = c2 = c3 = c4 = c5 = 0.0
@@ -73,7 +77,7 @@ def _table2(kp, a0, a1, off, B, st, ncoef, coefs, C):
     _add(C, c0, c1, c2, c3, c4, c5)
 
 
-@njit(cache=True, fastmath=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _table3(kp, a0, a1, a2, off, B, st, ncoef, coefs, C):
     s0, s1, s2, n1, n2 = st[a0], st[a1], st[a2], ncoef[a1], ncoef[a2]
     c0 = c1 = c2 = c3 = c4 = c5 = 0.0
@@ -93,7 +97,7 @@ def _table3(kp, a0, a1, a2, off, B, st, ncoef, coefs, C):
     _add(C, c0, c1, c2, c3, c4, c5)
 
 
-@njit(cache=True, fastmath=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def evaluate_values(
     alpha, beta, delta, p_hat, q_hat, r_hat, k, knots, koff, ncoef, coefs, tabs, damp_off, B, dB, st, tmp, C
 ):
