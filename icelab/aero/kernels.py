@@ -3,6 +3,8 @@
 Both interpolators are B-splines: degree 1 with the grid values as coefficients is exactly multilinear
 interpolation; degree 3 uses not-a-knot interpolating coefficients precomputed in `model.py`.
 The kernels are ``numba.njit(cache=True)``; without numba the same Python functions run un-jitted.
+No fastmath: with it, results depended on which array-layout specialisation a process happened to
+compile first, so the same run differed in the last bits between a fresh worker and a long-lived process.
 
 Packed layout (built by `model.pack`), axes: 0 alpha, 1 beta, 2+i delta of effector i.
 - ``knots`` flat; axis ``a`` uses ``knots[koff[a] : koff[a] + ncoef[a] + k + 1]``.
@@ -32,7 +34,7 @@ except ImportError:  # pragma: no cover - exercised only without numba
 N_AX_FIXED = 2  # alpha, beta
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def basis(x, t, t0, k, n, B, dB, row):
     """Nonzero B-spline basis values and derivatives of degree k at x (clipped to the knot span).
 
@@ -87,7 +89,7 @@ def basis(x, t, t0, k, n, B, dB, row):
     return mu - k
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _table2(kp, a0, a1, off, B, st, ncoef, coefs, C):
     """Add a 2-D (alpha, beta) table to C."""
     s0, s1, n1 = st[a0], st[a1], ncoef[a1]
@@ -99,7 +101,7 @@ def _table2(kp, a0, a1, off, B, st, ncoef, coefs, C):
                 C[c] += w * coefs[base + c]
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _table3(kp, a0, a1, a2, off, jc1, jc2, B, dB, st, ncoef, coefs, tmp, C, J):
     """Add a 3-D table to C, its axis-2 slope to J[:, jc2] and (if jc1 >= 0) its axis-1 slope to J[:, jc1]."""
     s0, s1, s2, n1, n2 = st[a0], st[a1], st[a2], ncoef[a1], ncoef[a2]
@@ -129,7 +131,7 @@ def _table3(kp, a0, a1, a2, off, jc1, jc2, B, dB, st, ncoef, coefs, tmp, C, J):
                 J[c, jc1] += b2 * tmp[nl + l * 6 + c]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def evaluate(
     alpha,
     beta,

@@ -112,7 +112,7 @@ class AeroModel:
         """(C (6,), dC/ddelta (6, 11) per deg); angles in deg, rates non-dimensional (p b / 2V ...)."""
         C = np.empty(6)
         J = np.empty((6, schema.N_EFF))
-        d = np.asarray(delta_deg, dtype=np.float64)
+        d = np.ascontiguousarray(delta_deg, dtype=np.float64)
         kernels.evaluate(
             float(alpha_deg),
             float(beta_deg),
