@@ -18,6 +18,7 @@ import numpy as np
 import scipy.linalg as sl
 import scipy.signal as ss
 
+from icelab.aero.kernels import njit
 from icelab.cfgutil import coerce
 from icelab.config import CommandConfig
 
@@ -51,12 +52,27 @@ def filter_response(num, den, u: np.ndarray, dt_s: float) -> tuple[np.ndarray, n
     n = A.shape[0]
     M = sl.expm(np.block([[A, B], [np.zeros((1, n + 1))]]) * dt_s)
     Phi, Gam = M[:n, :n], M[:n, n:]
-    x = np.zeros((n, 1))
-    y, yd = np.empty(len(u)), np.empty(len(u))
-    CA = C @ A
-    for i, ui in enumerate(u):
-        y[i], yd[i] = (C @ x)[0, 0], (CA @ x)[0, 0]
-        x = Phi @ x + Gam * ui
+    return _zoh_recursion(Phi, Gam[:, 0].copy(), C[0].copy(), (C @ A)[0].copy(), np.asarray(u, dtype=float))
+
+
+@njit(cache=True)
+def _zoh_recursion(Phi, gam, c, ca, u):
+    """x[k+1] = Phi x[k] + gam u[k] from x[0] = 0; returns (c x[k], ca x[k]) for every k (compiled loop)."""
+    n = Phi.shape[0]
+    x, xn = np.zeros(n), np.zeros(n)
+    y, yd = np.empty(u.shape[0]), np.empty(u.shape[0])
+    for k in range(u.shape[0]):
+        acc, accd = 0.0, 0.0
+        for j in range(n):
+            acc += c[j] * x[j]
+            accd += ca[j] * x[j]
+        y[k], yd[k] = acc, accd
+        for i in range(n):
+            v = gam[i] * u[k]
+            for j in range(n):
+                v += Phi[i, j] * x[j]
+            xn[i] = v
+        x[:] = xn
     return y, yd
 
 
