@@ -76,13 +76,18 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
             )
         )
 
+    matched = g("sim1_indipi_K3")  # supplementary: INDIPI at the ADP's rate bandwidth (K_rate = lambda)
+
     def c1(adp, ind):
         ok, txt = _tracks_like(adp, ind)
-        return (
-            ok and _completed(adp) and _completed(ind),
-            f"ADP vs INDIPI {txt}; {_status(adp)} / {_status(ind)}",
-            (f"criterion: ADP RMS <= max({TRACK_RATIO:g} x INDIPI, INDIPI + {TRACK_SLACK_DEG:g} deg) on each axis"),
-        )
+        note = f"criterion: ADP RMS <= max({TRACK_RATIO:g} x INDIPI, INDIPI + {TRACK_SLACK_DEG:g} deg) on each axis"
+        if matched is not None:
+            ok_m, txt_m = _tracks_like(adp, matched)
+            note += (
+                f"; against INDIPI at the ADP's rate bandwidth (K_rate = lambda = 3/s, supplementary run): "
+                f"{txt_m}, {'met' if ok_m else 'not met'}"
+            )
+        return ok and _completed(adp) and _completed(ind), f"ADP vs INDIPI {txt}; {_status(adp)} / {_status(ind)}", note
 
     claim(
         1,
@@ -96,13 +101,17 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
         a, b = adp["effector_cost_integral"], ind["effector_cost_integral"]
         ratio = a / b if b > 0 else float("inf")
         aa, ba = adp["effector_cost_abs_integral"], ind["effector_cost_abs_integral"]
+        note = f"criterion: ratio <= {COST_RATIO:g} on the cost the ADP minimises (controller.adp.delta_origin)"
+        if matched is not None:
+            r_m = a / matched["effector_cost_integral"]
+            note += f"; against INDIPI with K_rate = 3/s (supplementary run): ratio {r_m:.3f}"
         return (
             ratio <= COST_RATIO and _completed(adp) and _completed(ind),
             (
                 f"integral of delta^T R delta, delta from the ADP's cost origin: ADP {a:.4g}, INDIPI {b:.4g} deg^2 s "
                 f"(ratio {ratio:.3f}); on absolute deflections {aa:.4g} vs {ba:.4g} (ratio {aa / ba:.3f})"
             ),
-            (f"criterion: ratio <= {COST_RATIO:g} on the cost the ADP minimises (controller.adp.delta_origin)"),
+            note,
         )
 
     claim(

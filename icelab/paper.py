@@ -20,9 +20,11 @@ PAPER_JOBS: dict[str, tuple[str, list[str]]] = {
 }
 # Supplementary runs: the paper's printed W0 and K, without our admissibility rescaling (Remark 8).
 PRINTED_W0 = ["controller.adp.W0_bandwidth_rps=0", "controller.adp.K_scale_with_W0=false"]
+# And INDIPI with its rate gain equal to the ADP's lambda (3/s): the two rate loops at the same bandwidth.
 SUPPLEMENTARY: dict[str, tuple[str, list[str]]] = {
     "sim1_adp_printed_W0": ("sim1", PRINTED_W0),
     "sim1_proportional_printed_W0": ("sim1", ["controller=proportional", *PRINTED_W0]),
+    "sim1_indipi_K3": ("sim1", ["controller=indipi", "controller.indipi.K_rate_per_s=[3.0,3.0,3.0]"]),
 }
 assert set(PAPER_JOBS) == set(RUNS)
 

@@ -187,7 +187,7 @@ def test_trim_json_has_exactly_the_documented_keys(cli):
 
 
 def test_paper_command_runs_reuses_and_reports(tmp_path):
-    """`icelab paper` on short runs: stores the 8 runs, prints the 8 claims, writes paper.html; a second
+    """`icelab paper` on short runs: stores the 9 runs, prints the 8 claims, writes paper.html; a second
     call reuses every stored run."""
     from typer.testing import CliRunner
 
@@ -207,7 +207,7 @@ def test_paper_command_runs_reuses_and_reports(tmp_path):
     assert first.output.count("REPRODUCED") + first.output.count("NOT RUN") >= 8
     assert (tmp_path / "rep" / "paper.html").exists() and (tmp_path / "rep" / "index.html").exists()
     run_dirs = sorted(p.name for p in (tmp_path / "runs").iterdir() if p.is_dir() and p.name != "sweeps")
-    assert len(run_dirs) == 8
+    assert len(run_dirs) == 9  # the six paper runs and three supplementary ones
     stamps = {d: (tmp_path / "runs" / d / "meta.json").stat().st_mtime_ns for d in run_dirs}
     second = runner.invoke(app, args)
     assert second.exit_code == 0, second.output
