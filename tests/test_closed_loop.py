@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from cfg_helpers import make_cfg
 
 from icelab import schema
 from icelab.config import Config
@@ -11,16 +12,7 @@ CONTROLLERS = ("adp", "indipi", "proportional")
 
 
 def _cfg(controller="adp", duration=2.0, **over) -> Config:
-    cfg = Config()
-    cfg.controller.name = controller
-    cfg.sim.duration_s = duration
-    for key, value in over.items():
-        obj = cfg
-        *path, leaf = key.split(".")
-        for p in path:
-            obj = getattr(obj, p)
-        setattr(obj, leaf, value)
-    return cfg
+    return make_cfg(controller, duration, **over)
 
 
 @pytest.mark.parametrize("controller", CONTROLLERS)

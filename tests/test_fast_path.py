@@ -15,6 +15,7 @@ forced divergence, 0.18 s): it is rounding noise in both engines. It is compared
 
 import numpy as np
 import pytest
+from cfg_helpers import make_cfg
 
 from icelab import schema
 from icelab.config import Config
@@ -29,17 +30,7 @@ DURATION_S = 2.5
 
 
 def _cfg(controller, engine, **over) -> Config:
-    cfg = Config()
-    cfg.controller.name = controller
-    cfg.sim.duration_s = DURATION_S
-    cfg.sim.engine = engine
-    for key, value in over.items():
-        obj = cfg
-        *path, leaf = key.split(".")
-        for p in path:
-            obj = getattr(obj, p)
-        setattr(obj, leaf, value)
-    return cfg
+    return make_cfg(controller, DURATION_S, **{"sim.engine": engine, **over})
 
 
 def _pair(controller, **over):

@@ -34,13 +34,9 @@ except ImportError:  # pragma: no cover - exercised only without numba
 N_AX_FIXED = 2  # alpha, beta
 
 
-@njit(cache=True)
-def basis(x, t, t0, k, n, B, dB, row):
-    """Nonzero B-spline basis values and derivatives of degree k at x (clipped to the knot span).
-
-    Writes B[row, 0..k], dB[row, 0..k] for coefficients start..start+k and returns start.
-    Knot interval: t[mu] <= x < t[mu+1], mu in [k, n-1]; at the upper end mu = n-1.
-    """
+@njit(cache=True, inline="always")
+def find_span(x, t, t0, k, n):
+    """(x clipped to the knot span, mu): t[mu] <= x < t[mu+1], mu in [k, n-1]; at the upper end mu = n-1."""
     lo, hi = t[t0 + k], t[t0 + n]
     if x < lo:
         x = lo
@@ -57,6 +53,17 @@ def basis(x, t, t0, k, n, B, dB, row):
             else:
                 b = m - 1
         mu = a
+    return x, mu
+
+
+@njit(cache=True)
+def basis(x, t, t0, k, n, B, dB, row):
+    """Nonzero B-spline basis values and derivatives of degree k at x (clipped to the knot span).
+
+    Writes B[row, 0..k], dB[row, 0..k] for coefficients start..start+k and returns start.
+    Knot interval: t[mu] <= x < t[mu+1], mu in [k, n-1]; at the upper end mu = n-1.
+    """
+    x, mu = find_span(x, t, t0, k, n)
     # Cox-de Boor (Piegl & Tiller A2.2); keep the degree k-1 values (<= 3 of them) for the derivative.
     B[row, 0] = 1.0
     q0 = q1 = q2 = 0.0

@@ -15,28 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from icelab.aero.kernels import N_AX_FIXED, njit
+from icelab.aero.kernels import N_AX_FIXED, find_span, njit
 
 
 @njit(cache=True, error_model="numpy")
 def basis_values(x, t, t0, k, n, B, row):
     """B[row, 0..k]: the nonzero B-spline basis values of degree k at x (clipped); returns the first index."""
-    lo, hi = t[t0 + k], t[t0 + n]
-    if x < lo:
-        x = lo
-    elif x > hi:
-        x = hi
-    if x >= hi:
-        mu = n - 1
-    else:
-        a, b = k, n - 1
-        while a < b:  # largest mu with t[mu] <= x
-            m = (a + b + 1) // 2
-            if t[t0 + m] <= x:
-                a = m
-            else:
-                b = m - 1
-        mu = a
+    x, mu = find_span(x, t, t0, k, n)
     B[row, 0] = 1.0
     for j in range(1, k + 1):  # Cox-de Boor (Piegl & Tiller A2.2)
         saved = 0.0
