@@ -212,3 +212,17 @@ def test_paper_command_runs_reuses_and_reports(tmp_path):
     second = runner.invoke(app, args)
     assert second.exit_code == 0, second.output
     assert stamps == {d: (tmp_path / "runs" / d / "meta.json").stat().st_mtime_ns for d in run_dirs}
+
+
+def test_an_out_dir_the_os_refuses_is_bad_input_before_any_run(tmp_path):
+    """/proc passes os.access as root but refuses mkdir: one line, exit 2, nothing run."""
+    from typer.testing import CliRunner
+
+    from icelab.cli.main import app
+
+    res = CliRunner().invoke(app, ["run", "sim1", "sim.duration_s=0.2", "--out", "/proc/icelab-runs"])
+    assert res.exit_code == 2, res.output
+    assert "cannot write" in res.output and "Traceback" not in res.output
+    res = CliRunner().invoke(app, ["paper", "--out", str(tmp_path / "r"), "--reports", "/proc/icelab-reports"])
+    assert res.exit_code == 2 and "--reports /proc/icelab-reports" in res.output
+    assert not (tmp_path / "r").exists()

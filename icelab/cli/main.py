@@ -269,7 +269,7 @@ def paper(
 
     with _bad_input():
         ensure_writable(out)
-        ensure_writable(reports_dir)
+        ensure_writable(reports_dir, "--reports")
         try:
             res = run_paper(out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []))
         except KeyboardInterrupt:

@@ -24,6 +24,7 @@ import json
 import math
 import os
 import shutil
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -109,7 +110,7 @@ class StoredRun:
         return self.status.get("status") in FINISHED
 
 
-def ensure_writable(root: Path) -> Path:
+def ensure_writable(root: Path, flag: str = "--out") -> Path:
     """Check that runs can be stored under root (created only when a run is written). Raises StoreError."""
     root = Path(root)
     probe = root
@@ -118,9 +119,13 @@ def ensure_writable(root: Path) -> Path:
             break
         probe = probe.parent
     if probe.exists() and not probe.is_dir():
-        raise StoreError(f"--out {root}: {probe} is not a directory")
+        raise StoreError(f"{flag} {root}: {probe} is not a directory")
     if not os.access(probe, os.W_OK | os.X_OK):
-        raise StoreError(f"--out {root}: {probe} is not writable")
+        raise StoreError(f"{flag} {root}: {probe} is not writable")
+    try:  # os.access trusts permission bits; root may still be refused (read-only or virtual file systems)
+        tempfile.TemporaryDirectory(dir=probe, prefix=".icelab-probe-").cleanup()
+    except OSError as exc:
+        raise StoreError(f"{flag} {root}: cannot write in {probe} ({exc.strerror or exc})") from None
     return root
 
 
