@@ -29,11 +29,11 @@ def cli(tmp_path, monkeypatch):
 
 @pytest.fixture
 def fake_sim(monkeypatch):
-    import test_sweep_fakes
+    import sweep_fakes
 
     import icelab.batch.runner as runner
 
-    monkeypatch.setattr(runner, "default_task", lambda: test_sweep_fakes.fake_task)
+    monkeypatch.setattr(runner, "default_task", lambda: sweep_fakes.fake_task)
 
 
 @pytest.mark.parametrize("command", ["run", "show-config", "list", "show", "trim"])

@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from test_sweep_fakes import fake_result
+from sweep_fakes import fake_result
 
 from icelab import schema
 from icelab.cli.compose import compose_config, to_plain

@@ -1,6 +1,6 @@
 """The batch runner on real executors: failures, a dying worker, dedup, Ctrl-C and resume, dask.
 
-Tasks are the fakes of test_sweep_fakes (delta_bar picks: 13 raises, 66 kills its worker, 99 diverges).
+Tasks are the fakes of sweep_fakes (delta_bar picks: 13 raises, 66 kills its worker, 99 diverges).
 """
 
 import os
@@ -13,7 +13,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-from test_sweep_fakes import fake_task
+from sweep_fakes import fake_task
 
 from icelab.batch.executors import process_pool
 from icelab.batch.experiment import run_sweep
@@ -127,7 +127,7 @@ def test_real_ctrl_c_stops_cleanly(tmp_path):
     script = textwrap.dedent(f"""
         import sys
         sys.path.insert(0, {str(Path(__file__).parent)!r})
-        from test_sweep_fakes import fake_task
+        from sweep_fakes import fake_task
         from icelab.batch.executors import process_pool
         from icelab.batch.runner import make_spec, run_batch
         from icelab.cli.compose import compose_sweep, to_plain
