@@ -99,8 +99,9 @@ def bench_step_split() -> dict:
 def bench_sweep(n_runs: int) -> dict:
     """Runs per minute of n_runs sim1 ADP runs (different seeds) through the batch runner, 1 and 2 workers.
 
-    icelab.batch.runner.run_batch on its default spawned process pool, storing every run (the parent
-    writes the run directories); worker start-up (imports, numba cache load) is included, as in a real sweep.
+    icelab.batch.runner.run_batch on its default spawned process pool, storing every run (each worker
+    writes its own run directories); worker start-up (imports, numba cache load) is included, as in a real
+    sweep, and the steady_* figures leave it out.
     """
     from icelab.batch.runner import make_spec, run_batch
 
@@ -290,7 +291,7 @@ def main(argv=None) -> int:
         "machine": machine(),
         "rtf": bench_rtf(reps, 50.0),
         "step_split_us": bench_step_split(),
-        "sweep": bench_sweep(4 if a.quick else 12),
+        "sweep": bench_sweep(4 if a.quick else 40),
         "bytes_per_run": bench_bytes(),
         "report_render": bench_report(1 if a.quick else 3),
         "memory": bench_memory(200.0 if a.quick else 1000.0),

@@ -93,7 +93,11 @@ def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
     finally:
         experiment.run_batch = orig
     assert report.interrupted and len(report.records) == 1
-    assert len(list_runs(tmp_path)) == 1
+    # Workers store their own runs: one that finished beside the recorded one may be stored too; every stored
+    # run is complete, and the cancelled ones left nothing.
+    n_stored = len(list_runs(tmp_path))
+    assert 1 <= n_stored <= 2
+    assert all(r.status["status"] == "completed" for r in list_runs(tmp_path))
     assert not list(tmp_path.glob(".tmp-*"))
     rows = (sweep.path / "summary.csv").read_text().splitlines()
     assert len(rows) == 5 and sum("missing" in r for r in rows) == 3
@@ -109,7 +113,7 @@ def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
         resume=True,
     )
     assert sweep2.path == sweep.path
-    assert sorted(r.reused for r in report2.records) == [False, False, False, True]
+    assert sorted(r.reused for r in report2.records) == [False] * (4 - n_stored) + [True] * n_stored
     assert len(list_runs(tmp_path)) == 4
     import pandas as pd
 

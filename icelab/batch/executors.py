@@ -37,7 +37,12 @@ def process_pool(jobs: int) -> Callable[[], Executor]:
 
 
 class DaskExecutor:
-    """Owns a distributed.Client and hands out its executor; close() closes the client."""
+    """Owns a distributed.Client and hands out its executor; close() closes the client.
+
+    remote: its workers may not share this machine's file system, so results come back to be stored here.
+    """
+
+    remote = True
 
     def __init__(self, address: str) -> None:
         from distributed import Client

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from icelab.batch.executors import BorrowedExecutor, as_factory, shutdown, terminate_workers
-from icelab.batch.worker import Outcome, execute
+from icelab.batch.worker import Outcome, execute, execute_and_store
 from icelab.store import SweepDir, config_hash, make_run_id, read_run, write_run
 from icelab.store.provenance import environment, host, utc_now
 from icelab.store.runs import find_finished, remove_stale_tmp
@@ -120,13 +120,18 @@ def _crashed(spec: RunSpec, exc: BaseException) -> Outcome:
 
 
 class _Batch:
-    def __init__(self, root: Path, task: Task, sweep: SweepDir | None, on_record: Callable | None) -> None:
+    def __init__(
+        self, root: Path, task: Task, sweep: SweepDir | None, on_record: Callable | None, store_in_worker=False
+    ) -> None:
         self.root, self.task, self.sweep, self.on_record = Path(root), task, sweep, on_record
+        self.store_in_worker = store_in_worker  # workers write their runs (same file system)
         self.records: list[RunRecord] = []
 
     def finish(self, spec: RunSpec, out: Outcome) -> None:
-        path = store_outcome(self.root, spec, out)
-        metrics = getattr(out.result, "metrics", {}) or {}
+        if out.path is not None:  # stored by the worker
+            path, metrics = Path(out.path), out.metrics or {}
+        else:
+            path, metrics = store_outcome(self.root, spec, out), getattr(out.result, "metrics", {}) or {}
         self._add(RunRecord(spec, out.status, out.reason, path, False, out.wall_s, metrics), read_run(path))
 
     def reuse(self, spec: RunSpec, stored: Any) -> None:
@@ -166,13 +171,18 @@ class _Batch:
                     spec = queue.popleft()
                     self.finish(spec, _crashed(spec, BrokenExecutor("the executor broke earlier")))
 
+    def _submit(self, ex: Executor, spec: RunSpec) -> Any:
+        if self.store_in_worker:
+            return ex.submit(execute_and_store, self.task, spec.config, str(self.root), spec)
+        return ex.submit(execute, self.task, spec.config)
+
     def _drain(self, ex: Executor, queue: deque, suspects: deque, window: int) -> bool:
         inflight: dict[Any, RunSpec] = {}
         try:
             while queue or inflight:
                 while queue and len(inflight) < window:
                     try:
-                        fut = ex.submit(execute, self.task, queue[0].config)
+                        fut = self._submit(ex, queue[0])
                     except BrokenExecutor:  # it broke since the last wait: the culprit is in flight
                         suspects.extend(inflight.values())
                         return True
@@ -204,7 +214,7 @@ class _Batch:
     def _run_alone(self, spec: RunSpec, make: Callable[[], Executor]) -> None:
         ex = make()
         try:
-            out = ex.submit(execute, self.task, spec.config).result()
+            out = self._submit(ex, spec).result()
         except Exception as exc:  # BrokenExecutor: this run is the one that kills its worker
             out = _crashed(spec, exc)
         except BaseException:
@@ -228,7 +238,8 @@ def run_batch(
 ) -> BatchReport:
     """Run every spec (deduplicated by run id), store each as it finishes, and report."""
     unique = list({s.run_id: s for s in specs}.values())
-    batch = _Batch(Path(root), task or default_task(), sweep, on_record)
+    remote = getattr(executor, "remote", False)
+    batch = _Batch(Path(root), task or default_task(), sweep, on_record, store_in_worker=not remote)
     todo = []
     for spec in unique:
         stored = None if force else find_finished(root, spec.run_id, spec.config_hash)

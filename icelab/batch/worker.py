@@ -6,6 +6,7 @@ thread variables before numpy is first imported.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import logging
 import os
@@ -45,6 +46,21 @@ class Outcome:
     host: str
     pid: int
     log: str
+    path: str | None = None  # set when the worker stored the run itself (execute_and_store)
+    metrics: dict[str, Any] | None = None
+
+
+def execute_and_store(task: Callable[..., Any], config: dict[str, Any], root: str, spec: Any) -> Outcome:
+    """execute(), then write the run into the store from this worker; return the outcome without the time
+    series (the parent then only records it: storing in the parent capped a 2-worker sweep at ~1.4x)."""
+    from pathlib import Path
+
+    from icelab.batch.runner import store_outcome
+
+    out = execute(task, config)
+    path = store_outcome(Path(root), spec, out)
+    metrics = getattr(out.result, "metrics", {}) or {}
+    return dataclasses.replace(out, result=None, path=str(path), metrics=metrics)
 
 
 def _utc() -> str:
