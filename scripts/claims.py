@@ -1,4 +1,5 @@
-"""Run the paper's six experiments and print the claims check (no run store; see `icelab paper`)."""
+"""The claims check alone: fly the paper's runs in this process (no run store, no report) and print each claim
+with its evidence. `icelab paper` does the same through the store and writes the report."""
 
 from __future__ import annotations
 
@@ -6,32 +7,14 @@ import argparse
 import json
 
 from icelab.claims import check_claims, format_claims
-from icelab.config import Config
+from icelab.paper import paper_specs
 from icelab.sim.loop import simulate
-
-
-def paper_configs(duration_s: float = 50.0) -> dict[str, Config]:
-    out = {}
-    for ctrl in ("adp", "indipi", "proportional"):
-        c = Config(experiment="sim1")
-        c.controller.name = ctrl
-        c.controller.adp.delta_bar = 5.6
-        c.sim.duration_s = duration_s
-        out[f"sim1_{ctrl}"] = c
-    for db in (5.6, 17.8, 56.4):
-        c = Config(experiment="sim2")
-        c.controller.adp.delta_bar = db
-        c.disturbance.kind = "sinusoidal"
-        c.sim.duration_s = duration_s
-        out[f"sim2_db{db:g}"] = c
-    return out
-
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--duration", type=float, default=50.0)
+    ap.add_argument("overrides", nargs="*", help="Hydra overrides applied to every run, e.g. sim.duration_s=10")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    metrics = {name: simulate(cfg).metrics for name, cfg in paper_configs(args.duration).items()}
+    metrics = {key: simulate(spec.config).metrics for key, spec in paper_specs(args.overrides).items()}
     claims = check_claims(metrics)
     print(json.dumps(claims, indent=1, default=str) if args.json else format_claims(claims))
