@@ -132,3 +132,22 @@ def test_conf_dir_can_be_replaced(tmp_path, monkeypatch):
     monkeypatch.setenv("ICELAB_CONF_DIR", str(tmp_path / "nowhere"))
     with pytest.raises(ConfigError, match="ICELAB_CONF_DIR"):
         compose_config("sim1")
+
+
+def test_yaml_defaults_match_the_schema_defaults():
+    """conf/ (no experiment, default options) and the dataclass defaults of icelab/config.py say the same, so
+    library users (Config()) and CLI users fly the same aircraft and controller."""
+    import dataclasses
+
+    from icelab.config import Config
+
+    composed = to_plain(compose_config(None, []))
+    schema = dataclasses.asdict(Config())
+
+    def diff(a, b, path=""):
+        if isinstance(a, dict):
+            return [d for k in sorted(set(a) | set(b)) for d in diff(a.get(k), b.get(k), f"{path}.{k}")]
+        return [] if a == b else [f"{path}: conf {a!r} vs schema {b!r}"]
+
+    drift = [d for d in diff(composed, schema) if not d.startswith(".experiment")]
+    assert not drift, drift
