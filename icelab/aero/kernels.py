@@ -138,6 +138,22 @@ def _table3(kp, a0, a1, a2, off, jc1, jc2, B, dB, st, ncoef, coefs, tmp, C, J):
                 J[c, jc1] += b2 * tmp[nl + l * 6 + c]
 
 
+@njit(cache=True, inline="always")
+def add_damping(k, B, st, damp_off, coefs, p_hat, q_hat, r_hat, C):
+    """Rate damping (Clp, Cmq, Cnr, Clr, Cnp)(alpha), per rad of non-dimensional rate, added to Cl, Cm, Cn."""
+    d0 = d1 = d2 = d3 = d4 = 0.0
+    for i in range(k + 1):
+        w, base = B[0, i], damp_off + (st[0] + i) * 5
+        d0 += w * coefs[base]
+        d1 += w * coefs[base + 1]
+        d2 += w * coefs[base + 2]
+        d3 += w * coefs[base + 3]
+        d4 += w * coefs[base + 4]
+    C[3] += d0 * p_hat + d3 * r_hat
+    C[4] += d1 * q_hat
+    C[5] += d2 * r_hat + d4 * p_hat
+
+
 @njit(cache=True)
 def evaluate(
     alpha,
@@ -185,23 +201,7 @@ def evaluate(
             _table3(4, a0, a1, a2, off, jc1, jc2, B, dB, st, ncoef, coefs, tmp, C, J)
         else:
             _table3(2, a0, a1, a2, off, jc1, jc2, B, dB, st, ncoef, coefs, tmp, C, J)
-    # Rate damping (Clp, Cmq, Cnr, Clr, Cnp)(alpha), per rad of non-dimensional rate.
-    d0 = d1 = d2 = d3 = d4 = 0.0
-    for i in range(k + 1):
-        w, base = B[0, i], damp_off + (st[0] + i) * 5
-        d0 += w * coefs[base]
-        d1 += w * coefs[base + 1]
-        d2 += w * coefs[base + 2]
-        d3 += w * coefs[base + 3]
-        d4 += w * coefs[base + 4]
-    C[3] += d0 * p_hat + d3 * r_hat
-    C[4] += d1 * q_hat
-    C[5] += d2 * r_hat + d4 * p_hat
-
-
-def kernel_signature_note() -> str:
-    """Argument order of `evaluate`, for callers that jit their own loop around it."""
-    return "evaluate(alpha_deg, beta_deg, delta_deg(11), p_hat, q_hat, r_hat, *model.kernel_args, C(6), J(6,11))"
+    add_damping(k, B, st, damp_off, coefs, p_hat, q_hat, r_hat, C)
 
 
 def empty_work(n_ax: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from icelab.aero.kernels import N_AX_FIXED, find_span, njit
+from icelab.aero.kernels import N_AX_FIXED, add_damping, find_span, njit
 
 
 @njit(cache=True, error_model="numpy")
@@ -102,14 +102,4 @@ def evaluate_values(
             _table3(4, a0, a1, a2, off, B, st, ncoef, coefs, C)
         else:
             _table3(2, a0, a1, a2, off, B, st, ncoef, coefs, C)
-    d0 = d1 = d2 = d3 = d4 = 0.0  # rate damping (Clp, Cmq, Cnr, Clr, Cnp)(alpha)
-    for i in range(k + 1):
-        w, base = B[0, i], damp_off + (st[0] + i) * 5
-        d0 += w * coefs[base]
-        d1 += w * coefs[base + 1]
-        d2 += w * coefs[base + 2]
-        d3 += w * coefs[base + 3]
-        d4 += w * coefs[base + 4]
-    C[3] += d0 * p_hat + d3 * r_hat
-    C[4] += d1 * q_hat
-    C[5] += d2 * r_hat + d4 * p_hat
+    add_damping(k, B, st, damp_off, coefs, p_hat, q_hat, r_hat, C)
