@@ -91,11 +91,16 @@ def shutdown(ex: Executor) -> None:
 
 def terminate_workers(executor: Executor) -> None:
     """Stop a process pool's workers now (after Ctrl-C); a no-op for other executors."""
-    procs = getattr(executor, "_processes", None) or {}
-    for proc in list(procs.values()):
+    procs = list((getattr(executor, "_processes", None) or {}).values())
+    for proc in procs:
         try:
             proc.terminate()
         except Exception:  # already gone
+            pass
+    for proc in procs:  # reap them, so their half-written temp dirs can be told stale
+        try:
+            proc.join(timeout=5)
+        except Exception:
             pass
 
 

@@ -208,6 +208,8 @@ class _Batch:
             for fut in inflight:
                 fut.cancel()
             terminate_workers(ex)
+            for spec in inflight.values():  # a worker killed while storing leaves its temp dir
+                remove_stale_tmp(self.root, spec.run_id)
             raise
         return False
 
@@ -219,6 +221,7 @@ class _Batch:
             out = _crashed(spec, exc)
         except BaseException:
             terminate_workers(ex)
+            remove_stale_tmp(self.root, spec.run_id)
             raise
         finally:
             shutdown(ex)
