@@ -241,7 +241,8 @@ def run_batch(
 ) -> BatchReport:
     """Run every spec (deduplicated by run id), store each as it finishes, and report."""
     unique = list({s.run_id: s for s in specs}.values())
-    remote = getattr(executor, "remote", False)
+    # dask executors (ours or distributed's own) may run on other machines: results come back to be stored
+    remote = getattr(executor, "remote", False) or type(executor).__module__.startswith("distributed")
     batch = _Batch(Path(root), task or default_task(), sweep, on_record, store_in_worker=not remote)
     todo = []
     for spec in unique:
