@@ -79,6 +79,7 @@ class ADPConfig:
     delta_origin: str = "trim"  # delta in the cost and eq. (29) is the deviation from: trim | zero (absolute)
     learn: bool = True  # False: proportional control (frozen W0)
     converge_band: float = 0.05  # "converged": every weight settles within this fraction of its final value
+    bias_neuron: bool = False  # ablation: add a constant activation Psi_8 = 1 (the paper's basis has none)
 
 
 @dataclass

@@ -20,3 +20,4 @@ adp:
   delta_origin: trim  # delta in the cost is the deviation from trim (or zero: absolute)
   learn: true
   converge_band: 0.05
+  bias_neuron: false  # ablation: a constant activation (docs/interpretation.md, Claims)

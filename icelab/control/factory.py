@@ -79,6 +79,9 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limit
     origin = _trim_delta(trim) if a.delta_origin == "trim" else np.zeros(n)
     basis = C.PAPER_BASIS
     W0 = float(a.W0_scale) * np.asarray(a.W0, dtype=float)
+    if a.bias_neuron:  # Psi_8 = 1 carries the constant part of the value (it has no gradient: no policy term)
+        basis = C.PolynomialBasis(np.vstack([basis.exponents, np.zeros((1, 3), dtype=int)]))
+        W0 = np.append(W0, 0.0)
     return ADPParams(
         ndi=ndi,
         basis=basis,

@@ -134,7 +134,12 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
     if engine == "fast":
         from icelab.fast.loop_nb import fast_loop
 
-        rows, k_end, code, x_fail = fast_loop(s)
+        try:
+            rows, k_end, code, x_fail = fast_loop(s)
+        except NotImplementedError as exc:  # the fast engine covers the paper's controllers only
+            logging.getLogger(__name__).warning("%s; using the reference engine", exc)
+            engine = "reference"
+    if engine == "fast":
         status, reason, t_fail = "completed", "", None
         if code:
             status, reason, t_fail = (
