@@ -226,3 +226,15 @@ def test_an_out_dir_the_os_refuses_is_bad_input_before_any_run(tmp_path):
     res = CliRunner().invoke(app, ["paper", "--out", str(tmp_path / "r"), "--reports", "/proc/icelab-reports"])
     assert res.exit_code == 2 and "--reports /proc/icelab-reports" in res.output
     assert not (tmp_path / "r").exists()
+
+
+def test_list_names_the_sweeps(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+
+    from icelab.cli.main import app
+
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+    assert runner.invoke(app, ["run", "sim1", "-m", "seed=0,1", "sim.duration_s=0.2"]).exit_code == 0
+    out = runner.invoke(app, ["list"]).output
+    assert "2 runs in runs" in out and "1 sweeps" in out and "runs/sweeps/" in out

@@ -56,7 +56,20 @@ def runs_table(root: Path, all_metrics: bool = False) -> str:
                 str(r.meta.get("started_at", ""))[:19].replace("T", " "),
             ]
         )
-    return table(header, rows) + f"\n{len(runs)} runs in {root}"
+    return table(header, rows) + f"\n{len(runs)} runs in {root}" + _sweeps_note(root)
+
+
+def _sweeps_note(root: Path) -> str:
+    """The sweep directories under root, newest last, with how to report them."""
+    from icelab.store import list_sweeps
+
+    sweeps = list_sweeps(root)
+    if not sweeps:
+        return ""
+    lines = [f"\n{len(sweeps)} sweeps (icelab report SWEEP_DIR):"] + [f"  {p}" for p in sweeps[-10:]]
+    if len(sweeps) > 10:
+        lines.insert(1, f"  ... {len(sweeps) - 10} older")
+    return "\n".join(lines)
 
 
 def describe_run(run: StoredRun) -> str:
