@@ -80,6 +80,23 @@ def test_fast_engine_matches_reference(controller, disturbance):
     _assert_same(fast, ref)
 
 
+@pytest.mark.parametrize(
+    "over",
+    [
+        {"controller.adp.learn": False},  # name adp, frozen weights: the documented route to proportional
+        {"aircraft.thrust_mode": "autothrottle", "initial.mode": "explicit"},
+        {"interpolation.controller": "cubic", "controller.adp.delta_origin": "zero"},
+        {"controller.adp.delta_units": "rad"},
+    ],
+    ids=["adp-learn-off", "autothrottle-explicit", "matched-absolute-delta", "rad-units"],
+)
+def test_fast_engine_matches_reference_on_other_options(over):
+    fast, ref = _pair("adp", **{"disturbance.kind": "sinusoidal", **over})
+    _assert_same(fast, ref)
+    if over.get("controller.adp.learn") is False:
+        assert np.all(fast["W1"] == fast["W1"][0])
+
+
 @pytest.mark.parametrize("controller", CONTROLLERS)
 def test_forced_divergence_ends_at_the_same_step_with_the_same_reason(controller):
     fast, ref = _pair(controller, **{"sim.max_rate_dps": 0.5})

@@ -106,7 +106,7 @@ def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E
         np.zeros(NS),
     )
     u, x2c, crit, cs = np.zeros(NE), np.zeros(3), np.full(8, np.nan), np.zeros(cn.N_CS)
-    learn = kind == cn.KIND_ADP
+    learn = kind == cn.KIND_ADP and cp[cn.O_LEARN] != 0.0  # adp.learn=false freezes W, as in the reference
     share = shared  # the measurement's evaluation then carries the Jacobian for the controller
     for k in range(n):
         t = t_grid[k]
