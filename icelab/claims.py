@@ -43,6 +43,10 @@ def _tracks_like(m: dict, ref: dict) -> tuple[bool, str]:
     return ok, "RMS error (deg): " + ", ".join(parts)
 
 
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0 else float("inf")
+
+
 def _t(v) -> str:
     return "never" if v is None else f"{v:.2f} s"
 
@@ -99,17 +103,17 @@ def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
 
     def c2(adp, ind):
         a, b = adp["effector_cost_integral"], ind["effector_cost_integral"]
-        ratio = a / b if b > 0 else float("inf")
+        ratio = _ratio(a, b)
         aa, ba = adp["effector_cost_abs_integral"], ind["effector_cost_abs_integral"]
         note = f"criterion: ratio <= {COST_RATIO:g} on the cost the ADP minimises (controller.adp.delta_origin)"
         if matched is not None:
-            r_m = a / matched["effector_cost_integral"]
+            r_m = _ratio(a, matched["effector_cost_integral"])
             note += f"; against INDIPI with K_rate = 3/s (supplementary run): ratio {r_m:.3f}"
         return (
             ratio <= COST_RATIO and _completed(adp) and _completed(ind),
             (
                 f"integral of delta^T R delta, delta from the ADP's cost origin: ADP {a:.4g}, INDIPI {b:.4g} deg^2 s "
-                f"(ratio {ratio:.3f}); on absolute deflections {aa:.4g} vs {ba:.4g} (ratio {aa / ba:.3f})"
+                f"(ratio {ratio:.3f}); on absolute deflections {aa:.4g} vs {ba:.4g} (ratio {_ratio(aa, ba):.3f})"
             ),
             note,
         )

@@ -23,8 +23,6 @@ class AircraftConfig:
     span_ft: float = 37.50
     mac_ft: float = 28.75
     S_ft2: float = 808.60
-    x_cg_mac: float = 0.3884
-    x_ac_mac: float = 0.3800
     # Actuator numerators a*b: unit DC gain by default; the paper prints 1000 for the fast ones.
     actuator_le_gain: float = 1800.0
     actuator_fast_gain: float = 4000.0

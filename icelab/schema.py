@@ -100,4 +100,5 @@ TIMESERIES_COLUMNS = (
 # effector_cost is delta^T R delta with delta in the ADP's cost units (deg by default) measured from the ADP's
 # cost origin (controller.adp.delta_origin: the trim deflections by default), for every controller;
 # effector_cost_abs is the same sum on the absolute deflections.
-# W1..W7 and lambda_min_P are NaN for controllers without a critic.
+# W1..W7 and lambda_min_P are NaN for controllers without a critic; at row k they hold the weights after the
+# update over [t_k, t_k + dt] (so row 0 shows W0 only while the first update is zero, as from a trimmed start).

@@ -47,8 +47,9 @@ def test_effector_participation_and_saturation():
     delta = np.zeros((n, schema.N_EFF))
     delta[:, 8] = 5.0 * np.sin(t)  # elevon_l swings 5 deg: active
     delta[:, 10] = np.minimum(40 * t, 30.0)  # pitch flap runs to its +30 deg limit
-    cmd = delta.copy()
-    cmd[:, 10] = 40 * t  # commanded past the limit
+    delta[:, 4] = 0.0  # ssd_l rests on its 0 deg stop, command 0: unused, not saturated
+    cmd = np.clip(delta.copy(), lo, hi)  # controllers clip their commands to the limits
+    cmd[:, 10] = np.minimum(40 * t, 30.0)  # the pitch flap command sits at its limit once reached
     data = {c: delta[:, i] for i, c in enumerate(schema.TS_DELTA)}
     data.update({c: cmd[:, i] for i, c in enumerate(schema.TS_DELTA_CMD)})
     data["effector_cost"] = np.sum(delta**2, axis=1)
@@ -58,6 +59,7 @@ def test_effector_participation_and_saturation():
     assert m["effectors_active"] == ["elevon_l", "pitch_flap"]
     assert m["n_effectors_saturated"] == 1
     assert m["frac_at_limit_pitch_flap"] == pytest.approx((n - 75) / n, abs=2 / n)
+    assert m["frac_at_limit_ssd_l"] == 0.0
     assert m["peak_abs_elevon_l_deg"] == pytest.approx(5.0, abs=1e-3)
     assert m["effector_cost_integral"] == pytest.approx(np.sum(data["effector_cost"]) * 0.01)
     assert _sharing(delta) == 2

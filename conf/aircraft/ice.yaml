@@ -12,8 +12,6 @@ Ixz_slugft2: -525.0
 span_ft: 37.50
 mac_ft: 28.75
 S_ft2: 808.60
-x_cg_mac: 0.3884
-x_ac_mac: 0.3800
 actuator_le_gain: 1800.0  # 18*100: unit DC gain
 actuator_fast_gain: 4000.0  # 40*100: unit DC gain (the paper prints 10*100, see docs/interpretation.md)
 thrust_mode: hold

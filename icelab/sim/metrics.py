@@ -3,8 +3,8 @@
 Definitions (also in docs/interpretation.md, "Experiments and metrics"):
 - tracking errors: x - x_c for alpha, beta, mu (deg) and p, q, r against x2_c (deg/s), RMS and max |.|;
 - effector_cost_integral: the integral over the run of delta^T R delta (deg^2 s by default);
-- per effector: peak |delta| (deg) and the fraction of time at a limit (position within 0.05 deg of a limit
-  with the command beyond it);
+- per effector: peak |delta| (deg) and, for active effectors, the fraction of time at a limit (position and
+  the clipped command both within 0.05 deg of it; 0 for an effector that is not active);
 - n_effectors_active: effectors whose deflection departs from its initial value by more than 1 deg for
   more than 10 % of the run;
 - n_effectors_sharing: effectors whose RMS deviation from the initial deflection is at least 10 % of the
@@ -51,11 +51,13 @@ def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float) -> dict[str
     delta = np.column_stack([data[c] for c in schema.TS_DELTA])
     cmd = np.column_stack([data[c] for c in schema.TS_DELTA_CMD])
     lo, hi = np.asarray(lo), np.asarray(hi)
-    at_hi = (delta >= hi - AT_LIMIT_TOL_DEG) & (cmd > hi)
-    at_lo = (delta <= lo + AT_LIMIT_TOL_DEG) & (cmd < lo)
-    frac_limit = (at_hi | at_lo).mean(axis=0) if len(delta) else np.full(schema.N_EFF, np.nan)
+    # Every controller clips its command to the limits, so "at a limit" = position and command both there.
+    at_hi = (delta >= hi - AT_LIMIT_TOL_DEG) & (cmd >= hi - AT_LIMIT_TOL_DEG)
+    at_lo = (delta <= lo + AT_LIMIT_TOL_DEG) & (cmd <= lo + AT_LIMIT_TOL_DEG)
     moved = np.abs(delta - delta[:1]) > ACTIVE_DEG if len(delta) else np.zeros((0, schema.N_EFF), bool)
     active = moved.mean(axis=0) > ACTIVE_FRACTION if len(delta) else np.zeros(schema.N_EFF, bool)
+    # a surface resting on a stop it never leaves (a one-sided SSD at 0) is unused, not saturated
+    frac_limit = np.where(active, (at_hi | at_lo).mean(axis=0), 0.0) if len(delta) else np.full(schema.N_EFF, np.nan)
     out: dict[str, Any] = {
         "effector_cost_integral": float(np.sum(data["effector_cost"]) * dt),
         "effector_cost_abs_integral": float(np.sum(data["effector_cost_abs"]) * dt),

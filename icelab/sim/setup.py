@@ -37,8 +37,6 @@ def aircraft_from_config(a: AircraftConfig) -> Aircraft:
         span_ft=a.span_ft,
         mac_ft=a.mac_ft,
         S_ft2=a.S_ft2,
-        x_cg_mac=a.x_cg_mac,
-        x_ac_mac=a.x_ac_mac,
     )
     gain = tuple(a.actuator_le_gain if le else a.actuator_fast_gain for le in schema.LEADING_EDGE)
     return Aircraft(mg=mg, act=replace(Actuators(), gain=gain))
