@@ -238,3 +238,30 @@ def test_list_names_the_sweeps(tmp_path, monkeypatch):
     assert runner.invoke(app, ["run", "sim1", "-m", "seed=0,1", "sim.duration_s=0.2"]).exit_code == 0
     out = runner.invoke(app, ["list"]).output
     assert "2 runs in runs" in out and "1 sweeps" in out and "runs/sweeps/" in out
+
+
+def test_a_run_is_not_reused_when_its_aero_file_or_code_changed(tmp_path, monkeypatch):
+    """Reuse needs the same config hash *and* the same aero-file content and icelab code (reuse key)."""
+    import shutil
+
+    import numpy as np
+    from typer.testing import CliRunner
+
+    from icelab.aero.tables import surrogate_path
+    from icelab.cli.main import app
+    from icelab.store import provenance
+
+    monkeypatch.chdir(tmp_path)
+    aero = tmp_path / "tables.npz"
+    shutil.copy(surrogate_path(), aero)
+    args = ["run", "sim1", f"aircraft.aero_db={aero}", "sim.duration_s=0.2"]
+    runner = CliRunner()
+    assert "reused" not in runner.invoke(app, args).output
+    assert "reused" in runner.invoke(app, args).output
+    data = dict(np.load(aero, allow_pickle=False))
+    data["base"] = data["base"] * 1.01  # same path, other numbers
+    np.savez(aero, **data)
+    third = runner.invoke(app, args)
+    assert third.exit_code == 0 and "reused" not in third.output, third.output
+    monkeypatch.setattr(provenance, "code_fingerprint", lambda: "other-code")
+    assert "reused" not in runner.invoke(app, args).output

@@ -24,7 +24,7 @@ from typing import Any
 from icelab.batch.executors import BorrowedExecutor, as_factory, shutdown, terminate_workers
 from icelab.batch.worker import Outcome, execute, execute_and_store
 from icelab.store import SweepDir, config_hash, make_run_id, read_run, write_run
-from icelab.store.provenance import environment, host, utc_now
+from icelab.store.provenance import environment, host, reuse_key, utc_now
 from icelab.store.runs import find_finished, remove_stale_tmp
 
 Task = Callable[[dict[str, Any]], Any]
@@ -39,11 +39,12 @@ class RunSpec:
     overrides: tuple[str, ...]
     experiment: str | None
     config_hash: str
+    reuse_key: str = ""  # code and aero-file fingerprints (icelab.store.provenance.reuse_key)
 
 
 def make_spec(experiment: str | None, overrides: Iterable[str], config: dict[str, Any]) -> RunSpec:
     digest = config_hash(config)
-    return RunSpec(make_run_id(config, digest), config, tuple(overrides), experiment, digest)
+    return RunSpec(make_run_id(config, digest), config, tuple(overrides), experiment, digest, reuse_key(config))
 
 
 @dataclass
@@ -88,6 +89,7 @@ def store_outcome(root: Path, spec: RunSpec, out: Outcome) -> Path:
         "label": getattr(result, "label", "") or spec.run_id,
         "seed": spec.config.get("sim", {}).get("seed"),
         "config_hash": spec.config_hash,
+        "reuse_key": spec.reuse_key,
         "host": out.host,
         "pid": out.pid,
         "started_at": out.started_at,
@@ -246,7 +248,7 @@ def run_batch(
     batch = _Batch(Path(root), task or default_task(), sweep, on_record, store_in_worker=not remote)
     todo = []
     for spec in unique:
-        stored = None if force else find_finished(root, spec.run_id, spec.config_hash)
+        stored = None if force else find_finished(root, spec.run_id, spec.config_hash, spec.reuse_key)
         if stored is not None:
             batch.reuse(spec, stored)
         else:
@@ -271,7 +273,7 @@ def run_one(
 ) -> RunRecord:
     """One run in this process (with a progress callback if the task takes one); stored like any other."""
     task = task or default_task()
-    stored = None if force else find_finished(root, spec.run_id, spec.config_hash)
+    stored = None if force else find_finished(root, spec.run_id, spec.config_hash, spec.reuse_key)
     batch = _Batch(Path(root), task, None, None)
     if stored is not None:
         batch.reuse(spec, stored)

@@ -44,7 +44,40 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "controller.adp.delta_origin": ("trim", "zero"),
     "aircraft.thrust_mode": ("hold", "autothrottle"),
     "initial.mode": ("trim", "explicit"),
+    "sim.engine": ("fast", "reference"),
 }
+# Physical quantities and gains that must be > 0, and list-valued keys with their lengths.
+POSITIVE = (
+    "sim.dt_s",
+    "sim.duration_s",
+    "trim.V_fps",
+    "sim.max_rate_dps",
+    "aircraft.weight_lbf",
+    "aircraft.Ixx_slugft2",
+    "aircraft.Iyy_slugft2",
+    "aircraft.Izz_slugft2",
+    "aircraft.span_ft",
+    "aircraft.mac_ft",
+    "aircraft.S_ft2",
+    "aircraft.actuator_le_gain",
+    "aircraft.actuator_fast_gain",
+    "controller.adp.lam_per_s",
+    "controller.adp.R",
+    "controller.adp.Q",
+    "controller.adp.K",
+    "controller.adp.v_per_s",
+    "controller.adp.k_filter_per_s",
+    "controller.adp.converge_band",
+    "command.alpha_noise_sample_s",
+)
+LENGTHS = {
+    "controller.ndi.K1_per_s": 3,
+    "controller.indipi.K_rate_per_s": 3,
+    "controller.adp.W0": 7,
+    "disturbance.amplitude_rps2": 3,
+    "disturbance.phase": 3,
+}
+MIN_DT_S, MAX_STEPS = 1e-4, 10_000_000
 _GROUP_SCHEMAS = {
     "aircraft": schemas.AircraftConfig,
     "controller": schemas.ControllerConfig,
@@ -207,11 +240,27 @@ def _get(cfg: dict[str, Any], dotted: str) -> Any:
 def validate(cfg: DictConfig | dict[str, Any]) -> None:
     """Numeric ranges and choices the schemas cannot express; the aero file. Raises ConfigError."""
     plain = to_plain(cfg)
-    positive = ("sim.dt_s", "sim.duration_s", "trim.V_fps", "sim.max_rate_dps")
-    for key in positive:
+    from icelab.sim.setup import to_config
+
+    try:  # keys added with '+' and their types are checked against the schema here
+        to_config(plain)
+    except Exception as exc:
+        raise ConfigError(_one_line(exc)) from None
+    for key in POSITIVE:
         value = _get(plain, key)
         if not (math.isfinite(value) and value > 0):
             raise ConfigError(f"{key} must be > 0 (got {value})")
+    for key, n in LENGTHS.items():
+        value = _get(plain, key)
+        if len(value) != n:
+            raise ConfigError(f"{key} needs {n} values (got {len(value)}: {value})")
+    if any(ph not in ("sin", "cos") for ph in plain["disturbance"]["phase"]):
+        raise ConfigError(f"disturbance.phase entries must be sin or cos (got {plain['disturbance']['phase']})")
+    if plain["sim"]["dt_s"] < MIN_DT_S or plain["sim"]["duration_s"] / plain["sim"]["dt_s"] > MAX_STEPS:
+        raise ConfigError(
+            f"sim.dt_s={plain['sim']['dt_s']} with sim.duration_s={plain['sim']['duration_s']}: at least "
+            f"{MIN_DT_S:g} s and at most {MAX_STEPS:,} steps"
+        )
     nonneg = ("controller.adp.delta_bar", "sim.seed")
     for key in nonneg:
         value = _get(plain, key)

@@ -297,12 +297,16 @@ def report(
 ) -> None:
     """Write an HTML page: one run, runs overlaid for comparison, or a sweep; then update the index."""
     from icelab.report import report as write_report
-    from icelab.store import ensure_writable, resolve_run
+    from icelab.store import StoreError, ensure_writable, resolve_run
 
     with _bad_input():
         paths = [Path(r) if Path(r, "sweep.yaml").exists() else resolve_run(r, directory) for r in refs]
+        paths = list(dict.fromkeys(paths))  # a run named twice is one run
+        if len(paths) > 1 and any(Path(p, "sweep.yaml").exists() for p in paths):
+            raise StoreError("a sweep directory is reported on its own: icelab report SWEEP_DIR")
         ensure_writable(out)
-    for page in write_report(paths, out):
+        pages = write_report(paths, out)
+    for page in pages:
         typer.echo(str(page))
 
 
@@ -325,7 +329,11 @@ def serve(
     if not directory.is_dir():
         _err(f"no report directory {directory}: run `icelab paper` or `icelab report` first")
         raise typer.Exit(EXIT_BAD_INPUT)
-    serve_reports(directory, port)
+    try:
+        serve_reports(directory, port)
+    except OSError as exc:  # e.g. the port is taken
+        _err(f"cannot serve on 127.0.0.1:{port}: {exc.strerror or exc}")
+        raise typer.Exit(EXIT_BAD_INPUT) from None
 
 
 def main() -> None:  # pragma: no cover - console entry for `python -m icelab.cli.main`

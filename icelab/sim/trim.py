@@ -124,6 +124,12 @@ def trim(
         z = z_new
     x = make_state(V_fps, z[0], 0.0, 0.0, gamma, 0.0, np.zeros(3), h_ft, z[2:])
     residual = float(np.linalg.norm(plant_derivative(x, z[2:], z[1], np.zeros(3), plant)[:9]))
+    a_lo, a_hi = plant.aero.alpha_range_deg
+    if not a_lo <= z[0] / DEG <= a_hi:  # a "trim" outside the tables is an extrapolation artefact
+        raise RuntimeError(
+            f"no trim at V={V_fps} ft/s, h={h_ft} ft: alpha {z[0] / DEG:.1f} deg is outside the aero tables "
+            f"[{a_lo:g}, {a_hi:g}] deg"
+        )
     if not np.isfinite(residual) or residual > 1e-6 or z[1] < 0:
         raise RuntimeError(f"no trim at V={V_fps} ft/s, h={h_ft} ft (residual {residual:.3g}, thrust {z[1]:.1f} lbf)")
     return TrimPoint(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import hashlib
 import platform
 import socket
 import subprocess
@@ -59,3 +60,47 @@ def environment() -> dict[str, Any]:
 
 def host() -> str:
     return socket.gethostname()
+
+
+NUMERIC_PACKAGES = ("numpy", "scipy", "numba", "llvmlite")
+
+
+@functools.lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """SHA-256 (16 hex) of every icelab source file and the numerical packages' versions.
+
+    A stored run is reused only if it was made by the same code: a bug fix makes old results stale.
+    """
+    h = hashlib.sha256()
+    root = Path(icelab.__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode())
+        h.update(path.read_bytes())
+    for name in NUMERIC_PACKAGES:
+        try:
+            h.update(f"{name}={metadata.version(name)}".encode())
+        except metadata.PackageNotFoundError:
+            pass
+    return h.hexdigest()[:16]
+
+
+@functools.lru_cache(maxsize=16)
+def _file_sha256(path: str, mtime_ns: int, size: int) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def aero_fingerprint(source: str) -> str:
+    """SHA-256 (16 hex) of the aero table file a config names ('surrogate': the shipped file)."""
+    from icelab.aero.tables import surrogate_path
+
+    path = surrogate_path() if str(source) == "surrogate" else Path(source).expanduser()
+    try:
+        st = path.stat()
+    except OSError:
+        return "missing"
+    return _file_sha256(str(path), st.st_mtime_ns, st.st_size)
+
+
+def reuse_key(config: dict[str, Any]) -> str:
+    """What must match, besides the config hash, for a stored run to stand for a new one."""
+    return f"{code_fingerprint()}-{aero_fingerprint(config.get('aircraft', {}).get('aero_db', 'surrogate'))}"

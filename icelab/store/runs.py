@@ -212,12 +212,15 @@ def read_run(path: Path) -> StoredRun | None:
     return StoredRun(path, status, _read_json(path / "meta.json"), overrides, _read_json(path / "metrics.json"))
 
 
-def find_finished(root: Path, run_id: str, digest: str) -> StoredRun | None:
-    """A completed or diverged run with exactly this config hash, if stored."""
+def find_finished(root: Path, run_id: str, digest: str, reuse_key: str | None = None) -> StoredRun | None:
+    """A completed or diverged run with exactly this config hash (and, if given, made by the same code on the
+    same aero file: the reuse key), if stored. A run made by other code is stale and is run again."""
     run = read_run(Path(root) / run_id)
-    if run is not None and run.finished and run.meta.get("config_hash") == digest:
-        return run
-    return None
+    if run is None or not run.finished or run.meta.get("config_hash") != digest:
+        return None
+    if reuse_key is not None and run.meta.get("reuse_key") != reuse_key:
+        return None
+    return run
 
 
 def list_runs(root: Path) -> list[StoredRun]:
