@@ -48,7 +48,7 @@ def test_missing_file(tmp_path):
 def test_not_an_npz(tmp_path):
     path = tmp_path / "text.npz"
     path.write_text("alpha,beta\n1,2\n")
-    _one_line_error(path, "not a readable .npz")
+    _one_line_error(path, "not an .npz archive (no zip header)")
     npy = tmp_path / "single.npy"
     np.save(npy, np.zeros(3))
     _one_line_error(npy, "not an .npz archive")

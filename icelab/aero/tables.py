@@ -83,8 +83,13 @@ def save_tables(tables: AeroTables, path: str | Path) -> None:
 def load_tables(source: str | Path = "surrogate") -> AeroTables:
     """Load and validate tables from ``"surrogate"`` (the shipped file) or a path; raises AeroFileError."""
     path = surrogate_path() if str(source) == "surrogate" else Path(source)
+    if path.is_dir():
+        raise AeroFileError(path, "is a directory, not an .npz file")
     if not path.is_file():
         raise AeroFileError(path, "no such file")
+    with open(path, "rb") as fh:
+        if fh.read(4) != b"PK\x03\x04":  # every .npz is a zip archive
+            raise AeroFileError(path, "not an .npz archive (no zip header)")
     try:
         z = np.load(path, allow_pickle=False)
         if not isinstance(z, np.lib.npyio.NpzFile):

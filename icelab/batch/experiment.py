@@ -52,9 +52,12 @@ def run_single(
 
 
 def single_summary(rec: RunRecord) -> str:
+    t_fail = rec.metrics.get("t_fail_s")
+    at = f" at {t_fail:.2f} s" if rec.status == "diverged" and isinstance(t_fail, int | float) else ""
     why = f" ({rec.reason})" if rec.reason else ""
+    head = headline(rec.metrics)
     reused = " [reused: identical config already stored; --force reruns]" if rec.reused else ""
-    return f"{rec.status}{why}: {headline(rec.metrics)}\n  -> {rec.path}{reused}"
+    return f"{rec.status}{at}{why}{': ' + head if head else ''}\n  -> {rec.path}{reused}"
 
 
 def run_sweep(

@@ -277,7 +277,8 @@ def validate(cfg: DictConfig | dict[str, Any]) -> None:
             raise ConfigError(f"{key}={value!r} is not one of {', '.join(allowed)}")
     source = plain["aircraft"]["aero_db"]
     if source != "surrogate" and not Path(source).expanduser().is_file():
-        raise ConfigError(f"aircraft.aero_db: {source}: no such file")
+        what = "is a directory, not an .npz file" if Path(source).expanduser().is_dir() else "no such file"
+        raise ConfigError(f"aircraft.aero_db: {source}: {what}")
 
 
 _AERO_OK: set[str] = set()

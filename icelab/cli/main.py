@@ -90,6 +90,9 @@ def run(
     from icelab.store import ensure_writable
 
     overrides = list(overrides or [])
+    if resume and not multirun:
+        _err("--resume continues a sweep: add -m")
+        raise typer.Exit(EXIT_BAD_INPUT)
     with _bad_input():
         if multirun:
             composed = compose.compose_sweep(experiment, overrides)
@@ -222,7 +225,7 @@ def trim(
     overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help=OVERRIDES_HELP),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
-    """Trim the aircraft for level flight at trim.V_fps, trim.h_ft: state, deflections, thrust, residual."""
+    """Trim for steady straight flight at trim.V_fps, trim.h_ft, trim.gamma_deg: state, deflections, thrust."""
     from icelab.cli import compose
 
     with _bad_input():
@@ -287,7 +290,7 @@ def paper(
     epilog=_examples(
         "icelab report sim1-adp-3f2a9c01d4            # one run page",
         "icelab report sim1-adp sim1-indipi sim1-prop  # a comparison (unique id prefixes work)",
-        "icelab report runs/sweeps/2026-12-12-sim2-1a2b3c4d   # a sweep page",
+        "icelab report runs/sweeps/20261212-062742-sim2-4de5ef   # a sweep page",
     )
 )
 def report(

@@ -112,6 +112,8 @@ class StoredRun:
 
 def ensure_writable(root: Path, flag: str = "--out") -> Path:
     """Check that runs can be stored under root (created only when a run is written). Raises StoreError."""
+    if not str(root).strip():
+        raise StoreError(f"{flag} needs a directory (got an empty path)")
     root = Path(root)
     probe = root
     while not probe.exists():
