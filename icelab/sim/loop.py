@@ -11,10 +11,11 @@ import numpy as np
 
 from icelab import schema
 from icelab.aero.kernels import HAVE_NUMBA
+from icelab.aircraft.actuators import actuator_derivative
 from icelab.control.base import Measurement, Reference
 from icelab.result import RunResult
 from icelab.sim.metrics import compute_metrics
-from icelab.sim.plant import Plant, forces_moments, plant_derivative
+from icelab.sim.plant import Plant, derivative_from_forces, forces_moments, plant_derivative
 from icelab.sim.setup import build_plant, initial_state, to_config, trim_plant
 
 RAD2DEG = 180.0 / np.pi
@@ -179,14 +180,17 @@ def _reference_loop(s: RunSetup, progress: Any):
             t = t_grid[k]
             thrust = _thrust(cfg, tp, x[0])
             d = d_fn(t)
-            xdot = plant_derivative(x, x[schema.ACT_POS], thrust, d, plant)
+            F_v, M_b = forces_moments(x, thrust, plant)  # one aero evaluation: measurement, record and k1
+            xdot = derivative_from_forces(x, F_v, M_b, x[schema.ACT_POS], d, plant)
             meas = Measurement(x=x, xdot=xdot, thrust_lbf=thrust)
             t0 = time.perf_counter()
             u, cstate, info = ctrl.step(cstate, t, meas, Reference(x1_c[k], x1_c_dot[k]))
             ctrl_us = (time.perf_counter() - t0) * 1e6
-            _record(rows[k], t, x, x1_c[k], info, d, u, thrust, plant, R_units, cost_origin, ctrl_us)
-            k1 = xdot.copy()
-            k1[schema.N_RIGID :] = plant_derivative(x, u, thrust, d, plant)[schema.N_RIGID :]
+            _record(rows[k], t, x, x1_c[k], info, d, u, thrust, M_b, R_units, cost_origin, ctrl_us)
+            k1 = xdot.copy()  # the rigid part does not depend on the command; the actuators' does
+            k1[schema.ACT_POS], k1[schema.ACT_RATE] = actuator_derivative(
+                x[schema.ACT_POS], x[schema.ACT_RATE], u, plant.act
+            )
             x_next = rk4_step(x, u, thrust, d_fn, t, dt, plant, k1=k1)
             why = loss_of_control(x_next, plant, max_rate)
             if why:
@@ -198,7 +202,7 @@ def _reference_loop(s: RunSetup, progress: Any):
     return rows, k_end, status, reason, t_fail
 
 
-def _record(row, t, x, x1_c, info, d, u, thrust, plant, R_units, cost_origin, ctrl_us) -> None:
+def _record(row, t, x, x1_c, info, d, u, thrust, M_b, R_units, cost_origin, ctrl_us) -> None:
     row[COL["t_s"]] = t
     state_deg = (
         x[0],
@@ -218,7 +222,6 @@ def _record(row, t, x, x1_c, info, d, u, thrust, plant, R_units, cost_origin, ct
     for name in ("p_c_dps", "q_c_dps", "r_c_dps", *schema.TS_CRITIC):
         if name in info:
             row[COL[name]] = info[name]
-    _, M_b = forces_moments(x, thrust, plant)
     row[[COL[c] for c in schema.TS_MOMENT]] = M_b
     row[[COL[c] for c in schema.TS_DISTURBANCE]] = d
     row[[COL[c] for c in schema.TS_DELTA_CMD]] = u

@@ -73,6 +73,13 @@ def plant_derivative(
 ) -> np.ndarray:
     """d/dt of the full plant state (schema layout): rigid body + actuators."""
     F_v, M_b = forces_moments(x, thrust_lbf, plant)
+    return derivative_from_forces(x, F_v, M_b, delta_cmd_deg, d_rps2, plant)
+
+
+def derivative_from_forces(
+    x: np.ndarray, F_v: np.ndarray, M_b: np.ndarray, delta_cmd_deg: np.ndarray, d_rps2: np.ndarray, plant: Plant
+) -> np.ndarray:
+    """plant_derivative given forces_moments(x, ...): for a caller that needs the moments too."""
     out = np.empty(schema.N_STATE)
     out[: schema.N_RIGID] = rigid_body_derivative(
         x[: schema.N_RIGID], F_v, M_b, d_rps2, plant.mass_slug, plant.J, plant.J_inv
