@@ -56,6 +56,19 @@ def find_span(x, t, t0, k, n):
     return x, mu
 
 
+@njit(cache=True, inline="always")
+def raise_degree(x, t, t0, mu, j, B, row):
+    """One Cox-de Boor step (Piegl & Tiller A2.2): B[row, 0..j-1] of degree j-1 -> B[row, 0..j] of degree j."""
+    saved = 0.0
+    for r in range(j):
+        rr = t[t0 + mu + r + 1] - x
+        ll = x - t[t0 + mu + 1 - j + r]
+        temp = B[row, r] / (rr + ll)
+        B[row, r] = saved + rr * temp
+        saved = ll * temp
+    B[row, j] = saved
+
+
 @njit(cache=True)
 def basis(x, t, t0, k, n, B, dB, row):
     """Nonzero B-spline basis values and derivatives of degree k at x (clipped to the knot span).
@@ -70,14 +83,7 @@ def basis(x, t, t0, k, n, B, dB, row):
     for j in range(1, k + 1):
         if j == k:
             q0, q1, q2 = B[row, 0], B[row, 1], B[row, 2]
-        saved = 0.0
-        for r in range(j):
-            rr = t[t0 + mu + r + 1] - x
-            ll = x - t[t0 + mu + 1 - j + r]
-            temp = B[row, r] / (rr + ll)
-            B[row, r] = saved + rr * temp
-            saved = ll * temp
-        B[row, j] = saved
+        raise_degree(x, t, t0, mu, j, B, row)
     # dB_i = k (N_{i,k-1}/(t_{i+k}-t_i) - N_{i+1,k-1}/(t_{i+k+1}-t_{i+1})), i = mu-k+r.
     for r in range(k + 1):
         lower = 0.0

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from icelab.aero.kernels import N_AX_FIXED, add_damping, find_span, njit
+from icelab.aero.kernels import N_AX_FIXED, add_damping, find_span, njit, raise_degree
 
 
 @njit(cache=True, error_model="numpy")
@@ -24,14 +24,7 @@ def basis_values(x, t, t0, k, n, B, row):
     x, mu = find_span(x, t, t0, k, n)
     B[row, 0] = 1.0
     for j in range(1, k + 1):  # Cox-de Boor (Piegl & Tiller A2.2)
-        saved = 0.0
-        for r in range(j):
-            rr = t[t0 + mu + r + 1] - x
-            ll = x - t[t0 + mu + 1 - j + r]
-            temp = B[row, r] / (rr + ll)
-            B[row, r] = saved + rr * temp
-            saved = ll * temp
-        B[row, j] = saved
+        raise_degree(x, t, t0, mu, j, B, row)
     return mu - k
 
 
