@@ -3,14 +3,13 @@
     python -m icelab.aero.calibration [PATH]
 
 Every value is computed from the tables through the cubic-spline model (the plant's truth) at the
-paper's initial condition: V = 1240 ft/s, h = 10,000 ft, beta = 0. `cruise_trim` is a simplified
-longitudinal trim used only for calibration (the simulation's own trim lives in icelab/sim).
+paper's initial condition: V = 1240 ft/s, h = 10,000 ft, beta = 0. The trim rows use the simulation's own
+trim (icelab.sim.trim) on a plant flying the model.
 """
 
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
@@ -18,53 +17,24 @@ from scipy.optimize import brentq
 from icelab import schema
 from icelab.aero.model import AeroModel, make_aero_model
 from icelab.aero.tables import load_tables
-from icelab.aircraft.params import MassGeometry
+from icelab.aircraft.atmosphere import density_slugft3
+from icelab.aircraft.params import Aircraft, MassGeometry
 
 V_FPS, H_FT, ALPHA_PAPER_DEG = 1240.0, 10_000.0, 3.759
 E = {name: i for i, name in enumerate(schema.EFFECTORS)}
 CL, CD, CY, CLL, CM, CN = range(6)
-TWO_SIDED = [i for i in range(schema.N_EFF) if schema.EFFECTOR_MIN_DEG[i] < 0.0]
-
-
-def isa_density_slugft3(h_ft: float) -> float:
-    """ISA troposphere density (slug/ft^3)."""
-    T = 288.15 - 0.0065 * h_ft * 0.3048
-    return 1.225 * (T / 288.15) ** 4.255876 * 0.00194032
 
 
 def qbar_psf(V_fps: float = V_FPS, h_ft: float = H_FT) -> float:
-    return 0.5 * isa_density_slugft3(h_ft) * V_fps**2
+    return 0.5 * density_slugft3(h_ft) * V_fps**2
 
 
-@dataclass(frozen=True)
-class CruiseTrim:
-    alpha_deg: float
-    thrust_lbf: float
-    delta_deg: np.ndarray
+def cruise_trim(model: AeroModel, mg: MassGeometry = MassGeometry()):
+    """The simulation's own trim (icelab.sim.trim.TrimPoint) at the paper's V, h, on a plant flying this model."""
+    from icelab.sim.plant import Plant  # the trim needs the whole plant; imported here to keep aero low
+    from icelab.sim.trim import trim
 
-
-def _moment_trim(model: AeroModel, alpha: float) -> np.ndarray:
-    """Minimum-norm two-sided deflections zeroing Cm at beta 0 (Cl = Cn = 0 by symmetry)."""
-    d = np.zeros(schema.N_EFF)
-    for _ in range(8):  # Gauss-Newton on the nonlinear increments
-        C, J = model.coefficients_and_jacobian(alpha, 0.0, d)
-        row = J[CM, TWO_SIDED]
-        d[TWO_SIDED] -= row * C[CM] / (row @ row)
-    return d
-
-
-def cruise_trim(model: AeroModel, mg: MassGeometry = MassGeometry()) -> CruiseTrim:
-    """Level flight at the paper's V, h: lift + T sin(alpha) = W, T cos(alpha) = D, Cm = 0."""
-    qS = qbar_psf() * mg.S_ft2
-
-    def lift_residual(alpha):
-        C = model.coefficients(alpha, 0.0, _moment_trim(model, alpha))
-        T = qS * C[CD] / np.cos(np.radians(alpha))
-        return qS * C[CL] + T * np.sin(np.radians(alpha)) - mg.weight_lbf
-
-    a = brentq(lift_residual, 0.0, 8.0, xtol=1e-10)
-    d = _moment_trim(model, a)
-    return CruiseTrim(a, qS * model.coefficients(a, 0.0, d)[CD] / np.cos(np.radians(a)), d)
+    return trim(Plant.build(Aircraft(mg=mg), model), V_FPS, H_FT)
 
 
 def _slope(f, x, h=1e-3):
@@ -78,7 +48,7 @@ def achieved(model: AeroModel) -> list[tuple[str, float, float, float, str]]:
     per_rad = 180.0 / np.pi
     a0 = brentq(lambda al: c(al)[CL], -5.0, 10.0, xtol=1e-10)
     trim = cruise_trim(model)
-    J = model.coefficients_and_jacobian(trim.alpha_deg, 0.0, trim.delta_deg)[1]
+    J = model.coefficients_and_jacobian(trim.alpha_deg, 0.0, trim.delta)[1]
     sv = np.linalg.svd(J[list(schema.MOMENT_COEFFS)], compute_uv=False)
     _, J0 = model.coefficients_and_jacobian(a, 0.0, z)
 
@@ -126,8 +96,8 @@ def achieved(model: AeroModel) -> list[tuple[str, float, float, float, str]]:
             "-",
         ),
         ("trim alpha (paper 3.759)", 3.71, 3.81, trim.alpha_deg, "deg"),
-        ("trim pitch flap", 0.5, 5.0, trim.delta_deg[E["pitch_flap"]], "deg"),
-        ("trim elevon_l", 0.2, 5.0, trim.delta_deg[E["elevon_l"]], "deg"),
+        ("trim pitch flap", 0.5, 5.0, trim.delta[E["pitch_flap"]], "deg"),
+        ("trim elevon_l", 0.2, 5.0, trim.delta[E["elevon_l"]], "deg"),
         ("trim thrust", 5000.0, 30000.0, trim.thrust_lbf, "lbf"),
         ("moment Jacobian at trim: rank", 3, 3, float(np.sum(sv > 1e-9 * sv[0])), "-"),
         ("moment Jacobian at trim: s_min/s_max", 0.02, 1.0, sv[-1] / sv[0], "-"),
