@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import dataclasses
-from collections.abc import Mapping
-from typing import Any, TypeVar, get_type_hints
+from typing import Any, TypeVar
+
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 T = TypeVar("T")
 
@@ -12,28 +13,14 @@ T = TypeVar("T")
 def coerce(cls: type[T], obj: Any) -> T:
     """cls instance from obj (an instance, a mapping with a subset of the fields, or None for the defaults).
 
-    Nested dataclass fields are coerced recursively; unknown keys raise ValueError (typos fail loudly).
+    The same OmegaConf structured merge as the whole config (icelab.sim.setup.to_config): nested fields,
+    types and unknown keys are checked; a bad key or value raises ValueError.
     """
     if obj is None:
         return cls()
     if isinstance(obj, cls):
         return obj
-    if dataclasses.is_dataclass(obj):
-        obj = dataclasses.asdict(obj)
-    if not isinstance(obj, Mapping):
-        try:  # OmegaConf DictConfig
-            from omegaconf import OmegaConf
-
-            obj = OmegaConf.to_container(obj, resolve=True)
-        except Exception as exc:  # pragma: no cover - unexpected config type
-            raise TypeError(f"cannot read a {cls.__name__} from {type(obj).__name__}") from exc
-    hints = get_type_hints(cls)
-    names = {f.name for f in dataclasses.fields(cls)}
-    unknown = set(obj) - names
-    if unknown:
-        raise ValueError(f"unknown {cls.__name__} keys: {sorted(unknown)}")
-    kw = {}
-    for key, val in obj.items():
-        typ = hints.get(key)
-        kw[key] = coerce(typ, val) if dataclasses.is_dataclass(typ) else val
-    return cls(**kw)
+    try:
+        return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), obj))
+    except OmegaConfBaseException as exc:
+        raise ValueError(f"{cls.__name__}: {str(exc).splitlines()[0]}") from None

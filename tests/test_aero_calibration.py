@@ -21,6 +21,6 @@ def test_calibration_targets_met(rows):
 
 
 def test_paper_initial_condition_is_trim(rows):
-    """alpha 3.759 deg at V = 1240 ft/s, h = 10,000 ft (simplified longitudinal trim), within 0.05 deg."""
+    """alpha 3.759 deg at V = 1240 ft/s, h = 10,000 ft (the simulation's trim), within 0.05 deg."""
     alpha = next(val for name, *_, val, _u in rows if name.startswith("trim alpha"))
     assert abs(alpha - 3.759) < 0.05
