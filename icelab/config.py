@@ -63,8 +63,12 @@ class ADPConfig:
     R: float = 1.0  # R = R * I11
     Q: float = 5.0  # Q = Q * I3
     K: float = 500.0  # K = K * I7, eq. (39)
-    # True: K is multiplied by W0_eff[0] / W0[0] when the bandwidth rule rescales W0 (docs/interpretation.md)
-    K_scale_with_W0: bool = True
+    # How K follows W0 when the bandwidth rule rescales it (docs/interpretation.md): roll (every K by
+    # W0_eff[0] / W0[0]) | per_weight (each weight by its axes' own W0 ratios) | none (K as given)
+    K_scaling: str = "roll"
+    # What Y (eq. 32) and Lambda (eq. 31) are built from: policy (the unclipped eq. 29 output) | applied (the
+    # command sent, clipped to the position limits) | position (the measured actuator positions)
+    regressor_input: str = "policy"
     v_per_s: float = 1.0  # discount, eq. (18)
     W0: list[float] = field(default_factory=lambda: [1000.0, 1000.0, 1500.0, 0.0, 0.0, 0.0, 0.0])
     W0_scale: float = 1.0  # multiplies W0 (see docs/interpretation.md)

@@ -19,7 +19,7 @@ PAPER_JOBS: dict[str, tuple[str, list[str]]] = {
     "sim2_db56.4": ("sim2", ["delta_bar=56.4"]),
 }
 # Supplementary runs: the paper's printed W0 and K, without our admissibility rescaling (Remark 8).
-PRINTED_W0 = ["controller.adp.W0_bandwidth_rps=0", "controller.adp.K_scale_with_W0=false"]
+PRINTED_W0 = ["controller.adp.W0_bandwidth_rps=0", "controller.adp.K_scaling=none"]
 # And INDIPI with its rate gain equal to the ADP's lambda (3/s): the two rate loops at the same bandwidth.
 SUPPLEMENTARY: dict[str, tuple[str, list[str]]] = {
     "sim1_adp_printed_W0": ("sim1", PRINTED_W0),

@@ -9,7 +9,8 @@ adp:
   R: 1.0
   Q: 5.0
   K: 500.0
-  K_scale_with_W0: true  # K follows W0 when the bandwidth rule rescales it
+  K_scaling: roll  # how K follows W0 when the bandwidth rule rescales it: roll | per_weight | none
+  regressor_input: policy  # Y and Lambda from: policy (unclipped eq. 29) | applied (command sent) | position
   v_per_s: 1.0
   W0: [1000.0, 1000.0, 1500.0, 0.0, 0.0, 0.0, 0.0]
   W0_scale: 1.0

@@ -42,6 +42,8 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "interpolation.controller": ("cubic", "linear"),
     "controller.adp.delta_units": ("deg", "rad"),
     "controller.adp.delta_origin": ("trim", "zero"),
+    "controller.adp.K_scaling": ("roll", "per_weight", "none"),
+    "controller.adp.regressor_input": ("policy", "applied", "position"),
     "aircraft.thrust_mode": ("hold", "autothrottle"),
     "initial.mode": ("trim", "explicit"),
     "sim.engine": ("fast", "reference"),

@@ -5,9 +5,10 @@ Per step (h = dt, inputs held over the step):
 2. e = x2 - x2_d; delta = -1/2 R^-1 G_delta^T nabla Psi(e) W, eq. (29), G_delta (rad/s^2 per deg, in
    cost units) from the controller's aero model at the current actuator positions. delta is the deviation
    from the trim deflections (`delta_origin="trim"`) or the absolute deflection (`"zero"`).
-3. Y, eq. (32): from the model e_dot = f2(x2) + g2(x, delta) - lambda (x2_c - x2) (disturbance-free, under the
-   policy's own, unclipped delta, Remark 5); g2 is linearised about the current positions with G_delta.
-   Lambda, eq. (31): delta_bar^T R delta_bar + e^T Q e + delta^T R delta.
+3. Y, eq. (32): from the model e_dot = f2(x2) + g2(x, delta) - lambda (x2_c - x2) (disturbance-free); g2 is
+   linearised about the current positions with G_delta. Lambda, eq. (31): delta_bar^T R delta_bar + e^T Q e +
+   delta^T R delta. The delta of both is `regressor_input`: the policy's own unclipped delta (`policy`, Remark 5),
+   the command sent (`applied`, clipped to the position limits) or the measured positions (`position`).
 4. Critic: exact filter/update step (icelab.control.critic), skipped when learn = False.
 5. x2_d <- x2_d + h lambda (x2_c - x2): eq. (16) integrated exactly for x2_c, x2 held over the step.
 The command sent is clip(delta_origin + delta) to the position limits.
@@ -44,7 +45,8 @@ class ADPParams:
     critic: C.CriticParams
     learn: bool
     W0_bandwidth_rps: float  # > 0: W0[0:3] set at the first step by bandwidth_weights (Remark 8)
-    K_scale_with_W0: bool  # then K is scaled by W0_eff[0] / W0[0]
+    K_scaling: str  # roll | per_weight | none: how K follows the bandwidth rule's W0 (gain_scale)
+    regressor_input: str  # policy | applied | position: the delta of Y and Lambda
     lo_deg: np.ndarray
     hi_deg: np.ndarray
     aero: Any  # the controller's aero model
@@ -81,6 +83,32 @@ def initial_error(prm: ADPParams, W0: np.ndarray, G_u: np.ndarray, target_u: np.
     return np.linalg.lstsq(A, G_u @ target_u, rcond=None)[0]
 
 
+K_SCALINGS = ("roll", "per_weight", "none")
+REGRESSOR_INPUTS = ("policy", "applied", "position")
+
+
+def gain_scale(mode: str, W0_eff: np.ndarray, W0: np.ndarray, exponents: np.ndarray) -> np.ndarray:
+    """Multiplier of each weight's learning gain K when the bandwidth rule replaces W0 by W0_eff.
+
+    roll: every weight by W0_eff[0] / W0[0]. none: 1. per_weight: the axis ratios r_i = W0_eff[i] / W0[i]
+    (1 where W0[i] = 0) combined over the weight's monomial, prod_i r_i^(E_i / sum E): a quadratic e_i^2 gets
+    r_i, the cross-terms (W0 = 0) the exponent-weighted geometric mean of their axes' ratios, e.g. e1^2 e2 gets
+    r1^(2/3) r2^(1/3); a constant activation (sum E = 0) the geometric mean of all three.
+    """
+    n = len(W0)
+    if mode == "none":
+        return np.ones(n)
+    if mode == "roll":
+        return np.full(n, W0_eff[0] / W0[0] if W0[0] else 1.0)
+    if mode != "per_weight":
+        raise ValueError(f"controller.adp.K_scaling must be one of {K_SCALINGS}, not {mode!r}")
+    r = np.array([W0_eff[i] / W0[i] if W0[i] else 1.0 for i in range(3)])
+    E = np.asarray(exponents, dtype=float)
+    deg = E.sum(axis=1)
+    frac = np.where(deg[:, None] > 0, E / np.where(deg > 0, deg, 1.0)[:, None], 1.0 / 3.0)
+    return np.prod(r[None, :] ** frac, axis=1)
+
+
 class ADPController:
     """Controller interface (icelab.control.base) for ADP (learn=True) and proportional (learn=False)."""
 
@@ -102,7 +130,7 @@ class ADPController:
             if prm.W0_bandwidth_rps > 0:
                 W0 = state.critic.W.copy()
                 W0[:3] = bandwidth_weights(prm.W0_bandwidth_rps, G_u, prm.R_diag)
-                K = prm.critic.K_diag * (W0[0] / prm.W0[0] if prm.K_scale_with_W0 and prm.W0[0] else 1.0)
+                K = prm.critic.K_diag * gain_scale(prm.K_scaling, W0, prm.W0, prm.basis.exponents)
                 state = state._replace(critic=C.critic_init(W0), K_diag=K)
             target = (pos - prm.delta_origin_deg) * prm.unit_per_deg
             e0 = initial_error(prm, state.critic.W, G_u, target) if np.any(target != 0) else np.zeros(3)
@@ -114,17 +142,35 @@ class ADPController:
         cmd = np.minimum(np.maximum(delta_total_deg, prm.lo_deg), prm.hi_deg)
         crit = state.critic
         W_dot = np.zeros_like(W)
+        if prm.regressor_input == "policy":  # eq. (32) under the unclipped delta (Remark 5)
+            delta_in_deg, delta_in_u = delta_total_deg, delta_u
+        else:
+            delta_in_deg = cmd if prm.regressor_input == "applied" else pos
+            delta_in_u = (delta_in_deg - prm.delta_origin_deg) * prm.unit_per_deg
+        g2 = g2_pos + G_deg @ (delta_in_deg - pos)
+        x2_d_dot = prm.lam_per_s * (x2_c - x2)
+        e_dot = _f2(x2, prm.plant) + g2 - x2_d_dot
+        Lam = C.running_cost(e, np.diag(prm.Q_diag), delta_in_u, np.diag(prm.R_diag), prm.delta_bar)
         if prm.learn:
-            g2 = g2_pos + G_deg @ (delta_total_deg - pos)
-            e_dot = _f2(x2, prm.plant) + g2 - prm.lam_per_s * (x2_c - x2)
             Y = C.regressor(prm.basis, e, e_dot, prm.v_per_s)
-            Lam = C.running_cost(e, np.diag(prm.Q_diag), delta_u, np.diag(prm.R_diag), prm.delta_bar)
             cprm = C.CriticParams(k_per_s=prm.critic.k_per_s, K_diag=state.K_diag, h_s=prm.critic.h_s)
             crit, W_dot = C.critic_step(crit, Y, Lam, cprm)
-        x2_d = state.x2_d + prm.critic.h_s * prm.lam_per_s * (x2_c - x2)
+        x2_d = state.x2_d + prm.critic.h_s * prm.lam_per_s * (x2_c - x2)  # eq. (16), as h lam (x2_c - x2)
         info = {"p_c_dps": x2_c[0] * RAD2DEG, "q_c_dps": x2_c[1] * RAD2DEG, "r_c_dps": x2_c[2] * RAD2DEG}
         info.update({f"W{i + 1}": float(w) for i, w in enumerate(crit.W)})
         info["lambda_min_P"] = C.lambda_min(crit.P)
+        info["lambda_min_P_norm"] = C.lambda_min(C.normalised(crit.P))
+        info.update(_diagnostics(e, e_dot, meas.xdot[6:9] - x2_d_dot, Lam))
         info["W_dot_norm"] = float(np.linalg.norm(W_dot))
         info["K_eff"] = float(state.K_diag[0])
         return cmd, ADPState(x2_d=x2_d, critic=crit, K_diag=state.K_diag), info
+
+
+def _diagnostics(e: np.ndarray, e_dot_model: np.ndarray, e_dot: np.ndarray, Lam: float) -> dict[str, float]:
+    """Critic diagnostics columns (icelab.schema.TS_CRITIC_DIAG): e, model and measured e_dot, Lambda."""
+    out = {"Lambda_cost": float(Lam)}
+    for i, ax in enumerate("pqr"):
+        out[f"e_{ax}_rps"] = float(e[i])
+        out[f"edot_model_{ax}_rps2"] = float(e_dot_model[i])
+        out[f"edot_{ax}_rps2"] = float(e_dot[i])
+    return out

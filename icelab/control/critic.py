@@ -132,3 +132,10 @@ def critic_step(st: CriticState, Y: np.ndarray, Lam: float, prm: CriticParams) -
 def lambda_min(P: np.ndarray) -> float:
     """Smallest eigenvalue of the (symmetric) filter matrix P."""
     return float(np.linalg.eigvalsh(0.5 * (P + P.T))[0])
+
+
+def normalised(P: np.ndarray) -> np.ndarray:
+    """D^-1/2 P D^-1/2 with D = diag(P), the scale-free filter matrix (0 in rows whose diagonal is 0)."""
+    d = np.diag(P)
+    s = np.where(d > 0, 1.0 / np.sqrt(np.where(d > 0, d, 1.0)), 0.0)
+    return s[:, None] * P * s[None, :]

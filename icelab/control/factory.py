@@ -10,7 +10,7 @@ from icelab import schema
 from icelab.cfgutil import coerce
 from icelab.config import ControllerConfig
 from icelab.control import critic as C
-from icelab.control.adp import ADPController, ADPParams
+from icelab.control.adp import K_SCALINGS, REGRESSOR_INPUTS, ADPController, ADPParams
 from icelab.control.allocation import EffectorLimits, get_allocator
 from icelab.control.indipi import INDIPIController, INDIPIParams
 from icelab.control.ndi import NDIParams
@@ -74,6 +74,11 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limit
         raise ValueError(f"controller.adp.delta_units must be 'deg' or 'rad', not {a.delta_units!r}")
     if a.delta_origin not in ("trim", "zero"):
         raise ValueError(f"controller.adp.delta_origin must be 'trim' or 'zero', not {a.delta_origin!r}")
+    if a.K_scaling not in K_SCALINGS:
+        raise ValueError(f"controller.adp.K_scaling must be one of {', '.join(K_SCALINGS)}, not {a.K_scaling!r}")
+    if a.regressor_input not in REGRESSOR_INPUTS:
+        allowed = ", ".join(REGRESSOR_INPUTS)
+        raise ValueError(f"controller.adp.regressor_input must be one of {allowed}, not {a.regressor_input!r}")
     unit = 1.0 if a.delta_units == "deg" else DEG
     n = schema.N_EFF
     origin = _trim_delta(trim) if a.delta_origin == "trim" else np.zeros(n)
@@ -98,7 +103,8 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limit
         ),
         learn=bool(a.learn) and ccfg.name == "adp",
         W0_bandwidth_rps=float(a.W0_bandwidth_rps),
-        K_scale_with_W0=bool(a.K_scale_with_W0),
+        K_scaling=a.K_scaling,
+        regressor_input=a.regressor_input,
         lo_deg=limits.lo_deg,
         hi_deg=limits.hi_deg,
         aero=ctrl_aero,

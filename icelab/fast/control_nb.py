@@ -7,9 +7,12 @@ arithmetic (closed forms replace a few 3x3 inverses and solves, so results agree
 exactly the same parameters. Layouts:
 
 - ``cp`` (float64): the controller parameters, offsets ``O_*`` below (one vector for every controller kind).
-- ``cs`` (float64): the controller state, offsets ``S_*``: x2_d (3), P (7x7), Q (7), W (7), a
-  started flag, the previous command (11), the previous rate command (3), the learning gain K (7) and
-  lambda_min(P) (kept while P does not change, i.e. without learning).
+- ``cs`` (float64): the controller state, offsets ``S_*``: x2_d (3), P (nw x nw in an 8x8 slot), Q (8),
+  W (8), a started flag, the previous command (11), the previous rate command (3), the learning gain K (8) and
+  lambda_min of P and of the normalised P (kept while P does not change, i.e. without learning).
+  nw = 7 (the paper's basis) or 8 (the bias-neuron ablation), the rows of the exponent matrix E.
+- ``crit_out`` of adp_step_nb, offsets ``CR_*``: W1..W7, lambda_min(P), W8, then the diagnostics of
+  icelab.schema.TS_CRITIC_DIAG in their order (lambda_min of the normalised P, e, model e_dot, e_dot, Lambda).
 """
 
 from __future__ import annotations
@@ -22,13 +25,13 @@ from icelab import schema
 from icelab.aero.kernels import njit
 from icelab.fast.plant_nb import P_J, P_JI, aero_nb, qbar_nb
 
-NE, NR, NW = schema.N_EFF, schema.N_RIGID, 7
+NE, NR, NW = schema.N_EFF, schema.N_RIGID, 8  # NW: room for the weights (7, or 8 with the bias neuron)
 KIND_ADP, KIND_PROPORTIONAL, KIND_INDIPI = 0, 1, 2
 KINDS = {"adp": KIND_ADP, "proportional": KIND_PROPORTIONAL, "indipi": KIND_INDIPI}
 
 # The parameter vector cp as name:size in order; ADP / proportional read K1 .. hi, INDIPI K1 and lo .. dt.
 _LAYOUT = (
-    "K1:3 lam:1 R:11 Q:3 v:1 W0:7 dbar:11 unit:1 origin:11 kf:1 Kd:7 h:1 learn:1 bw:1 Kscale:1 lo:11 hi:11 "
+    "K1:3 lam:1 R:11 Q:3 v:1 W0:8 dbar:11 unit:1 origin:11 kf:1 Kd:8 h:1 learn:1 bw:1 Kscale:1 regin:1 lo:11 hi:11 "
     "Krate:3 ff:1 rate:11 dt:1"
 ).split()
 _SIZES = [int(item.split(":")[1]) for item in _LAYOUT]
@@ -49,6 +52,7 @@ O_H = _OFF["h"]
 O_LEARN = _OFF["learn"]
 O_BW = _OFF["bw"]
 O_KSCALE = _OFF["Kscale"]
+O_REGIN = _OFF["regin"]
 O_LO = _OFF["lo"]
 O_HI = _OFF["hi"]
 O_KRATE = _OFF["Krate"]
@@ -56,13 +60,17 @@ O_FF = _OFF["ff"]
 O_RATE = _OFF["rate"]
 O_DT = _OFF["dt"]
 
-S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K, S_LMIN = 0, 3, 52, 59, 66, 67, 78, 81, 88
-N_CS = 89
+S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K, S_LMIN, S_LMINN = 0, 3, 67, 75, 83, 84, 95, 98, 106, 107
+N_CS = 108
+CR_LMIN, CR_W8, CR_LMINN, CR_E, CR_EDM, CR_ED, CR_LAM = 7, 8, 9, 10, 13, 16, 19
+N_CR = 20
+K_SCALING_CODES = {"none": 0.0, "roll": 1.0, "per_weight": 2.0}
+REGRESSOR_INPUT_CODES = {"policy": 0.0, "applied": 1.0, "position": 2.0}
 RAD2DEG = 180.0 / np.pi
 
 
 def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
-    """(kind code, cp, exponents (7, 3) int64) from a controller made by icelab.control.factory."""
+    """(kind code, cp, exponents (nw, 3) int64) from a controller made by icelab.control.factory."""
     prm = ctrl.prm
     cp = np.zeros(N_CP)
     put = lambda name, v: cp.__setitem__(slice(_OFF[name], _OFF[name] + np.size(v)), v)  # noqa: E731
@@ -77,7 +85,7 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
         put("hi", prm.limits.hi_deg)
         put("rate", prm.limits.rate_dps)
         put("dt", prm.dt_s)
-        return kind, cp, np.zeros((NW, 3), dtype=np.int64)
+        return kind, cp, np.zeros((7, 3), dtype=np.int64)
     put("lam", prm.lam_per_s)
     put("R", prm.R_diag)
     put("Q", prm.Q_diag)
@@ -91,12 +99,13 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
     put("h", prm.critic.h_s)
     put("learn", float(prm.learn))
     put("bw", float(getattr(prm, "W0_bandwidth_rps", 0.0)))
-    put("Kscale", float(getattr(prm, "K_scale_with_W0", False)))
+    put("Kscale", K_SCALING_CODES[prm.K_scaling])
+    put("regin", REGRESSOR_INPUT_CODES[prm.regressor_input])
     put("lo", prm.lo_deg)
     put("hi", prm.hi_deg)
     E = np.ascontiguousarray(prm.basis.exponents, dtype=np.int64)
-    if E.shape != (NW, 3):
-        raise NotImplementedError(f"the fast engine needs a 7-term basis in e (3), not {E.shape}")
+    if E.shape[1] != 3 or not 1 <= E.shape[0] <= NW:
+        raise NotImplementedError(f"the fast engine needs a basis of at most {NW} terms in e (3), not {E.shape}")
     return kind, cp, E
 
 
@@ -163,70 +172,103 @@ def phi_nb(x):
 
 @njit(cache=True)
 def critic_step_nb(cs, Y, Lam, cp):
-    """icelab.control.critic.critic_step in place on cs (P, Q, W): exact filter, exact W step."""
-    h, k = cp[O_H], cp[O_KF]
+    """icelab.control.critic.critic_step in place on cs (P, Q, W): exact filter, exact W step; nw = len(Y)."""
+    h, k, nw = cp[O_H], cp[O_KF], Y.shape[0]
     decay = math.exp(-k * h)
     gain = h * phi_nb(k * h)
-    P = cs[S_P : S_P + NW * NW].reshape((NW, NW))
-    Q, W = cs[S_Q : S_Q + NW], cs[S_W : S_W + NW]
-    sk = np.sqrt(cs[S_K : S_K + NW])
-    S, qm = np.empty((NW, NW)), np.empty(NW)
-    for i in range(NW):
+    P = cs[S_P : S_P + nw * nw].reshape((nw, nw))
+    Q, W = cs[S_Q : S_Q + nw], cs[S_W : S_W + nw]
+    sk = np.sqrt(cs[S_K : S_K + nw])
+    S, qm = np.empty((nw, nw)), np.empty(nw)
+    for i in range(nw):
         q1 = decay * Q[i] + gain * Y[i] * Lam
         qm[i] = sk[i] * (0.5 * (Q[i] + q1))
         Q[i] = q1
-        for j in range(NW):
+        for j in range(nw):
             p1 = decay * P[i, j] + gain * (Y[i] * Y[j])
             S[i, j] = sk[i] * (0.5 * (P[i, j] + p1)) * sk[j]
             P[i, j] = p1
-    for i in range(NW):  # symmetrise as the reference does: 0.5 (S + S^T)
-        for j in range(i + 1, NW):
+    for i in range(nw):  # symmetrise as the reference does: 0.5 (S + S^T)
+        for j in range(i + 1, nw):
             v = 0.5 * (S[i, j] + S[j, i])
             S[i, j] = v
             S[j, i] = v
     s, V = np.linalg.eigh(S)
-    c1 = np.empty(NW)
-    for i in range(NW):
+    c1 = np.empty(nw)
+    for i in range(nw):
         c, b = 0.0, 0.0
-        for j in range(NW):
+        for j in range(nw):
             c += V[j, i] * (W[j] / sk[j])
             b += V[j, i] * qm[j]
         si = max(s[i], 0.0)
         c1[i] = c * math.exp(-si * h) - b * h * phi_nb(si * h)
-    for i in range(NW):
+    for i in range(nw):
         acc = 0.0
-        for j in range(NW):
+        for j in range(nw):
             acc += V[i, j] * c1[j]
         W[i] = sk[i] * acc
 
 
 @njit(cache=True)
-def lambda_min_nb(cs):
-    """Smallest eigenvalue of the symmetrised filter matrix P."""
-    P = cs[S_P : S_P + NW * NW].reshape((NW, NW))
-    Ps = np.empty((NW, NW))
-    for i in range(NW):
-        for j in range(NW):
+def lambda_min_nb(cs, nw, normalise):
+    """Smallest eigenvalue of the symmetrised filter matrix P, or of D^-1/2 P D^-1/2 (D = diag P)."""
+    P = cs[S_P : S_P + nw * nw].reshape((nw, nw))
+    Ps = np.empty((nw, nw))
+    for i in range(nw):
+        for j in range(nw):
             Ps[i, j] = 0.5 * (P[i, j] + P[j, i])
+    if normalise:  # icelab.control.critic.normalised, then symmetrised
+        d = np.zeros(nw)
+        for i in range(nw):
+            if P[i, i] > 0.0:
+                d[i] = 1.0 / math.sqrt(P[i, i])
+        for i in range(nw):
+            for j in range(nw):
+                Ps[i, j] = 0.5 * (d[i] * P[i, j] * d[j] + d[j] * P[j, i] * d[i])
     return np.linalg.eigvalsh(Ps)[0]
 
 
 @njit(cache=True)
-def adp_first_step_nb(cs, x, G_u, cp):
-    """First step: W0[0:3] by the bandwidth rule (if bw > 0, with K scaled alike if asked), x2_d = x2 - e0."""
-    R, unit = cp[O_R : O_R + NE], cp[O_UNIT]
-    W = cs[S_W : S_W + NW]
-    W[:] = cp[O_W0 : O_W0 + NW]
-    cs[S_K : S_K + NW] = cp[O_KD : O_KD + NW]
+def gain_scale_nb(mode, W, cp, E, out):
+    """icelab.control.adp.gain_scale: the multiplier of each weight's K (mode 0 none, 1 roll, 2 per_weight)."""
+    nw = E.shape[0]
+    w00 = cp[O_W0]
+    for j in range(nw):
+        out[j] = 1.0
+    if mode == 1.0 and w00 != 0.0:
+        for j in range(nw):
+            out[j] = W[0] / w00
+    elif mode == 2.0:
+        r = np.ones(3)
+        for i in range(3):
+            if cp[O_W0 + i] != 0.0:
+                r[i] = W[i] / cp[O_W0 + i]
+        for j in range(nw):
+            deg = 0.0
+            for i in range(3):
+                deg += E[j, i]
+            acc = 1.0
+            for i in range(3):
+                acc *= r[i] ** (E[j, i] / deg if deg > 0.0 else 1.0 / 3.0)
+            out[j] = acc
+
+
+@njit(cache=True)
+def adp_first_step_nb(cs, x, G_u, cp, E):
+    """First step: W0[0:3] by the bandwidth rule (if bw > 0, with K scaled by gain_scale_nb), x2_d = x2 - e0."""
+    R, unit, nw = cp[O_R : O_R + NE], cp[O_UNIT], E.shape[0]
+    W = cs[S_W : S_W + nw]
+    W[:] = cp[O_W0 : O_W0 + nw]
+    cs[S_K : S_K + nw] = cp[O_KD : O_KD + nw]
     if cp[O_BW] > 0.0:
         for i in range(3):
             acc = 0.0
             for j in range(NE):
                 acc += G_u[i, j] * G_u[i, j] / R[j]
             W[i] = cp[O_BW] / acc
-        w00 = cp[O_W0]
-        if cp[O_KSCALE] != 0.0 and w00 != 0.0:
-            cs[S_K : S_K + NW] = cp[O_KD : O_KD + NW] * (W[0] / w00)
+        scale = np.empty(nw)
+        gain_scale_nb(cp[O_KSCALE], W, cp, E, scale)
+        cs[S_K : S_K + nw] = cp[O_KD : O_KD + nw] * scale
     cs[S_P : S_Q + NW] = 0.0
     target = (x[NR : NR + NE] - cp[O_ORIGIN : O_ORIGIN + NE]) * unit
     e0 = np.zeros(3)
@@ -240,63 +282,77 @@ def adp_first_step_nb(cs, x, G_u, cp):
 
 
 @njit(cache=True)
-def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, have, learn, u, crit_out):
-    """icelab.control.adp.ADPController.step: command u (deg), W and lambda_min(P) into crit_out (8,).
+def adp_step_nb(cs, x, xdot, x2c, cp, E, prm, ak, C, Jc, have, learn, u, crit_out):
+    """icelab.control.adp.ADPController.step: command u (deg); W, lambda_min and diagnostics into crit_out.
 
     have: C, Jc hold the model at x already (matched interpolation: the plant's evaluation)."""
+    nw = E.shape[0]
     g2_pos, G_deg = np.empty(3), np.empty((3, NE))
     moment_model_nb(x, prm, ak, C, Jc, g2_pos, G_deg, have)
     unit = cp[O_UNIT]
     G_u = G_deg / unit
     first = cs[S_STARTED] == 0.0
     if first:
-        adp_first_step_nb(cs, x, G_u, cp)
+        adp_first_step_nb(cs, x, G_u, cp, E)
     e = np.empty(3)
     for i in range(3):
         e[i] = x[6 + i] - cs[S_X2D + i]
-    psi, grad = np.empty(NW), np.empty((3, NW))
+    psi, grad = np.empty(nw), np.empty((3, nw))
     psi_grad_nb(E, e, psi, grad)
-    W = cs[S_W : S_W + NW]
+    W = cs[S_W : S_W + nw]
     gW = np.zeros(3)
     for i in range(3):
-        for j in range(NW):
+        for j in range(nw):
             gW[i] += grad[i, j] * W[j]
-    delta_u, step = np.empty(NE), np.empty(NE)
-    for j in range(NE):  # eq. (29); u is clipped, delta_u stays unclipped (Remark 5)
+    delta_u, step, delta_in = np.empty(NE), np.empty(NE), np.empty(NE)
+    regin = cp[O_REGIN]
+    for j in range(NE):  # eq. (29); u is clipped to the position limits, delta_u is not
         delta_u[j] = -0.5 * (1.0 / cp[O_R + j]) * (G_u[0, j] * gW[0] + G_u[1, j] * gW[1] + G_u[2, j] * gW[2])
         total = cp[O_ORIGIN + j] + delta_u[j] / unit
         u[j] = min(max(total, cp[O_LO + j]), cp[O_HI + j])
-        step[j] = total - x[NR + j]
+        if regin == 0.0:  # policy: Y and Lambda under the unclipped delta (Remark 5)
+            step[j], delta_in[j] = total - x[NR + j], delta_u[j]
+        else:  # applied: the command sent; position: the measured positions
+            d_deg = u[j] if regin == 1.0 else x[NR + j]
+            step[j], delta_in[j] = d_deg - x[NR + j], (d_deg - cp[O_ORIGIN + j]) * unit
+    e_dot = np.empty(3)
+    e_dot_model_nb(x, x2c, g2_pos, G_deg, step, prm, cp, e_dot)
+    Lam = running_cost_nb(e, delta_in, cp)
     if learn:
-        Y = np.empty(NW)
-        regressor_nb(x, x2c, e, psi, grad, g2_pos, G_deg, step, prm, cp, Y)
-        critic_step_nb(cs, Y, running_cost_nb(e, delta_u, cp), cp)
+        Y = np.empty(nw)
+        for j in range(nw):  # eq. (32)
+            Y[j] = -cp[O_V] * psi[j] + (grad[0, j] * e_dot[0] + grad[1, j] * e_dot[1] + grad[2, j] * e_dot[2])
+        critic_step_nb(cs, Y, Lam, cp)
     for i in range(3):
+        crit_out[CR_E + i] = e[i]
+        crit_out[CR_EDM + i] = e_dot[i]
+        crit_out[CR_ED + i] = xdot[6 + i] - cp[O_LAM] * (x2c[i] - x[6 + i])
         cs[S_X2D + i] += cp[O_H] * cp[O_LAM] * (x2c[i] - x[6 + i])
     if learn or first:
-        cs[S_LMIN] = lambda_min_nb(cs)
-    crit_out[:NW] = cs[S_W : S_W + NW]
-    crit_out[NW] = cs[S_LMIN]
+        cs[S_LMIN] = lambda_min_nb(cs, nw, False)
+        cs[S_LMINN] = lambda_min_nb(cs, nw, True)
+    crit_out[:7] = cs[S_W : S_W + 7]
+    crit_out[CR_LMIN] = cs[S_LMIN]
+    crit_out[CR_W8] = cs[S_W + 7] if nw == 8 else np.nan
+    crit_out[CR_LMINN] = cs[S_LMINN]
+    crit_out[CR_LAM] = Lam
 
 
 @njit(cache=True)
-def regressor_nb(x, x2c, e, psi, grad, g2_pos, G_deg, step, prm, cp, Y):
-    """Y = -v Psi(e) + grad Psi^T e_dot, eq. (32), e_dot = f2 + g2 - lam (x2_c - x2), g2 linearised at x."""
+def e_dot_model_nb(x, x2c, g2_pos, G_deg, step, prm, cp, e_dot):
+    """The e_dot of eq. (32): f2 + g2 - lam (x2_c - x2), g2 linearised at x: g2(pos) + G step (step = delta - pos)."""
     Ji, Jm = prm[P_JI : P_JI + 9], prm[P_J : P_J + 9]
     p, q, r = x[6], x[7], x[8]
     h0 = Jm[0] * p + Jm[1] * q + Jm[2] * r
     h1 = Jm[3] * p + Jm[4] * q + Jm[5] * r
     h2 = Jm[6] * p + Jm[7] * q + Jm[8] * r
     w0, w1, w2 = q * h2 - r * h1, r * h0 - p * h2, p * h1 - q * h0
-    e_dot = np.empty(3)
     for i in range(3):
         g2 = g2_pos[i]
         for j in range(NE):
             g2 += G_deg[i, j] * step[j]
         f2 = -(Ji[3 * i] * w0 + Ji[3 * i + 1] * w1 + Ji[3 * i + 2] * w2)
         e_dot[i] = f2 + g2 - cp[O_LAM] * (x2c[i] - x[6 + i])
-    for j in range(NW):
-        Y[j] = -cp[O_V] * psi[j] + (grad[0, j] * e_dot[0] + grad[1, j] * e_dot[1] + grad[2, j] * e_dot[2])
 
 
 @njit(cache=True)

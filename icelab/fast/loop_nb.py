@@ -34,6 +34,7 @@ SLOTS = (
     + schema.TS_DELTA_CMD
     + schema.TS_DELTA
     + ("thrust_lbf", "effector_cost", "effector_cost_abs", "ctrl_time_us")
+    + schema.TS_CRITIC_DIAG
 )
 C_T, C_STATE, C_X1C, C_X2C = (
     SLOTS.index("t_s"),
@@ -42,6 +43,7 @@ C_T, C_STATE, C_X1C, C_X2C = (
     SLOTS.index("p_c_dps"),
 )
 C_CRIT, C_M, C_D = SLOTS.index("W1"), SLOTS.index("l_ftlbf"), SLOTS.index("d_p_rps2")
+C_DIAG = SLOTS.index(schema.TS_CRITIC_DIAG[0])  # the crit_out entries CR_W8 .. CR_LAM, in this order
 C_U, C_DEL, C_THR = (
     SLOTS.index(schema.TS_DELTA_CMD[0]),
     SLOTS.index(schema.TS_DELTA[0]),
@@ -84,8 +86,8 @@ def stage_nb(x, h, k, out):
 
 
 @njit(cache=True)
-def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E, akc, shared, ci, rows, x_fail):
-    """Fly len(t_grid) steps from x0, writing rows; returns (k_end, reason code). See the module docstring.
+def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E, akc, shared, ci, rows, x_fail, cs):
+    """Fly len(t_grid) steps from x0, writing rows and the controller state cs; returns (k_end, reason code).
 
     D (n, 3, 3): disturbance at (t, t + dt/2, t + dt). sp: scalars, offsets SP_* (dt, thrust law, envelope,
     max rate, R_units, counter rate). effector_cost = R_units |delta - cost_origin|^2. prm, akp: plant and
@@ -105,7 +107,7 @@ def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E
         np.zeros(NS),
         np.zeros(NS),
     )
-    u, x2c, crit, cs = np.zeros(NE), np.zeros(3), np.full(8, np.nan), np.zeros(cn.N_CS)
+    u, x2c, crit = np.zeros(NE), np.zeros(3), np.full(cn.N_CR, np.nan)
     learn = kind == cn.KIND_ADP and cp[cn.O_LEARN] != 0.0  # adp.learn=false freezes W, as in the reference
     share = shared  # the measurement's evaluation then carries the Jacobian for the controller
     for k in range(n):
@@ -119,7 +121,7 @@ def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E
         if kind == cn.KIND_INDIPI:
             cn.indipi_step_nb(cs, x, xdot, x2c, cp, prm, akc, C, Jc, share, u)
         else:
-            cn.adp_step_nb(cs, x, x2c, cp, E, prm, akc, C, Jc, share, learn, u, crit)
+            cn.adp_step_nb(cs, x, xdot, x2c, cp, E, prm, akc, C, Jc, share, learn, u, crit)
         c1 = cycles()
         row = rows[k]
         row[ci[C_T]] = t
@@ -132,6 +134,8 @@ def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E
         if kind != cn.KIND_INDIPI:
             for i in range(8):
                 row[ci[C_CRIT + i]] = crit[i]
+            for i in range(cn.N_CR - cn.CR_W8):
+                row[ci[C_DIAG + i]] = crit[cn.CR_W8 + i]
         row[ci[C_M]], row[ci[C_M + 1]], row[ci[C_M + 2]] = m0, m1, m2
         acc = acc_abs = 0.0
         for j in range(NE):
@@ -178,6 +182,11 @@ def disturbance_table(dist_cfg: Any, d_fn, t_grid: np.ndarray, dt: float) -> np.
 
 def fast_loop(s) -> tuple[np.ndarray, int, int, np.ndarray]:
     """Run the kernel for a RunSetup (icelab.sim.loop) -> (rows, k_end, reason code, failing state)."""
+    return fast_run(s)[:4]
+
+
+def fast_run(s) -> tuple[np.ndarray, int, int, np.ndarray, np.ndarray]:
+    """fast_loop and the controller's final state cs (icelab.fast.control_nb layout)."""
     cfg, plant, tp = s.cfg, s.plant, s.tp
     kind, cp, E = cn.pack_controller(s.ctrl)
     akc = s.ctrl.prm.aero.kernel_args
@@ -190,7 +199,7 @@ def fast_loop(s) -> tuple[np.ndarray, int, int, np.ndarray]:
     ci = np.array([col[c] for c in SLOTS], dtype=np.int64)
     rows = np.full((s.n, len(schema.TIMESERIES_COLUMNS)), np.nan)
     D = disturbance_table(cfg.disturbance, s.d_fn, s.t_grid, s.dt)
-    x_fail = np.zeros(NS)
+    x_fail, cs = np.zeros(NS), np.zeros(cn.N_CS)
     sp = np.array([s.dt, *thr, *env, s.max_rate, s.R_units, cycles_per_us()])
     origin = np.ascontiguousarray(s.cost_origin, dtype=float)
     x0 = np.ascontiguousarray(s.x0, dtype=float)
@@ -214,8 +223,9 @@ def fast_loop(s) -> tuple[np.ndarray, int, int, np.ndarray]:
         ci,
         rows,
         x_fail,
+        cs,
     )
-    return rows, int(k_end), int(code), x_fail
+    return rows, int(k_end), int(code), x_fail, cs
 
 
 _PACKED: dict[int, tuple[Any, np.ndarray]] = {}

@@ -133,10 +133,13 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
         logging.getLogger(__name__).warning("sim.engine=fast needs numba; using the reference engine")
         engine = "reference"
     if engine == "fast":
-        from icelab.fast.loop_nb import fast_loop
+        from icelab.fast import control_nb as cn
+        from icelab.fast.loop_nb import fast_run
 
         try:
-            rows, k_end, code, x_fail = fast_loop(s)
+            rows, k_end, code, x_fail, cs = fast_run(s)
+            nw = s.ctrl.prm.basis.n_features if hasattr(s.ctrl.prm, "basis") else 0
+            gain = cs[cn.S_K : cn.S_K + nw].copy() if nw else None
         except NotImplementedError as exc:  # the fast engine covers the paper's controllers only
             logging.getLogger(__name__).warning("%s; using the reference engine", exc)
             engine = "reference"
@@ -151,7 +154,8 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
         if progress is not None:
             progress(k_end, s.n)
     elif engine == "reference":
-        rows, k_end, status, reason, t_fail = _reference_loop(s, progress)
+        rows, k_end, status, reason, t_fail, cstate = _reference_loop(s, progress)
+        gain = getattr(cstate, "K_diag", None)
     else:
         raise ValueError(f"sim.engine must be one of {ENGINES}, not {engine!r}")
     data = {c: rows[:k_end, i].copy() for c, i in COL.items()}
@@ -163,12 +167,12 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
         config=dataclasses.asdict(cfg),  # = OmegaConf.to_container(OmegaConf.structured(cfg)), 500x faster
         label=f"{cfg.experiment}:{cfg.controller.name}",
     )
-    result.metrics = compute_metrics(result, cfg, s.tp)
+    result.metrics = compute_metrics(result, cfg, s.tp, critic_gain=gain)
     return result
 
 
 def _reference_loop(s: RunSetup, progress: Any):
-    """The readable loop: -> (rows, k_end, status, reason, t_fail)."""
+    """The readable loop: -> (rows, k_end, status, reason, t_fail, final controller state)."""
     cfg, plant, tp, dt, n = s.cfg, s.plant, s.tp, s.dt, s.n
     x, t_grid, x1_c, x1_c_dot, d_fn, ctrl = s.x0, s.t_grid, s.x1_c, s.x1_c_dot, s.d_fn, s.ctrl
     R_units, cost_origin, max_rate = s.R_units, s.cost_origin, s.max_rate
@@ -199,7 +203,7 @@ def _reference_loop(s: RunSetup, progress: Any):
             x = x_next
             if progress is not None and k % 500 == 0:
                 progress(k, n)
-    return rows, k_end, status, reason, t_fail
+    return rows, k_end, status, reason, t_fail, cstate
 
 
 def _record(row, t, x, x1_c, info, d, u, thrust, M_b, R_units, cost_origin, ctrl_us) -> None:
@@ -219,7 +223,7 @@ def _record(row, t, x, x1_c, info, d, u, thrust, M_b, R_units, cost_origin, ctrl
     for name, v in zip(schema.TS_STATE, state_deg):
         row[COL[name]] = v
     row[COL["mu_c_deg"]], row[COL["alpha_c_deg"]], row[COL["beta_c_deg"]] = x1_c * RAD2DEG
-    for name in ("p_c_dps", "q_c_dps", "r_c_dps", *schema.TS_CRITIC):
+    for name in ("p_c_dps", "q_c_dps", "r_c_dps", *schema.TS_CRITIC, *schema.TS_CRITIC_DIAG):
         if name in info:
             row[COL[name]] = info[name]
     row[[COL[c] for c in schema.TS_MOMENT]] = M_b

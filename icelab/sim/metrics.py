@@ -114,7 +114,10 @@ def critic_metrics(data: dict[str, np.ndarray], dt: float, band: float, complete
     }
 
 
-def compute_metrics(result, cfg, tp) -> dict[str, Any]:
+def compute_metrics(result, cfg, tp, critic_gain=None) -> dict[str, Any]:
+    """All metrics of a run; critic_gain: the ADP's learning gain K per weight, for the W_dot decomposition."""
+    from icelab.sim.critic_diag import critic_diagnostics
+
     data, dt = result.data, float(cfg.sim.dt_s)
     from icelab.sim.setup import aircraft_from_config
 
@@ -135,6 +138,7 @@ def compute_metrics(result, cfg, tp) -> dict[str, Any]:
             float(cfg.sim.duration_s),
         )
     )
+    m.update(critic_diagnostics(data, cfg, critic_gain))
     ct = data["ctrl_time_us"]
     m["ctrl_time_mean_us"] = float(np.mean(ct)) if len(ct) else float("nan")
     m["trim_alpha_deg"] = tp.alpha_deg
