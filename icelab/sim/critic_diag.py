@@ -6,13 +6,14 @@
 - lambda_min of the normalised P (D^-1/2 P D^-1/2, D = diag P) at the end, over all weights (recorded column)
   and over the quadratic block W1..W3 (P rebuilt from Y).
 - The W_dot decomposition. W_dot = -K (Q + P W) with Q = F[Y Lambda], P = F[Y Y^T] (F: the filter of eq. 34,
-  the exact step of icelab.control.critic). Lambda = delta_bar^T R delta_bar + e^T Q e + delta^T R delta, and
-  Y^T W = (-v Psi + nabla Psi^T e_dot)^T W + (nabla Psi^T (e_dot_model - e_dot))^T W, so W_dot is exactly the
-  sum of five terms: -K F[Y c] for the constant c = delta_bar^T R delta_bar ("delta_bar"), for e^T Q e
-  ("tracking_cost") and for delta^T R delta ("effort_cost"); -K F[Y a^T] W with a the regressor on the measured
-  e_dot ("bellman_measured"); and -K F[Y b^T] W, b = nabla Psi^T (e_dot_model - e_dot) ("model_error"; for the
-  quadratic part b^T W = 2 sum_i W_i e_i (e_dot_model_i - e_dot_i)). Each is integrated over the run (rows 1..),
-  beside the recorded change of W; "split_residual" = change - sum of the terms (the time discretisation).
+  the exact step of icelab.control.critic). Split Y = a + b, a = -v Psi + nabla Psi^T e_dot (the regressor of
+  the trajectory that happened), b = nabla Psi^T (e_dot_model - e_dot) (the model's error; for a quadratic
+  weight b_i = 2 e_i (e_dot_model_i - e_dot_i)), and the residual Lambda + Y^T W into delta_bar^T R delta_bar
+  ("delta_bar"), e^T Q e ("tracking_cost"), delta^T R delta ("effort_cost"), a^T W ("bellman_measured") and
+  b^T W ("model_error"). W_dot is then exactly the sum of the ten terms -K F[Y_side term] (side: a "measured",
+  b "model_error"). Each is integrated over the run from row 1 (row 0 holds W after the first update), beside
+  the recorded change of W; "split_residual" = change - sum of the terms (the time discretisation of the exact
+  step).
 """
 
 from __future__ import annotations
@@ -112,31 +113,35 @@ def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[st
     out["lambda_min_P_norm_quad_final"] = _lmin_norm(P_end[:3, :3])
     learning = cfg.controller.name == "adp" and a.learn and critic_gain is not None and len(Y) > 1
     if learning:
-        out["W_dot_split"] = _split(data, Y, -v * psi + gd, gm - gd, e, cfg, np.asarray(critic_gain), decay, gain)
+        out["W_dot_split"] = _split(data, -v * psi + gd, gm - gd, e, cfg, np.asarray(critic_gain), decay, gain)
     return out
 
 
-def _split(data, Y, a_meas, b_err, e, cfg, K, decay, gain) -> dict[str, Any]:
-    """The five integrated W_dot terms, the recorded change of W and the residual (module docstring)."""
-    adp, h, (n, nw) = cfg.controller.adp, float(cfg.sim.dt_s), Y.shape
+SIDES = ("measured", "model_error")  # Y = a + b: a on the measured e_dot, b = nabla Psi^T (e_dot_model - e_dot)
+
+
+def _split(data, a_meas, b_err, e, cfg, K, decay, gain) -> dict[str, Any]:
+    """The integrated W_dot terms, each split by the part of Y it comes through (module docstring)."""
+    adp, h, (n, nw) = cfg.controller.adp, float(cfg.sim.dt_s), a_meas.shape
     W = np.column_stack([data[f"W{i}"] for i in range(1, nw + 1)])
     c0 = 11 * float(adp.R) * float(adp.delta_bar) ** 2
     eQe = float(adp.Q) * np.sum(e**2, axis=1)
-    dRd = data["Lambda_cost"] - c0 - eQe
-    vectors = {"delta_bar": np.full(n, c0), "tracking_cost": eQe, "effort_cost": dRd}
-    sums = {}
-    for name, lam in vectors.items():  # -K F[Y Lambda_part]
-        sums[name] = sum(
-            y[1 if r.start == 0 else 0 :].sum(axis=0)
-            for r, y in _filtered(lambda r, lam=lam: Y[r] * lam[r, None], n, decay, gain)
-        )
-    for name, z in (("bellman_measured", a_meas), ("model_error", b_err)):  # -K F[Y z^T] W
-        sums[name] = sum(
-            np.einsum("kij,kj->i", y[1 if r.start == 0 else 0 :], W[r][1 if r.start == 0 else 0 :])
-            for r, y in _filtered(lambda r, z=z: Y[r][:, :, None] * z[r][:, None, :], n, decay, gain)
-        )
-    out = {name: _clean(-K * h * s) for name, s in sums.items()}
+    scalars = {"delta_bar": np.full(n, c0), "tracking_cost": eQe, "effort_cost": data["Lambda_cost"] - c0 - eQe}
+    rows_of = {"bellman_measured": a_meas, "model_error": b_err}
+    skip = lambda r: 1 if r.start == 0 else 0  # noqa: E731  (row 0 holds W after the first update: start there)
+    out: dict[str, Any] = {}
+    total = np.zeros(nw)
+    for side, Ys in zip(SIDES, (a_meas, b_err)):
+        part = {}
+        for name, lam in scalars.items():  # -K F[Y_side Lambda_part]
+            blocks = _filtered(lambda r, lam=lam, Ys=Ys: Ys[r] * lam[r, None], n, decay, gain)
+            part[name] = sum(y[skip(r) :].sum(axis=0) for r, y in blocks)
+        for name, z in rows_of.items():  # -K F[Y_side z^T] W
+            blocks = _filtered(lambda r, z=z, Ys=Ys: Ys[r][:, :, None] * z[r][:, None, :], n, decay, gain)
+            part[name] = sum(np.einsum("kij,kj->i", y[skip(r) :], W[r][skip(r) :]) for r, y in blocks)
+        out[side] = {name: _clean(-K * h * v) for name, v in part.items()}
+        total += sum(-K * h * v for v in part.values())
     change = W[-1] - W[0]
     out["W_change"] = _clean(change)
-    out["split_residual"] = _clean(change - sum(-K * h * s for s in sums.values()))
+    out["split_residual"] = _clean(change - total)
     return out
