@@ -19,11 +19,15 @@ def test_bias_neuron_adds_a_constant_activation_without_policy_effect():
     np.testing.assert_array_equal(basis.exponents[:7], paper.prm.basis.exponents)
 
 
-def test_bias_neuron_runs_on_the_reference_engine(caplog):
-    cfg = make_cfg("adp", 0.5, **{"controller.adp.bias_neuron": True, "sim.engine": "fast"})
+def test_bias_neuron_runs_on_the_fast_engine(caplog):
+    """No hand-over to the reference engine; W8 is recorded; the engines agree (tests/test_fast_path.py's 1e-9)."""
+    over = {"controller.adp.bias_neuron": True, "controller.adp.delta_bar": 17.8}
     with caplog.at_level(logging.WARNING):
-        r = simulate(cfg)
-    assert r.status == "completed"
-    assert "reference engine" in caplog.text  # the fast engine has the paper's 7-term basis only
-    ref = simulate(make_cfg("adp", 0.5, **{"controller.adp.bias_neuron": True, "sim.engine": "reference"}))
-    np.testing.assert_array_equal(r["W1"], ref["W1"])
+        fast = simulate(make_cfg("adp", 1.0, **{**over, "sim.engine": "fast"}))
+    assert fast.status == "completed"
+    assert "reference engine" not in caplog.text
+    ref = simulate(make_cfg("adp", 1.0, **{**over, "sim.engine": "reference"}))
+    assert np.isfinite(fast["W8"]).all() and abs(fast["W8"][-1]) > 0.0  # the constant term is learnt
+    W = lambda r: np.column_stack([r[f"W{i}"] for i in range(1, 9)])  # noqa: E731
+    np.testing.assert_allclose(W(fast), W(ref), rtol=0, atol=1e-9 * np.max(np.abs(W(ref))))
+    assert np.isnan(simulate(make_cfg("adp", 0.1))["W8"]).all()  # the paper's basis: no 8th weight

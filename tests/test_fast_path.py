@@ -10,7 +10,10 @@ about 1e-13 over a few seconds (W: 2e-14 of max |W|).
 lambda_min_P is the smallest eigenvalue of a filter matrix that starts rank one. eigvalsh resolves it only to
 about eps * lambda_max(P), and on these short runs lambda_min / lambda_max is 1e-14 (2.5 s) to 1e-19 (the
 forced divergence, 0.18 s): it is rounding noise in both engines. It is compared with LAMBDA_RTOL on the
-2.5 s runs (measured agreement 2e-10) and only for finiteness on the forced divergence.
+2.5 s runs (measured agreement 2e-10) and only for finiteness on the forced divergence. The same holds for
+lambda_min of the normalised P (lambda_min_P_norm, measured agreement 4e-9 of its largest value). With the
+bias neuron the constant regressor puts lambda_max(P) near 1, so the raw lambda_min_P (6e-6 apart) is not
+compared there; the normalised one is.
 """
 
 import numpy as np
@@ -26,6 +29,7 @@ from icelab.sim.loop import simulate
 CONTROLLERS = ("adp", "indipi", "proportional")
 RTOL = 1e-9
 LAMBDA_RTOL = 1e-6
+LAMBDA_COLUMNS = ("lambda_min_P", "lambda_min_P_norm")
 DURATION_S = 2.5
 
 
@@ -42,11 +46,11 @@ def _scale(ref, c: str, ok: np.ndarray) -> float:
     return max(max(float(np.max(np.abs(ref[k][ok]))) for k in cols), np.finfo(float).tiny)
 
 
-def _drift_table(fast, ref, lambda_min: bool = True) -> list[tuple[str, float, float]]:
+def _drift_table(fast, ref, skip=()) -> list[tuple[str, float, float]]:
     """(column, max |fast - ref| / scale, tolerance) for the columns beyond tolerance (module docstring)."""
     bad = []
     for c in schema.TIMESERIES_COLUMNS:
-        if c == "ctrl_time_us" or (c == "lambda_min_P" and not lambda_min):
+        if c == "ctrl_time_us" or c in skip:
             continue
         a, b = fast[c], ref[c]
         if not np.array_equal(np.isnan(a), np.isnan(b)):
@@ -56,18 +60,18 @@ def _drift_table(fast, ref, lambda_min: bool = True) -> list[tuple[str, float, f
         if not ok.any():
             continue
         err = float(np.max(np.abs(a[ok] - b[ok]))) / _scale(ref, c, ok)
-        tol = LAMBDA_RTOL if c == "lambda_min_P" else RTOL
+        tol = LAMBDA_RTOL if c in LAMBDA_COLUMNS else RTOL
         if not err <= tol:
             bad.append((c, err, tol))
     return bad
 
 
-def _assert_same(fast, ref, lambda_min: bool = True):
+def _assert_same(fast, ref, skip=()):
     assert fast.status == ref.status, (fast.status, fast.reason, ref.status, ref.reason)
     assert fast.reason == ref.reason
     assert fast.t_fail_s == ref.t_fail_s
     assert len(fast.t) == len(ref.t)
-    bad = _drift_table(fast, ref, lambda_min)
+    bad = _drift_table(fast, ref, skip)
     table = "\n".join(f"  {c:28s} {e:10.3g} > {t:g}" for c, e, t in bad)
     assert not bad, f"columns that drifted (relative to the column's scale):\n{table}"
     assert np.all(np.isfinite(fast["ctrl_time_us"])) and np.all(fast["ctrl_time_us"] >= 0.0)
@@ -87,12 +91,32 @@ def test_fast_engine_matches_reference(controller, disturbance):
         {"aircraft.thrust_mode": "autothrottle", "initial.mode": "explicit"},
         {"interpolation.controller": "cubic", "controller.adp.delta_origin": "zero"},
         {"controller.adp.delta_units": "rad"},
+        {"controller.adp.regressor_input": "applied"},
+        {"controller.adp.regressor_input": "position"},
+        {"controller.adp.K_scaling": "per_weight"},
+        {"controller.adp.K_scaling": "none", "controller.adp.K": 5.0},
+        {"controller.adp.bias_neuron": True},
+        {"controller.adp.bias_neuron": True, "controller.adp.K_scaling": "per_weight"},
     ],
-    ids=["adp-learn-off", "autothrottle-explicit", "matched-absolute-delta", "rad-units"],
+    ids=[
+        "adp-learn-off",
+        "autothrottle-explicit",
+        "matched-absolute-delta",
+        "rad-units",
+        "regressor-applied",
+        "regressor-position",
+        "K-per-weight",
+        "K-none",
+        "bias-neuron",
+        "bias-neuron-per-weight",
+    ],
 )
 def test_fast_engine_matches_reference_on_other_options(over):
     fast, ref = _pair("adp", **{"disturbance.kind": "sinusoidal", **over})
-    _assert_same(fast, ref)
+    # the bias neuron's constant regressor makes lambda_max(P) ~ 1 and lambda_min(P) ~ 1e-20: noise (docstring)
+    _assert_same(fast, ref, skip=("lambda_min_P",) if over.get("controller.adp.bias_neuron") else ())
+    for key in ("K_eff", "edot_model_err_rms_p_rps2", "lambda_min_P_norm_quad_final"):  # metrics from the columns
+        np.testing.assert_allclose(fast.metrics[key], ref.metrics[key], rtol=1e-6)
     if over.get("controller.adp.learn") is False:
         assert np.all(fast["W1"] == fast["W1"][0])
 
@@ -101,7 +125,7 @@ def test_fast_engine_matches_reference_on_other_options(over):
 def test_forced_divergence_ends_at_the_same_step_with_the_same_reason(controller):
     fast, ref = _pair(controller, **{"sim.max_rate_dps": 0.5})
     assert ref.status == "diverged" and "body rate" in ref.reason
-    _assert_same(fast, ref, lambda_min=False)
+    _assert_same(fast, ref, skip=LAMBDA_COLUMNS)
     assert np.array_equal(np.isfinite(fast["lambda_min_P"]), np.isfinite(ref["lambda_min_P"]))
 
 

@@ -111,6 +111,8 @@ def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[st
     P_end = (Y * weights[:, None]).T @ Y
     out["lambda_min_P_norm_final"] = _clean(data["lambda_min_P_norm"][-1])
     out["lambda_min_P_norm_quad_final"] = _lmin_norm(P_end[:3, :3])
+    if critic_gain is not None:
+        out["K_eff"] = _clean(critic_gain)
     learning = cfg.controller.name == "adp" and a.learn and critic_gain is not None and len(Y) > 1
     if learning:
         out["W_dot_split"] = _split(data, -v * psi + gd, gm - gd, e, cfg, np.asarray(critic_gain), decay, gain)
