@@ -9,7 +9,7 @@ from typing import Any
 
 import pandas as pd
 
-from icelab.report import plots, sweep, tables
+from icelab.report import critic_plots, plots, sweep, tables
 from icelab.report.figures import run_label
 from icelab.report.html import figure_item, write_page
 from icelab.result import RunResult
@@ -28,9 +28,23 @@ RUN_FIGURES = (
     ("effectors", "Effector deflections", plots.plot_effectors,
      "All 11 effectors (deg) with their position limits (dotted).", "Figs. 15, 16 (sim1), 24 (sim2)"),
     ("weights", "Critic weights", plots.plot_critic_weights,
-     "Critic NN weights W1..W7 and the smallest eigenvalue of P.", "Figs. 17, 25-27"),
+     "Critic NN weights W1..W7 (W8: bias neuron), one panel each, and the smallest eigenvalue of P, raw and of "
+     "the normalised D^-1/2 P D^-1/2 (D = diag P).", "Figs. 17, 25-27"),
+)  # fmt: skip
+# One run only: the critic diagnostics (icelab.sim.critic_diag, stored in the run's metrics and columns).
+CRITIC_FIGURES = (
+    ("critic-split", "Where the weights' change came from", critic_plots.plot_weight_split,
+     "Each weight's change over the run split into the integrated terms of W_dot = -K (Q + P W): the constant "
+     "delta_bar^T R delta_bar and the rest, each through the part of Y on the measured e_dot or through the "
+     "model's e_dot error (icelab/sim/critic_diag.py).", ""),
+    ("critic-model", "The critic's e_dot model", critic_plots.plot_model_error,
+     "e_dot_model - e_dot per axis (controller.adp.regressor_input sets the delta of the model), and time on a "
+     "stop per effector.", ""),
+    ("critic-regressors", "Regressor correlation", critic_plots.plot_regressor_corr,
+     "Correlation matrix of Y (eq. 32) over the run; near +-1 the weights are hard to tell apart.", ""),
 )  # fmt: skip
 NO_CRITIC = "No critic weights: this controller has no critic (W1..W7 are NaN)."
+NO_DIAG = "No critic diagnostics stored for this run (runs made before they existed, or no learning)."
 NO_DATA = "No time series stored: the run failed before producing data (see the status above)."
 
 
@@ -67,6 +81,10 @@ def time_series_figures(runs: Sequence[RunResult], ids: Sequence[str] | None = N
             items.append({**item, "note": NO_DATA})
         else:
             items.append(figure_item(fig_id, title, lambda fn=fn: fn(arg), caption, paper, note=NO_CRITIC))
+    if len(shown) == 1 and plots.has_critic(shown[0]):
+        for fig_id, title, fn, caption, paper in CRITIC_FIGURES:
+            if ids is None or fig_id in ids:
+                items.append(figure_item(fig_id, title, lambda fn=fn: fn(shown[0]), caption, paper, note=NO_DIAG))
     return items
 
 

@@ -236,14 +236,16 @@ def has_critic(run: RunResult) -> bool:
 def plot_critic_weights(runs: Runs) -> Figure | None:
     """Critic NN weights W1..W7 against time (Figs. 17, 25-27), or None when no run has a critic.
 
-    One run: all seven weights on one axis, with lambda_min(P) beside it when stored. Several runs:
+    One run: one panel per weight (icelab.report.critic_plots), lambda_min(P) raw and normalised. Several runs:
     one panel per weight (and lambda_min(P)), runs overlaid. Runs without a critic are skipped.
     """
     runs = [r for r in as_runs(runs) if has_critic(r)]
     if not runs:
         return None
     if len(runs) == 1:
-        return _weights_single(runs[0])
+        from icelab.report.critic_plots import plot_weight_panels
+
+        return plot_weight_panels(runs[0])
     cols = WEIGHTS + ("lambda_min_P",)
     fig = new_figure(10.0, 8.5)
     axes = fig.subplots(4, 2, sharex=True).ravel()
@@ -257,22 +259,4 @@ def plot_critic_weights(runs: Runs) -> Figure | None:
         _finish(ax, ylabel, col if col != "lambda_min_P" else "Smallest eigenvalue of P", xlabel=k >= 6)
     fit(fig, top_in=1.0, wspace=0.3)
     title_and_legend(fig, "Convergence of the critic NN weights", axes)
-    return fig
-
-
-def _weights_single(run: RunResult) -> Figure:
-    has_p = "lambda_min_P" in run.data and np.isfinite(run["lambda_min_P"]).any()
-    fig = new_figure(10.0, 4.0)
-    axes = fig.subplots(1, 2, width_ratios=(2, 1)) if has_p else [fig.subplots()]
-    for col in WEIGHTS:
-        _line(axes[0], run, col, label=col)
-    mark_failure(axes[0], run, "#b00020")
-    _finish(axes[0], "weight (-)", "W1..W7")
-    if has_p:
-        _line(axes[1], run, "lambda_min_P", color="black", label=r"$\lambda_{min}(P)$")
-        axes[1].axhline(0.0, **LIMIT_STYLE, label="0 (P not positive definite below)")
-        mark_failure(axes[1], run, "#b00020")
-        _finish(axes[1], r"$\lambda_{min}(P)$ (-)", "Smallest eigenvalue of P, eq. (34)")
-    fit(fig, top_in=1.0, wspace=0.3)
-    title_and_legend(fig, f"Convergence of the critic NN weights: {mpl_text(run_label(run))}", axes, ncols=10)
     return fig
