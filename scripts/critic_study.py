@@ -64,12 +64,13 @@ def table(res: dict) -> str:
         m = res.get(key(exp, ri, ks, extra))
         if m is None:
             continue
-        name = exp + ("" if not extra else " " + " ".join(e.split(".")[-1] for e in extra))
+        name = exp + "".join(" " + e.split("=")[0].split(".")[-1] + "=" + e.split("=")[1] for e in extra)
         if exp == "sim2" and "delta_bar=5.6" not in extra:
             name += " (delta_bar 17.8)"
         status = m["status"] if m["status"] == "completed" else f"diverged {m['t_fail_s']:.2f} s"
         sp = m.get("W_dot_split") or {}
-        me = sum(v[0] or 0.0 for v in sp.get("model_error", {}).values()) if sp else None
+        ok = m["status"] == "completed"  # a diverged run's split is dominated by its last, stiff steps
+        me = sum(v[0] or 0.0 for v in sp.get("model_error", {}).values()) if sp and ok else None
         settle = m["W_settle_time_s"] if m["status"] == "completed" else None
         lines.append(
             f"| {name} | {ri} | {ks} | {status} | {_f(m['rms_alpha_err_deg'])} / {_f(m['rms_mu_err_deg'])} | "
@@ -77,7 +78,7 @@ def table(res: dict) -> str:
             f"{_f(m['W_final'][2], '.4g')} | {_f(settle)} | {_f(m['edot_model_err_rms_p_rps2'])} / "
             f"{_f(m['edot_model_err_rms_r_rps2'])} | {_f(m['edot_rms_p_rps2'])} | "
             f"{_f(m['edot_model_err_corr_e_p'], '.2f')} / {_f(m['edot_model_err_corr_e_r'], '.2f')} | "
-            f"{_f(me)} of {_f(sp.get('W_change', [None])[0])} |"
+            f"{_f(me)} of {_f(sp.get('W_change', [None])[0]) if ok else '-'} |"
         )
     return "\n".join(lines)
 

@@ -96,8 +96,8 @@ def test_critic_weights_skip_runs_without_a_critic(trio):
     assert not plots.has_critic(indipi) and plots.has_critic(trio[0])
     assert plots.plot_critic_weights(indipi) is None
     assert plots.plot_critic_weights([trio[1], trio[2]]) is None  # proportional synth has no weights either
-    fig = plots.plot_critic_weights([trio[0], indipi])  # only the ADP run remains
-    assert set(_legend_labels(fig)) >= {f"W{i}" for i in range(1, 8)}
+    fig = plots.plot_critic_weights([trio[0], indipi])  # only the ADP run remains: one panel per weight
+    assert {ax.get_title() for ax in fig.axes} >= {f"W{i}" for i in range(1, 8)}
 
 
 def test_critic_weights_overlay_has_a_panel_per_weight():

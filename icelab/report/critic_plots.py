@@ -9,7 +9,17 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from icelab import schema
-from icelab.report.figures import LIMIT_STYLE, decimate, fit, mpl_text, new_figure, run_label, styled, title_and_legend
+from icelab.report.figures import (
+    LIMIT_STYLE,
+    decimate,
+    fit,
+    mark_failure,
+    mpl_text,
+    new_figure,
+    run_label,
+    styled,
+    title_and_legend,
+)
 from icelab.result import RunResult
 
 WEIGHTS = tuple(f"W{i}" for i in range(1, 9))
@@ -46,9 +56,10 @@ def plot_weight_panels(run: RunResult) -> Figure | None:
     ax.set_yscale("log")
     ax.set_title(r"$|\lambda_{min}|$ of P and of $D^{-1/2} P D^{-1/2}$", fontsize=9)
     for extra in axes[n:]:
-        extra.set_visible(False)
+        fig.delaxes(extra)
     for ax in axes[:n]:
         ax.set_xlabel("t (s)")
+        mark_failure(ax, run, "#b00020")
     fit(fig, top_in=0.8, hspace=0.6, wspace=0.3)
     title_and_legend(fig, f"Critic weights, one panel each: {mpl_text(run_label(run))}", axes[:n])
     return fig
@@ -75,7 +86,7 @@ def plot_weight_split(run: RunResult) -> Figure | None:
         ax.ticklabel_format(axis="x", style="sci", scilimits=(-2, 3))
         ax.set_title(f"W{i + 1}: change {change[i]:.3g}", fontsize=9)
     for extra in axes[nw:]:
-        extra.set_visible(False)
+        fig.delaxes(extra)
     fit(fig, top_in=1.2, hspace=0.7, wspace=0.2)
     title_and_legend(fig, f"Where each weight's change came from: {mpl_text(run_label(run))}", axes[:1], ncols=3)
     return fig
