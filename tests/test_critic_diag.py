@@ -9,8 +9,11 @@ import numpy as np
 import pytest
 from cfg_helpers import make_cfg
 
+from icelab import schema
 from icelab.report import critic_plots
+from icelab.sim import critic_diag
 from icelab.sim.loop import simulate
+from icelab.sim.setup import to_config
 
 SPLIT_RTOL = 2e-3
 
@@ -31,6 +34,17 @@ def test_W_dot_split_adds_up_to_the_recorded_change(sim1_short):
     assert np.max(np.abs(change)) > 1.0  # W1 moves in 5 s
     np.testing.assert_allclose(total, change, rtol=0, atol=SPLIT_RTOL * np.max(np.abs(change)))
     np.testing.assert_allclose(split["split_residual"], change - total, rtol=1e-9, atol=1e-12)
+
+
+def test_lambda_split_effort_is_the_recorded_deflections():
+    """regressor_input=position: the effort part of Lambda is R |pos - trim|^2 of the recorded positions (deg)."""
+    r = simulate(make_cfg("adp", 1.0, **{"controller.adp.regressor_input": "position"}))
+    parts = critic_diag.lambda_parts(r.data, to_config(r.config))
+    pos = np.column_stack([r[c] for c in schema.TS_DELTA])
+    np.testing.assert_allclose(parts["effort_cost"], np.sum((pos - pos[0]) ** 2, axis=1), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(
+        parts["tracking_cost"], 5.0 * (r["e_p_rps"] ** 2 + r["e_q_rps"] ** 2 + r["e_r_rps"] ** 2)
+    )
 
 
 def test_model_error_metrics_are_from_the_columns(sim1_short):
