@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from scipy.signal import lfilter
 
+from icelab import schema
 from icelab.control import critic as C
 
 TERMS = ("delta_bar", "tracking_cost", "effort_cost", "bellman_measured", "model_error")
@@ -115,20 +116,27 @@ def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[st
         out["K_eff"] = _clean(critic_gain)
     learning = cfg.controller.name == "adp" and a.learn and critic_gain is not None and len(Y) > 1
     if learning:
-        out["W_dot_split"] = _split(data, -v * psi + gd, gm - gd, e, cfg, np.asarray(critic_gain), decay, gain)
+        out["W_dot_split"] = _split(data, -v * psi + gd, gm - gd, cfg, np.asarray(critic_gain), decay, gain)
     return out
+
+
+def lambda_parts(data: dict[str, np.ndarray], cfg) -> dict[str, np.ndarray]:
+    """Lambda_cost per row split into delta_bar^T R delta_bar, e^T Q e and (the rest) delta^T R delta."""
+    adp = cfg.controller.adp
+    n = len(data["t_s"])
+    c0 = np.full(n, len(schema.EFFECTORS) * float(adp.R) * float(adp.delta_bar) ** 2)
+    eQe = float(adp.Q) * sum(data[f"e_{ax}_rps"] ** 2 for ax in AXES)
+    return {"delta_bar": c0, "tracking_cost": eQe, "effort_cost": data["Lambda_cost"] - c0 - eQe}
 
 
 SIDES = ("measured", "model_error")  # Y = a + b: a on the measured e_dot, b = nabla Psi^T (e_dot_model - e_dot)
 
 
-def _split(data, a_meas, b_err, e, cfg, K, decay, gain) -> dict[str, Any]:
+def _split(data, a_meas, b_err, cfg, K, decay, gain) -> dict[str, Any]:
     """The integrated W_dot terms, each split by the part of Y it comes through (module docstring)."""
-    adp, h, (n, nw) = cfg.controller.adp, float(cfg.sim.dt_s), a_meas.shape
+    h, (n, nw) = float(cfg.sim.dt_s), a_meas.shape
     W = np.column_stack([data[f"W{i}"] for i in range(1, nw + 1)])
-    c0 = 11 * float(adp.R) * float(adp.delta_bar) ** 2
-    eQe = float(adp.Q) * np.sum(e**2, axis=1)
-    scalars = {"delta_bar": np.full(n, c0), "tracking_cost": eQe, "effort_cost": data["Lambda_cost"] - c0 - eQe}
+    scalars = lambda_parts(data, cfg)
     rows_of = {"bellman_measured": a_meas, "model_error": b_err}
     skip = lambda r: 1 if r.start == 0 else 0  # noqa: E731  (row 0 holds W after the first update: start there)
     out: dict[str, Any] = {}
