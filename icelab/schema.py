@@ -93,16 +93,12 @@ TS_DISTURBANCE = ("d_p_rps2", "d_q_rps2", "d_r_rps2")
 TS_DELTA_CMD = tuple(f"delta_c_{e}_deg" for e in EFFECTORS)
 TS_DELTA = tuple(f"delta_{e}_deg" for e in EFFECTORS)
 TS_CRITIC = tuple(f"W{i}" for i in range(1, 8)) + ("lambda_min_P",)
-# Critic diagnostics (ADP / proportional): the 8th weight of the bias-neuron ablation, lambda_min of the
-# normalised filter matrix D^-1/2 P D^-1/2 (D = diag P), the critic's error e = x2 - x2_d (rad/s), its model
-# derivative (eq. 32, the one in Y) and the measured one (x2_dot of the plant at the measurement minus
-# lambda (x2_c - x2)), rad/s^2, and the running cost Lambda of eq. (31) (cost units, deg^2 by default).
+# Critic diagnostics (ADP / proportional): the 8th weight of the bias-neuron ablation, the critic's error
+# e = x2 - x2_d (rad/s), its model derivative (eq. 32, the one in Y), rad/s^2, and the running cost Lambda of
+# eq. (31) (cost units, deg^2 by default). The measured e_dot and the normalised lambda_min(P) follow from the
+# recorded columns (icelab.sim.critic_diag) and are not stored.
 TS_CRITIC_DIAG = (
-    ("W8", "lambda_min_P_norm")
-    + tuple(f"e_{a}_rps" for a in "pqr")
-    + tuple(f"edot_model_{a}_rps2" for a in "pqr")
-    + tuple(f"edot_{a}_rps2" for a in "pqr")
-    + ("Lambda_cost",)
+    ("W8",) + tuple(f"e_{a}_rps" for a in "pqr") + tuple(f"edot_model_{a}_rps2" for a in "pqr") + ("Lambda_cost",)
 )
 TS_OTHER = ("thrust_lbf", "effector_cost", "effector_cost_abs", "ctrl_time_us")
 TIMESERIES_COLUMNS = (

@@ -76,7 +76,6 @@ def test_eq32_model_edot_matches_a_finite_difference_of_the_plant():
     truth = _x2_dot_fd(s, x, x[POS]) - x2_d_dot
     assert np.max(np.abs(x2_d_dot)) > 0.1  # the lambda term matters here
     np.testing.assert_allclose(_axes(info, "edot_model_{}_rps2"), truth, rtol=0, atol=FD_ATOL)
-    np.testing.assert_allclose(_axes(info, "edot_{}_rps2"), truth, rtol=0, atol=FD_ATOL)  # the measured e_dot
 
 
 def test_eq32_policy_input_is_the_plant_linearised_at_the_positions():
@@ -215,14 +214,15 @@ def test_regressor_inputs_where_the_stops_bind(e_p):
     assert clipped.size == 1 and u[clipped] == 0.0 and x[POS][clipped] == 0.0
     s = _setup()
     edm = {k: _axes(r[2], "edot_model_{}_rps2") for k, r in runs.items()}
-    meas_edot = _axes(runs["position"][2], "edot_{}_rps2")
-    x2_d_dot = _x2_dot_fd(s, x, x[POS]) - meas_edot  # lambda (x2_c - x2), as the controller applied it
+    x2_c = _axes(runs["position"][2], "{}_c_dps") * (np.pi / 180.0)
+    x2_d_dot = 3.0 * (x2_c - x[6:9])  # eq. (16), tested above
     at_u = x.copy()
     at_u[POS] = u  # the truth: the plant's e_dot once the actuators sit at the command sent (not past the stop)
     truth_at_u = _x2_dot_fd(s, at_u, u) - x2_d_dot
     err = {k: np.max(np.abs(v - truth_at_u)) for k, v in edm.items()}
     assert err["applied"] < 0.05 * err["policy"], err
-    np.testing.assert_allclose(edm["position"], meas_edot, rtol=0, atol=FD_ATOL)  # position: e_dot now
+    now = _x2_dot_fd(s, x, x[POS]) - x2_d_dot
+    np.testing.assert_allclose(edm["position"], now, rtol=0, atol=FD_ATOL)  # position: e_dot now
     # Lambda = delta_bar^T R delta_bar + e^T Q e + delta^T R delta with the input's delta (deg, R = 1, Q = 5)
     e = _axes(runs["policy"][2], "e_{}_rps")
     base = 11 * 5.6**2 + 5.0 * e @ e

@@ -47,9 +47,22 @@ def test_lambda_split_effort_is_the_recorded_deflections():
     )
 
 
+def test_measured_edot_is_the_derivative_of_the_recorded_rates(sim1_short):
+    """Rebuilt from moments (eq. 5): against a central difference of the recorded p, q, r and the x2_d rate."""
+    r = sim1_short
+    ed = critic_diag.measured_edot(r.data, to_config(r.config))
+    rad, dt = np.pi / 180.0, 0.01
+    w = np.column_stack([r["p_dps"], r["q_dps"], r["r_dps"]]) * rad
+    x2_c = np.column_stack([r["p_c_dps"], r["q_c_dps"], r["r_c_dps"]]) * rad
+    fd = (w[2:] - w[:-2]) / (2 * dt) - 3.0 * (x2_c[1:-1] - w[1:-1])
+    scale = np.max(np.abs(ed))
+    # tolerance: the central difference's O(dt^2) error (rates vary on ~0.1 s: ~1e-2 of the peak)
+    assert np.max(np.abs(ed[1:-1] - fd)) < 0.02 * scale
+
+
 def test_model_error_metrics_are_from_the_columns(sim1_short):
     r, m = sim1_short, sim1_short.metrics
-    err = r["edot_model_p_rps2"] - r["edot_p_rps2"]
+    err = r["edot_model_p_rps2"] - critic_diag.measured_edot(r.data, to_config(r.config))[:, 0]
     assert m["edot_model_err_rms_p_rps2"] == pytest.approx(np.sqrt(np.mean(err**2)), rel=1e-12)
     assert m["edot_model_err_corr_e_p"] == pytest.approx(np.corrcoef(err, r["e_p_rps"])[0, 1], rel=1e-9)
     C = np.array(m["regressor_corr"], dtype=float)

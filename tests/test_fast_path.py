@@ -10,10 +10,9 @@ about 1e-13 over a few seconds (W: 2e-14 of max |W|).
 lambda_min_P is the smallest eigenvalue of a filter matrix that starts rank one. eigvalsh resolves it only to
 about eps * lambda_max(P), and on these short runs lambda_min / lambda_max is 1e-14 (2.5 s) to 1e-19 (the
 forced divergence, 0.18 s): it is rounding noise in both engines. It is compared with LAMBDA_RTOL on the
-2.5 s runs (measured agreement 2e-10) and only for finiteness on the forced divergence. The same holds for
-lambda_min of the normalised P (lambda_min_P_norm, measured agreement 4e-9 of its largest value). With the
-bias neuron the constant regressor puts lambda_max(P) near 1, so the raw lambda_min_P (6e-6 apart) is not
-compared there; the normalised one is.
+2.5 s runs (measured agreement 2e-10) and only for finiteness on the forced divergence. With the bias neuron
+the constant regressor puts lambda_max(P) near 1, so lambda_min_P (6e-6 apart) is not compared there; the
+metric lambda_min_P_norm_final (of the normalised P, rebuilt from the recorded columns) is.
 """
 
 import numpy as np
@@ -29,7 +28,7 @@ from icelab.sim.loop import simulate
 CONTROLLERS = ("adp", "indipi", "proportional")
 RTOL = 1e-9
 LAMBDA_RTOL = 1e-6
-LAMBDA_COLUMNS = ("lambda_min_P", "lambda_min_P_norm")
+LAMBDA_COLUMNS = ("lambda_min_P",)
 DURATION_S = 2.5
 
 
@@ -115,7 +114,12 @@ def test_fast_engine_matches_reference_on_other_options(over):
     fast, ref = _pair("adp", **{"disturbance.kind": "sinusoidal", **over})
     # the bias neuron's constant regressor makes lambda_max(P) ~ 1 and lambda_min(P) ~ 1e-20: noise (docstring)
     _assert_same(fast, ref, skip=("lambda_min_P",) if over.get("controller.adp.bias_neuron") else ())
-    for key in ("K_eff", "edot_model_err_rms_p_rps2", "lambda_min_P_norm_quad_final"):  # metrics from the columns
+    for key in (
+        "K_eff",
+        "edot_model_err_rms_p_rps2",
+        "lambda_min_P_norm_final",
+        "lambda_min_P_norm_quad_final",
+    ):  # metrics from the columns
         np.testing.assert_allclose(fast.metrics[key], ref.metrics[key], rtol=1e-6)
     if over.get("controller.adp.learn") is False:
         assert np.all(fast["W1"] == fast["W1"][0])

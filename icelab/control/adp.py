@@ -159,18 +159,16 @@ class ADPController:
         info = {"p_c_dps": x2_c[0] * RAD2DEG, "q_c_dps": x2_c[1] * RAD2DEG, "r_c_dps": x2_c[2] * RAD2DEG}
         info.update({f"W{i + 1}": float(w) for i, w in enumerate(crit.W)})
         info["lambda_min_P"] = C.lambda_min(crit.P)
-        info["lambda_min_P_norm"] = C.lambda_min(C.normalised(crit.P))
-        info.update(_diagnostics(e, e_dot, meas.xdot[6:9] - x2_d_dot, Lam))
+        info.update(_diagnostics(e, e_dot, Lam))
         info["W_dot_norm"] = float(np.linalg.norm(W_dot))
         info["K_eff"] = float(state.K_diag[0])
         return cmd, ADPState(x2_d=x2_d, critic=crit, K_diag=state.K_diag), info
 
 
-def _diagnostics(e: np.ndarray, e_dot_model: np.ndarray, e_dot: np.ndarray, Lam: float) -> dict[str, float]:
-    """Critic diagnostics columns (icelab.schema.TS_CRITIC_DIAG): e, model and measured e_dot, Lambda."""
+def _diagnostics(e: np.ndarray, e_dot_model: np.ndarray, Lam: float) -> dict[str, float]:
+    """Critic diagnostics columns (icelab.schema.TS_CRITIC_DIAG): e, the model e_dot, Lambda."""
     out = {"Lambda_cost": float(Lam)}
     for i, ax in enumerate("pqr"):
         out[f"e_{ax}_rps"] = float(e[i])
         out[f"edot_model_{ax}_rps2"] = float(e_dot_model[i])
-        out[f"edot_{ax}_rps2"] = float(e_dot[i])
     return out

@@ -9,10 +9,10 @@ exactly the same parameters. Layouts:
 - ``cp`` (float64): the controller parameters, offsets ``O_*`` below (one vector for every controller kind).
 - ``cs`` (float64): the controller state, offsets ``S_*``: x2_d (3), P (nw x nw in an 8x8 slot), Q (8),
   W (8), a started flag, the previous command (11), the previous rate command (3), the learning gain K (8) and
-  lambda_min of P and of the normalised P (kept while P does not change, i.e. without learning).
+  lambda_min(P) (kept while P does not change, i.e. without learning).
   nw = 7 (the paper's basis) or 8 (the bias-neuron ablation), the rows of the exponent matrix E.
-- ``crit_out`` of adp_step_nb, offsets ``CR_*``: W1..W7, lambda_min(P), W8, then the diagnostics of
-  icelab.schema.TS_CRITIC_DIAG in their order (lambda_min of the normalised P, e, model e_dot, e_dot, Lambda).
+- ``crit_out`` of adp_step_nb, offsets ``CR_*``: W1..W7, lambda_min(P), then icelab.schema.TS_CRITIC_DIAG in
+  its order (W8, e, model e_dot, Lambda).
 """
 
 from __future__ import annotations
@@ -60,10 +60,10 @@ O_FF = _OFF["ff"]
 O_RATE = _OFF["rate"]
 O_DT = _OFF["dt"]
 
-S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K, S_LMIN, S_LMINN = 0, 3, 67, 75, 83, 84, 95, 98, 106, 107
-N_CS = 108
-CR_LMIN, CR_W8, CR_LMINN, CR_E, CR_EDM, CR_ED, CR_LAM = 7, 8, 9, 10, 13, 16, 19
-N_CR = 20
+S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K, S_LMIN = 0, 3, 67, 75, 83, 84, 95, 98, 106
+N_CS = 107
+CR_LMIN, CR_W8, CR_E, CR_EDM, CR_LAM = 7, 8, 9, 12, 15
+N_CR = 16
 K_SCALING_CODES = {"none": 0.0, "roll": 1.0, "per_weight": 2.0}
 REGRESSOR_INPUT_CODES = {"policy": 0.0, "applied": 1.0, "position": 2.0}
 RAD2DEG = 180.0 / np.pi
@@ -210,21 +210,13 @@ def critic_step_nb(cs, Y, Lam, cp):
 
 
 @njit(cache=True)
-def lambda_min_nb(cs, nw, normalise):
-    """Smallest eigenvalue of the symmetrised filter matrix P, or of D^-1/2 P D^-1/2 (D = diag P)."""
+def lambda_min_nb(cs, nw):
+    """Smallest eigenvalue of the symmetrised filter matrix P."""
     P = cs[S_P : S_P + nw * nw].reshape((nw, nw))
     Ps = np.empty((nw, nw))
     for i in range(nw):
         for j in range(nw):
             Ps[i, j] = 0.5 * (P[i, j] + P[j, i])
-    if normalise:  # icelab.control.critic.normalised, then symmetrised
-        d = np.zeros(nw)
-        for i in range(nw):
-            if P[i, i] > 0.0:
-                d[i] = 1.0 / math.sqrt(P[i, i])
-        for i in range(nw):
-            for j in range(nw):
-                Ps[i, j] = 0.5 * (d[i] * P[i, j] * d[j] + d[j] * P[j, i] * d[i])
     return np.linalg.eigvalsh(Ps)[0]
 
 
@@ -282,7 +274,7 @@ def adp_first_step_nb(cs, x, G_u, cp, E):
 
 
 @njit(cache=True)
-def adp_step_nb(cs, x, xdot, x2c, cp, E, prm, ak, C, Jc, have, learn, u, crit_out):
+def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, have, learn, u, crit_out):
     """icelab.control.adp.ADPController.step: command u (deg); W, lambda_min and diagnostics into crit_out.
 
     have: C, Jc hold the model at x already (matched interpolation: the plant's evaluation)."""
@@ -326,15 +318,12 @@ def adp_step_nb(cs, x, xdot, x2c, cp, E, prm, ak, C, Jc, have, learn, u, crit_ou
     for i in range(3):
         crit_out[CR_E + i] = e[i]
         crit_out[CR_EDM + i] = e_dot[i]
-        crit_out[CR_ED + i] = xdot[6 + i] - cp[O_LAM] * (x2c[i] - x[6 + i])
         cs[S_X2D + i] += cp[O_H] * cp[O_LAM] * (x2c[i] - x[6 + i])
     if learn or first:
-        cs[S_LMIN] = lambda_min_nb(cs, nw, False)
-        cs[S_LMINN] = lambda_min_nb(cs, nw, True)
+        cs[S_LMIN] = lambda_min_nb(cs, nw)
     crit_out[:7] = cs[S_W : S_W + 7]
     crit_out[CR_LMIN] = cs[S_LMIN]
     crit_out[CR_W8] = cs[S_W + 7] if nw == 8 else np.nan
-    crit_out[CR_LMINN] = cs[S_LMINN]
     crit_out[CR_LAM] = Lam
 
 

@@ -121,7 +121,7 @@ def run_loop_nb(x0, t_grid, x1c, x1cd, D, sp, cost_origin, prm, akp, kind, cp, E
         if kind == cn.KIND_INDIPI:
             cn.indipi_step_nb(cs, x, xdot, x2c, cp, prm, akc, C, Jc, share, u)
         else:
-            cn.adp_step_nb(cs, x, xdot, x2c, cp, E, prm, akc, C, Jc, share, learn, u, crit)
+            cn.adp_step_nb(cs, x, x2c, cp, E, prm, akc, C, Jc, share, learn, u, crit)
         c1 = cycles()
         row = rows[k]
         row[ci[C_T]] = t

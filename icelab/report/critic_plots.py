@@ -50,9 +50,11 @@ def plot_weight_panels(run: RunResult) -> Figure | None:
         ax.set_title(col, fontsize=9)
         ax.set_ylabel("(-)")
     ax = axes[len(cols)]
-    for col, label, color in (("lambda_min_P", "raw", "black"), ("lambda_min_P_norm", "normalised", "#d62728")):
-        if col in run.data and np.isfinite(run[col]).any():
-            ax.plot(*decimate(run.t, np.abs(run[col])), color=color, linewidth=1.0, label=f"|{label}|")
+    if "lambda_min_P" in run.data and np.isfinite(run["lambda_min_P"]).any():
+        ax.plot(*decimate(run.t, np.abs(run["lambda_min_P"])), color="black", linewidth=1.0, label="|raw|")
+    norm = _normalised_lambda(run)
+    if norm is not None:
+        ax.plot(*decimate(run.t, np.abs(norm)), color="#d62728", linewidth=1.0, label="|normalised|")
     ax.set_yscale("log")
     ax.set_title(r"$|\lambda_{min}|$ of P and of $D^{-1/2} P D^{-1/2}$", fontsize=9)
     for extra in axes[n:]:
@@ -63,6 +65,19 @@ def plot_weight_panels(run: RunResult) -> Figure | None:
     fit(fig, top_in=0.8, hspace=0.6, wspace=0.3)
     title_and_legend(fig, f"Critic weights, one panel each: {mpl_text(run_label(run))}", axes[:n])
     return fig
+
+
+def _normalised_lambda(run: RunResult) -> np.ndarray | None:
+    """lambda_min of the normalised P per row (icelab.sim.critic_diag), for learning runs with the columns."""
+    if "e_p_rps" not in run.data or not isinstance(run.config, dict) or not run.config:
+        return None
+    from icelab.sim.critic_diag import lambda_min_norm_series
+    from icelab.sim.setup import to_config
+
+    cfg = to_config(run.config)
+    if cfg.controller.name != "adp" or not cfg.controller.adp.learn or not np.isfinite(run["e_p_rps"]).all():
+        return None
+    return lambda_min_norm_series(run.data, cfg)
 
 
 @styled
@@ -98,12 +113,16 @@ def plot_model_error(run: RunResult) -> Figure | None:
     m = run.metrics or {}
     if "edot_model_err_rms_p_rps2" not in m or "edot_model_p_rps2" not in run.data:
         return None
+    from icelab.sim.critic_diag import measured_edot
+    from icelab.sim.setup import to_config
+
+    measured = measured_edot(run.data, to_config(run.config))
     fig = new_figure(10.0, 7.0)
     axes = fig.subplots(2, 2).ravel()
     for i, ax_name in enumerate("pqr"):
         ax = axes[i]
-        err = run[f"edot_model_{ax_name}_rps2"] - run[f"edot_{ax_name}_rps2"]
-        ax.plot(*decimate(run.t, run[f"edot_{ax_name}_rps2"]), color="black", linewidth=0.8, label="measured e_dot")
+        err = run[f"edot_model_{ax_name}_rps2"] - measured[:, i]
+        ax.plot(*decimate(run.t, measured[:, i]), color="black", linewidth=0.8, label="measured e_dot")
         ax.plot(*decimate(run.t, err), color="#d62728", linewidth=0.8, label="model e_dot - measured")
         corr = m.get(f"edot_model_err_corr_e_{ax_name}")
         ctext = f"{corr:.2f}" if corr is not None else "n/a"

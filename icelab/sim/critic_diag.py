@@ -3,8 +3,9 @@
 - The model's e_dot error per axis: e_dot_model (eq. 32, the one in Y) - e_dot (measured), its RMS beside the
   RMS of e_dot, and its correlation with e.
 - The regressor Y = -v Psi(e) + nabla Psi^T e_dot_model rebuilt per step; its correlation matrix over the run.
-- lambda_min of the normalised P (D^-1/2 P D^-1/2, D = diag P) at the end, over all weights (recorded column)
-  and over the quadratic block W1..W3 (P rebuilt from Y).
+- lambda_min of the normalised P (D^-1/2 P D^-1/2, D = diag P) at the end, over all weights and over the
+  quadratic block W1..W3 (P rebuilt from Y; learning runs only).
+- The measured e_dot is rebuilt from the recorded moments, rates, disturbance and rate command (measured_edot).
 - The W_dot decomposition. W_dot = -K (Q + P W) with Q = F[Y Lambda], P = F[Y Y^T] (F: the filter of eq. 34,
   the exact step of icelab.control.critic). Split Y = a + b, a = -v Psi + nabla Psi^T e_dot (the regressor of
   the trajectory that happened), b = nabla Psi^T (e_dot_model - e_dot) (the model's error; for a quadratic
@@ -84,6 +85,36 @@ def _lmin_norm(P: np.ndarray) -> float:
     return C.lambda_min(C.normalised(P))
 
 
+def measured_edot(data: dict[str, np.ndarray], cfg) -> np.ndarray:
+    """e_dot = x2_dot - lambda (x2_c - x2) per row (rad/s^2), x2_dot = J^-1 (M_b - x2 x J x2) + d (eq. 5) from
+    the recorded moments, rates and disturbance: what the plant did at the measurement."""
+    from icelab.sim.setup import aircraft_from_config
+
+    J = aircraft_from_config(cfg.aircraft).mg.inertia
+    rad = np.pi / 180.0
+    cols = lambda names: np.column_stack([data[c] for c in names])  # noqa: E731
+    w = cols(("p_dps", "q_dps", "r_dps")) * rad
+    x2_dot = np.linalg.solve(J, (cols(schema.TS_MOMENT) - np.cross(w, w @ J.T)).T).T + cols(schema.TS_DISTURBANCE)
+    x2_c = cols(("p_c_dps", "q_c_dps", "r_c_dps")) * rad
+    return x2_dot - float(cfg.controller.adp.lam_per_s) * (x2_c - w)
+
+
+def lambda_min_norm_series(data: dict[str, np.ndarray], cfg) -> np.ndarray:
+    """lambda_min of D^-1/2 P D^-1/2 (D = diag P) per row, P rebuilt from the recorded e and model e_dot."""
+    a = cfg.controller.adp
+    e = np.column_stack([data[f"e_{ax}_rps"] for ax in AXES])
+    edm = np.column_stack([data[f"edot_model_{ax}_rps2"] for ax in AXES])
+    psi, gm = regressors(_basis(cfg), e, edm)
+    Y = -float(a.v_per_s) * psi + gm
+    h, k = float(cfg.sim.dt_s), float(a.k_filter_per_s)
+    decay, gain = float(np.exp(-k * h)), h * float(C._phi(np.array(k * h)))
+    P, out = np.zeros((Y.shape[1],) * 2), np.empty(len(Y))
+    for i, y in enumerate(Y):
+        P = decay * P + gain * np.outer(y, y)
+        out[i] = _lmin_norm(P)
+    return out
+
+
 def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[str, Any]:
     """Metrics keys of the module docstring; {} for runs without a critic or without the diagnostic columns."""
     if "e_p_rps" not in data or not len(data["t_s"]) or not np.isfinite(data["W1"]).all():
@@ -91,9 +122,10 @@ def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[st
     a = cfg.controller.adp
     basis = _basis(cfg)
     cols = lambda fmt: np.column_stack([data[fmt.format(ax)] for ax in AXES])  # noqa: E731
-    e, edm, ed = cols("e_{}_rps"), cols("edot_model_{}_rps2"), cols("edot_{}_rps2")
-    if not (np.isfinite(e).all() and np.isfinite(edm).all() and np.isfinite(ed).all()):
+    e, edm = cols("e_{}_rps"), cols("edot_model_{}_rps2")
+    if not (np.isfinite(e).all() and np.isfinite(edm).all()):
         return {}
+    ed = measured_edot(data, cfg)
     out: dict[str, Any] = {}
     for i, ax in enumerate(AXES):
         err = edm[:, i] - ed[:, i]
@@ -108,14 +140,15 @@ def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[st
         out["regressor_corr"] = _clean(np.corrcoef(Y.T))
     h, k = float(cfg.sim.dt_s), float(a.k_filter_per_s)
     decay, gain = float(np.exp(-k * h)), h * float(C._phi(np.array(k * h)))
-    weights = gain * decay ** np.arange(len(Y) - 1, -1, -1.0)  # P at the end = sum_k weight_k Y_k Y_k^T
-    P_end = (Y * weights[:, None]).T @ Y
-    out["lambda_min_P_norm_final"] = _clean(data["lambda_min_P_norm"][-1])
-    out["lambda_min_P_norm_quad_final"] = _lmin_norm(P_end[:3, :3])
     if critic_gain is not None:
         out["K_eff"] = _clean(critic_gain)
-    learning = cfg.controller.name == "adp" and a.learn and critic_gain is not None and len(Y) > 1
-    if learning:
+    if not (cfg.controller.name == "adp" and a.learn):  # P stays 0 without learning
+        return out
+    weights = gain * decay ** np.arange(len(Y) - 1, -1, -1.0)  # P at the end = sum_k weight_k Y_k Y_k^T
+    P_end = (Y * weights[:, None]).T @ Y
+    out["lambda_min_P_norm_final"] = _lmin_norm(P_end)
+    out["lambda_min_P_norm_quad_final"] = _lmin_norm(P_end[:3, :3])
+    if critic_gain is not None and len(Y) > 1:
         out["W_dot_split"] = _split(data, -v * psi + gd, gm - gd, cfg, np.asarray(critic_gain), decay, gain)
     return out
 
