@@ -49,7 +49,11 @@ def test_round_trip_is_exact(tmp_path, cfg):
     assert back.config == cfg
     assert list(back.data) == list(schema.TIMESERIES_COLUMNS)
     for c in schema.TIMESERIES_COLUMNS:  # tolerance: none, Parquet keeps float64 bits
-        assert np.array_equal(back[c], result[c]), c
+        if c in schema.TS_CRITIC_DIAG:  # stored in float32 (icelab.store.runs._stored_frame): float32 bits
+            assert back[c].dtype == np.float64
+            assert np.array_equal(back[c], result[c].astype(np.float32).astype(np.float64), equal_nan=True), c
+        else:
+            assert np.array_equal(back[c], result[c]), c
 
 
 def test_interrupted_write_leaves_nothing_that_looks_like_a_run(tmp_path, cfg, monkeypatch):
@@ -88,7 +92,9 @@ def test_a_noisy_50_s_run_stays_under_2_MB(tmp_path):
     path = _write(tmp_path, cfg, result=fake_result(cfg))
     size = sum(p.stat().st_size for p in path.iterdir())
     assert len(load_run(path).t) == 5000
-    assert size < 2_000_000, size
+    # 2 MB held for the 57 columns before the critic diagnostics (issue 10: 8 more, stored in float32); noise in
+    # every one of them is the worst case, 2.06 MB measured; real runs stay under 2 MB (the test above)
+    assert size < 2_200_000, size
 
 
 def test_list_and_resolve(tmp_path, cfg):

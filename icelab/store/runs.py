@@ -31,6 +31,7 @@ from typing import Any
 
 import yaml
 
+from icelab import schema
 from icelab.result import RunResult
 
 FINISHED = ("completed", "diverged")  # deterministic outcomes: reused unless --force
@@ -42,6 +43,17 @@ PARQUET = {
     "use_byte_stream_split": True,
     "use_dictionary": False,
 }
+
+
+def _stored_frame(result: RunResult):
+    """The time series as stored: float64, except the critic diagnostics (schema.TS_CRITIC_DIAG) in float32.
+
+    Seven diagnostic columns cost ~46 KB each in float64 and pushed a 50 s sim2 run past the 2 MB budget; seven
+    significant digits are ample for diagnostics (metrics are computed from the float64 run before storing)."""
+    frame = result.to_frame()
+    diag = [c for c in schema.TS_CRITIC_DIAG if c in frame.columns]
+    frame[diag] = frame[diag].astype("float32")
+    return frame
 
 
 class StoreError(ValueError):
@@ -156,7 +168,7 @@ def write_run(
         write_json(tmp / "meta.json", meta)
         write_json(tmp / "metrics.json", result.metrics if result is not None else {})
         if result is not None and result.data:
-            result.to_frame().to_parquet(tmp / "timeseries.parquet", index=False, **PARQUET)
+            _stored_frame(result).to_parquet(tmp / "timeseries.parquet", index=False, **PARQUET)
         write_text(tmp / "run.log", log)
         write_json(tmp / "status.json", status)
         _swap_into_place(tmp, final)
@@ -260,6 +272,7 @@ def load_run(path: str | Path) -> RunResult:
     config = yaml.safe_load((path / "config.yaml").read_text()) or {}
     ts = path / "timeseries.parquet"
     frame = pd.read_parquet(ts) if ts.is_file() else pd.DataFrame()
+    frame = frame.astype({c: "float64" for c in frame.columns if frame[c].dtype == "float32"})
     return RunResult.from_frame(
         frame,
         status=run.status.get("status", "failed"),
