@@ -31,9 +31,10 @@ assert set(PAPER_JOBS) == set(RUNS)
 
 @dataclass
 class PaperResult:
-    claims: list[dict[str, Any]]
+    claims: list[Any]
     pages: list[Path]
     records: dict[str, Any]  # key -> batch RunRecord
+    study: Any = None  # icelab.study.run.StudyResult, with --study
 
     @property
     def failed(self) -> list[str]:
@@ -62,8 +63,13 @@ def run_paper(
     force: bool = False,
     extra: Sequence[str] = (),
     executor: Any = None,
+    study: bool = False,
+    seeds: Sequence[int] | None = None,
+    echo: Any = None,
 ) -> PaperResult:
-    """Run (or reuse) the paper's runs, check the claims, and render the paper report and its pages."""
+    """Run (or reuse) the paper's runs, check the claims, and render the paper report and its pages.
+
+    ``study``: also run the robustness study and the frontier (icelab.study.run) over ``seeds``."""
     from icelab.batch.runner import run_batch
     from icelab.report import report_paper
 
@@ -76,5 +82,13 @@ def run_paper(
     metrics = {key: rec.metrics for key, rec in records.items() if rec.status != "failed"}
     claims = check_claims(metrics)
     run_dirs = {key: records[key].path for key in PAPER_JOBS if records[key].path is not None}
-    pages = report_paper(run_dirs, claims, reports_dir)
-    return PaperResult(claims=claims, pages=pages, records=records)
+    result = None
+    if study:
+        from icelab.study.run import DEFAULT_SEEDS, run_study
+
+        result = run_study(
+            runs_dir, reports_dir, seeds=tuple(seeds or DEFAULT_SEEDS), jobs=jobs, force=False,
+            extra=extra, executor=executor, echo=echo,
+        )  # fmt: skip
+    pages = report_paper(run_dirs, claims, reports_dir, study=result.data if result else None)
+    return PaperResult(claims=claims, pages=pages, records=records, study=result)

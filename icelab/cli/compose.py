@@ -327,3 +327,44 @@ def compose_sweep(experiment: str | None, overrides: Sequence[str]) -> list[tupl
             except ConfigError as exc:
                 raise ConfigError(f"{' '.join(job)}: {exc}") from None
     return out
+
+
+class Composer:
+    """Compose many configs quickly: Hydra once per (experiment, group choices), value overrides applied after.
+
+    A plain ``key=value`` override is parsed by Hydra's own override parser and set with OmegaConf on a copy of
+    the composed base, which is what Hydra does after the defaults list, so the result (and its config hash)
+    equals compose_config's (tests/test_compose_cache.py). Anything else (``+key``, ``~key``, a sweep) goes
+    through compose_config. Use inside ``hydra_context()``. Returns validated plain dicts.
+    """
+
+    def __init__(self) -> None:
+        from hydra.core.override_parser.overrides_parser import OverridesParser
+
+        self._parser = OverridesParser.create()
+        self._bases: dict[tuple[str | None, tuple[str, ...]], DictConfig] = {}
+
+    def __call__(self, experiment: str | None, overrides: Sequence[str] = ()) -> dict[str, Any]:
+        import copy
+
+        from hydra.errors import HydraException
+
+        try:
+            parsed = self._parser.parse_overrides(expand_aliases(overrides))
+        except HydraException as exc:
+            raise ConfigError(f"cannot parse the overrides: {_one_line(exc)}") from None
+        if any(o.is_sweep_override() or o.type.name != "CHANGE" or o.package is not None for o in parsed):
+            return to_plain(compose_config(experiment, overrides))
+        groups = tuple(o.input_line for o in parsed if "." not in o.key_or_group)
+        values = [o for o in parsed if "." in o.key_or_group]
+        key = (experiment, groups)
+        if key not in self._bases:
+            self._bases[key] = compose_config(experiment, list(groups))
+        cfg = copy.deepcopy(self._bases[key])
+        try:
+            for o in values:
+                OmegaConf.update(cfg, o.key_or_group, o.value(), merge=True)
+        except Exception:  # an unknown key or a bad type: compose_config raises Hydra's message, translated
+            return to_plain(compose_config(experiment, overrides))
+        validate(cfg)
+        return to_plain(cfg)

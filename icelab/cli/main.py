@@ -255,6 +255,7 @@ def trim(
     epilog=_examples(
         "icelab paper                  # the paper's runs (reused when stored) + reports/paper.html",
         "icelab paper --force          # rerun them all",
+        "icelab paper --study          # and the robustness study + frontier (about 600 runs)",
         "icelab paper sim.duration_s=10   # a quick look (claims judged on 10 s runs)",
     )
 )
@@ -264,6 +265,10 @@ def paper(
     reports_dir: Path = typer.Option(REPORTS_DIR, "--reports", help="Report directory."),
     jobs: int = typer.Option(2, "--jobs", "-j", min=1, help="Runs in parallel."),
     force: bool = typer.Option(False, "--force", help="Rerun even if identical runs are stored."),
+    study: bool = typer.Option(
+        False, "--study", help="Also run the robustness study (claims over seeds and readings) and the frontier."
+    ),
+    seeds: int = typer.Option(10, "--seeds", min=1, help="With --study: seeds 0..N-1."),
 ) -> None:
     """Reproduce the paper: sim1 (ADP, INDIPI, proportional), sim2 (delta_bar 5.6, 17.8, 56.4), claims, report."""
     from icelab.claims import format_claims
@@ -274,7 +279,10 @@ def paper(
         ensure_writable(out)
         ensure_writable(reports_dir, "--reports")
         try:
-            res = run_paper(out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []))
+            res = run_paper(
+                out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []),
+                study=study, seeds=range(seeds), echo=typer.echo,
+            )  # fmt: skip
         except KeyboardInterrupt:
             _err("interrupted: finished runs are stored; run `icelab paper` again to continue")
             raise typer.Exit(EXIT_INTERRUPTED) from None

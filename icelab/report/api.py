@@ -162,7 +162,12 @@ def report(paths: Sequence[str | Path], out_dir: str | Path = "reports") -> list
     return report_runs(paths, out_dir)
 
 
-def report_paper(run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir: str | Path = "reports") -> list[Path]:
+def report_paper(
+    run_dirs: Mapping[str, str | Path],
+    claims: list[dict],
+    out_dir: str | Path = "reports",
+    study: Mapping[str, Any] | None = None,
+) -> list[Path]:
     """``icelab paper``'s pages from its run directories (keyed like ``icelab.claims.RUNS``).
 
     Writes a run page per run, the sim1 comparison (ADP, INDIPI, proportional), the sim2 delta_bar
@@ -189,6 +194,6 @@ def report_paper(run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir
             )
     runs = {key: run for key, (run, _) in loaded.items()}
     metas = {key: meta for key, (_, meta) in loaded.items()}
-    pages.append(paper.render_paper_report(runs, claims, out_dir / "paper.html", metas=metas, links=links))
+    pages.append(paper.render_paper_report(runs, claims, out_dir / "paper.html", metas=metas, links=links, study=study))
     build_index(out_dir)
     return pages

@@ -16,6 +16,7 @@ from matplotlib.figure import Figure
 from icelab.report import plots, tables
 from icelab.report.html import figure_item, write_page
 from icelab.report.pages import NO_CRITIC, NO_DATA, banner
+from icelab.report.study import study_context
 from icelab.result import RunResult
 
 # The same names as icelab.claims.RUNS (a test keeps them in step).
@@ -159,11 +160,13 @@ def render_paper_report(
     out_path: str | Path,
     metas: Mapping[str, Mapping[str, Any]] | None = None,
     links: Mapping[str, str] | None = None,
+    study: Mapping[str, Any] | None = None,
     **kw: Any,
 ) -> Path:
     """One page: run banners, claims table, figure map (paper Fig. N -> ours), metrics and our figures.
 
-    ``metas``: provenance per run key; ``links``: run key -> relative href of that run's own page.
+    ``metas``: provenance per run key; ``links``: run key -> relative href of that run's own page;
+    ``study``: the robustness study's data (icelab.study.run), drawn in its own sections when given.
 
     ``runs`` keys: ``RUN_KEYS`` (``sim1_adp``, ``sim1_indipi``, ``sim1_proportional``, ``sim2_db5.6``,
     ``sim2_db17.8``, ``sim2_db56.4``, as in ``icelab.claims.RUNS``); extra keys appear in the banners
@@ -197,6 +200,7 @@ def render_paper_report(
         metrics=tables.table_rows(tables.metrics_table(ordered)) if ordered else {"header": [], "rows": []},
         sections=sections,
         provenance=provenance,
+        study=study_context(study) if study else None,
         **kw,
     )
 

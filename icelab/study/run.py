@@ -1,0 +1,237 @@
+"""`icelab paper --study`: the robustness study and the frontier, run through the batch runner and the store.
+
+Every run is an ordinary stored run (dedup, resume, 2 workers or dask): interrupting and rerunning continues
+where it stopped, and the study's default seed-0 runs are the paper's own. The result is written to
+``<reports>/study/`` as ``study.json`` (everything), ``matrix.csv``, ``seeds.csv`` and ``frontier.csv``.
+"""
+
+from __future__ import annotations
+
+import inspect
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from icelab.study import frontier as F
+from icelab.study.readings import PAPER_RUNS, READINGS, Reading, Value
+from icelab.study.robustness import Cell, flips, matrix_rows
+
+DEFAULT_SEEDS = tuple(range(10))
+DEFAULT_FRONTIER_SEEDS = (0, 1, 2)
+
+
+def claim_defaults() -> dict[str, Any]:
+    from icelab.claims import evaluate
+
+    return {k: p.default for k, p in inspect.signature(evaluate).parameters.items() if p.kind is p.KEYWORD_ONLY}
+
+
+@dataclass
+class StudyPlan:
+    cells: dict[Cell, dict[str, Any]]  # cell -> run key -> RunSpec
+    options: dict[Cell, dict[str, str]]  # cell -> claim options
+    points: dict[tuple[str, float, int], Any]  # (family, gain, seed) -> RunSpec
+    defaults: dict[tuple[str, str], bool]  # (reading, value) -> is the default
+    seeds: tuple[int, ...]
+    frontier_seeds: tuple[int, ...]
+
+    @property
+    def specs(self) -> list[Any]:
+        unique = {s.run_id: s for run in self.cells.values() for s in run.values()}
+        unique.update({s.run_id: s for s in self.points.values()})
+        return list(unique.values())
+
+
+def plan_study(
+    seeds: Sequence[int] = DEFAULT_SEEDS,
+    frontier_seeds: Sequence[int] = DEFAULT_FRONTIER_SEEDS,
+    extra: Sequence[str] = (),
+    readings: Sequence[Reading] = READINGS,
+) -> StudyPlan:
+    """Compose every run of the study (Hydra once per experiment and group choice, icelab.cli.compose.Composer)."""
+    from icelab.batch.runner import make_spec
+    from icelab.cli import compose
+
+    opt_default = claim_defaults()
+    specs: dict[tuple[str, tuple[str, ...]], Any] = {}
+    with compose.hydra_context():
+        composer = compose.Composer()
+
+        def spec(exp: str, overrides: Sequence[str]) -> Any:
+            key = (exp, tuple(overrides))
+            if key not in specs:
+                specs[key] = make_spec(exp, list(overrides), composer(exp, list(overrides)))
+            return specs[key]
+
+        def run_set(value: Any, seed: int) -> dict[str, Any]:
+            return {
+                key: spec(exp, [*over, *value.overrides_for(role), f"seed={seed}", *extra])
+                for key, (exp, over, role) in PAPER_RUNS.items()
+            }
+
+        cells: dict[Cell, dict[str, Any]] = {}
+        options: dict[Cell, dict[str, str]] = {}
+        defaults: dict[tuple[str, str], bool] = {}
+        base = {s: run_set(Value("default"), s) for s in seeds}
+        for r in readings:
+            for v in r.values:
+                for s in seeds:
+                    runs = run_set(v, s)
+                    cell = Cell(r.key, v.label, s)
+                    cells[cell], options[cell] = runs, dict(v.options)
+                same = all(
+                    cells[Cell(r.key, v.label, s)][k].config_hash == base[s][k].config_hash
+                    for s in seeds
+                    for k in PAPER_RUNS
+                )
+                defaults[(r.key, v.label)] = same and {**opt_default, **v.options} == opt_default
+        for s in seeds:
+            cells[Cell("default", "default", s)], options[Cell("default", "default", s)] = base[s], {}
+        points = {
+            (fam, g, s): spec("sim1", [*F.point_overrides(fam, g), f"seed={s}", *extra])
+            for fam in F.families()
+            for g in F.GAINS_PER_S
+            for s in frontier_seeds
+        }
+    return StudyPlan(cells, options, points, defaults, tuple(seeds), tuple(frontier_seeds))
+
+
+@dataclass
+class StudyResult:
+    path: Path  # study.json
+    data: dict[str, Any]
+
+
+def _metrics(records: dict[str, Any], spec: Any) -> dict[str, Any] | None:
+    rec = records.get(spec.run_id)
+    return None if rec is None or rec.status == "failed" else rec.metrics
+
+
+def evaluate_plan(plan: StudyPlan, records: dict[str, Any], readings: Sequence[Reading] = READINGS) -> dict[str, Any]:
+    """The study's data from the run records (run id -> RunRecord). Pure given the records."""
+    from icelab.claims import evaluate
+
+    verdicts = {
+        cell: evaluate({k: _metrics(records, s) for k, s in runs.items()}, **plan.options[cell])
+        for cell, runs in plan.cells.items()
+    }
+    rows = matrix_rows({c: v for c, v in verdicts.items() if c.reading != "default"}, readings, plan.defaults)
+    seed_rows = [
+        {"seed": c.seed, "claim": v.id, "verdict": v.verdict, "vacuous": v.vacuous, "margin": v.margin}
+        for c, vs in sorted(verdicts.items(), key=lambda cv: cv[0].seed)
+        if c.reading == "default"
+        for v in vs
+    ]
+    raw = [F.point(fam, g, s, _metrics(records, spec)) for (fam, g, s), spec in plan.points.items()]
+    mean = F.mean_points(raw)
+    first = min(plan.seeds)
+    return {
+        "seeds": list(plan.seeds),
+        "frontier_seeds": list(plan.frontier_seeds),
+        "n_runs": len(plan.specs),
+        "readings": [
+            {
+                "key": r.key,
+                "label": r.label,
+                "why": r.why,
+                "values": [{"label": v.label, "default": plan.defaults[(r.key, v.label)]} for v in r.values],
+            }
+            for r in readings
+        ],
+        "preregistered": [asdict(v) for v in verdicts[Cell("default", "default", first)]],
+        "matrix": rows,
+        "flips": flips(rows),
+        "seed_verdicts": seed_rows,
+        "frontier": {
+            "points": [asdict(p) for p in mean],
+            "raw": [asdict(p) for p in raw],
+            "verdict": F.verdict(mean),
+            "adp_vs": {fam: [asdict(c) for c in F.compare(mean, "adp", fam)] for fam in F.families() if fam != "adp"},
+            "learned": F.learned_share(mean),
+        },
+    }
+
+
+def write_study(data: dict[str, Any], out_dir: Path) -> Path:
+    """study.json and the three CSV tables, each written whole then renamed (never half-written)."""
+    import pandas as pd
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tables = {
+        "matrix.csv": pd.DataFrame(data["matrix"]),
+        "seeds.csv": pd.DataFrame(data["seed_verdicts"]),
+        "frontier.csv": pd.DataFrame(
+            [{**{k: v for k, v in p.items() if k != "rms_deg"}, **_rms_cols(p)} for p in data["frontier"]["raw"]]
+        ),
+    }
+    for name, frame in tables.items():
+        tmp = out_dir / f".{name}.tmp"
+        frame.to_csv(tmp, index=False)
+        tmp.replace(out_dir / name)
+    path = out_dir / "study.json"
+    tmp = out_dir / ".study.json.tmp"
+    tmp.write_text(json.dumps(_clean(data), indent=1, allow_nan=False))
+    tmp.replace(path)
+    return path
+
+
+def _rms_cols(p: dict[str, Any]) -> dict[str, float]:
+    return {f"rms_{k}_err_deg": v for k, v in p["rms_deg"].items()}
+
+
+def _clean(obj: Any) -> Any:
+    """JSON-safe: non-finite floats become null (a missing run's cost, for example)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def run_study(
+    runs_dir: Path,
+    reports_dir: Path,
+    *,
+    seeds: Sequence[int] = DEFAULT_SEEDS,
+    frontier_seeds: Sequence[int] = DEFAULT_FRONTIER_SEEDS,
+    jobs: int = 2,
+    force: bool = False,
+    extra: Sequence[str] = (),
+    executor: Any = None,
+    echo: Callable[[str], None] | None = None,
+) -> StudyResult:
+    """Plan, run (or reuse) and evaluate the study; write its tables under reports_dir/study."""
+    from icelab.batch.runner import run_batch
+    from icelab.store.runs import find_finished
+
+    say = echo or (lambda _msg: None)
+    t0 = time.perf_counter()
+    plan = plan_study(seeds, frontier_seeds, extra)
+    specs = plan.specs
+    stored = (
+        0 if force else sum(find_finished(runs_dir, s.run_id, s.config_hash, s.reuse_key) is not None for s in specs)
+    )
+    say(f"study: {len(specs)} runs ({stored} stored, {len(specs) - stored} to run), {len(seeds)} seeds")
+    done = [0]
+    step = max(1, len(specs) // 10)
+
+    def tick(_rec: Any) -> None:
+        done[0] += 1
+        if done[0] % step == 0 or done[0] == len(specs):
+            say(f"study: {done[0]}/{len(specs)} runs, {time.perf_counter() - t0:.0f} s")
+
+    report = run_batch(specs, Path(runs_dir), jobs=jobs, force=force, executor=executor, on_record=tick)
+    if report.interrupted:
+        raise KeyboardInterrupt
+    records = {r.spec.run_id: r for r in report.records}
+    data = evaluate_plan(plan, records)
+    data["n_reused"] = sum(r.reused for r in report.records)
+    data["n_failed"] = sum(r.status == "failed" for r in report.records)
+    data["wall_s"] = round(time.perf_counter() - t0, 1)
+    return StudyResult(write_study(data, Path(reports_dir) / "study"), data)
