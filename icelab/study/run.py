@@ -113,7 +113,7 @@ def _metrics(records: dict[str, Any], spec: Any) -> dict[str, Any] | None:
 
 def evaluate_plan(plan: StudyPlan, records: dict[str, Any], readings: Sequence[Reading] = READINGS) -> dict[str, Any]:
     """The study's data from the run records (run id -> RunRecord). Pure given the records."""
-    from icelab.claims import evaluate
+    from icelab.claims import evaluate, headline
 
     verdicts = {
         cell: evaluate({k: _metrics(records, s) for k, s in runs.items()}, **plan.options[cell])
@@ -143,6 +143,10 @@ def evaluate_plan(plan: StudyPlan, records: dict[str, Any], readings: Sequence[R
             for r in readings
         ],
         "preregistered": [asdict(v) for v in verdicts[Cell("default", "default", first)]],
+        "headline": headline(verdicts[Cell("default", "default", first)]),
+        "runs": {
+            k: _key_metrics(_metrics(records, s)) for k, s in plan.cells[Cell("default", "default", first)].items()
+        },
         "matrix": rows,
         "flips": flips(rows),
         "seed_verdicts": seed_rows,
@@ -154,6 +158,25 @@ def evaluate_plan(plan: StudyPlan, records: dict[str, Any], readings: Sequence[R
             "learned": F.learned_share(mean),
         },
     }
+
+
+KEY_METRICS = (
+    "status",
+    "t_fail_s",
+    "rms_alpha_err_deg",
+    "rms_beta_err_deg",
+    "rms_mu_err_deg",
+    "effector_cost_integral",
+    "effector_cost_abs_integral",
+    "W_settle_time_s",
+    "W_converged",
+    "W_final",
+    "n_effectors_sharing",
+)
+
+
+def _key_metrics(m: dict[str, Any] | None) -> dict[str, Any] | None:
+    return None if m is None else {k: m.get(k) for k in KEY_METRICS}
 
 
 def write_study(data: dict[str, Any], out_dir: Path) -> Path:
