@@ -228,6 +228,7 @@ def run_study(
     extra: Sequence[str] = (),
     executor: Any = None,
     echo: Callable[[str], None] | None = None,
+    readings: Sequence[Reading] = READINGS,
 ) -> StudyResult:
     """Plan, run (or reuse) and evaluate the study; write its tables under reports_dir/study."""
     from icelab.batch.runner import run_batch
@@ -235,7 +236,7 @@ def run_study(
 
     say = echo or (lambda _msg: None)
     t0 = time.perf_counter()
-    plan = plan_study(seeds, frontier_seeds, extra)
+    plan = plan_study(seeds, frontier_seeds, extra, readings)
     specs = plan.specs
     stored = (
         0 if force else sum(find_finished(runs_dir, s.run_id, s.config_hash, s.reuse_key) is not None for s in specs)
@@ -253,7 +254,7 @@ def run_study(
     if report.interrupted:
         raise KeyboardInterrupt
     records = {r.spec.run_id: r for r in report.records}
-    data = evaluate_plan(plan, records)
+    data = evaluate_plan(plan, records, readings)
     data["n_reused"] = sum(r.reused for r in report.records)
     data["n_failed"] = sum(r.status == "failed" for r in report.records)
     data["wall_s"] = round(time.perf_counter() - t0, 1)
