@@ -75,6 +75,10 @@ class ADPConfig:
     # > 0: replace W0[0:3] by the weights that give each rate axis this initial bandwidth at trim,
     # W0_i = bw / (G R^-1 G^T)_ii (Remark 8, docs/interpretation.md); <= 0: W0 * W0_scale as printed.
     W0_bandwidth_rps: float = 10.0
+    # With W0_bandwidth_rps <= 0, the unit of the printed W0[0:3]: dimensional_per_deg (G_delta in rad/s^2 per
+    # deg, as given) | coefficient_per_rad | coefficient_per_deg (G_delta as dC/d delta; converted at the first
+    # step by c^2 / s_i, s_i = q_bar S l_i (J^-1)_ii, c = 180/pi per rad, 1 per deg; docs/interpretation.md)
+    W0_convention: str = "dimensional_per_deg"
     delta_bar: float = 5.6  # one value for all 11 effectors, in delta_units
     k_filter_per_s: float = 1.0  # filter constant k, eq. (34)
     delta_units: str = "deg"  # units of delta in the cost: deg | rad

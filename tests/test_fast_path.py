@@ -97,6 +97,14 @@ def test_fast_engine_matches_reference(controller, disturbance):
         {"controller.adp.K_scaling": "none", "controller.adp.K": 5.0},
         {"controller.adp.bias_neuron": True},
         {"controller.adp.bias_neuron": True, "controller.adp.K_scaling": "per_weight"},
+        *(
+            {
+                "controller.adp.W0_bandwidth_rps": 0.0,
+                "controller.adp.K_scaling": "none",
+                "controller.adp.W0_convention": c,
+            }
+            for c in ("dimensional_per_deg", "coefficient_per_rad", "coefficient_per_deg")
+        ),
     ],
     ids=[
         "adp-learn-off",
@@ -109,6 +117,9 @@ def test_fast_engine_matches_reference(controller, disturbance):
         "K-none",
         "bias-neuron",
         "bias-neuron-per-weight",
+        "printed-W0-dimensional",
+        "printed-W0-coefficient-per-rad",
+        "printed-W0-coefficient-per-deg",
     ],
 )
 def test_fast_engine_matches_reference_on_other_options(over):

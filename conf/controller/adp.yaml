@@ -15,6 +15,7 @@ adp:
   W0: [1000.0, 1000.0, 1500.0, 0.0, 0.0, 0.0, 0.0]
   W0_scale: 1.0
   W0_bandwidth_rps: 10.0  # > 0: W0[0:3] from this initial rate bandwidth at trim (Remark 8); <= 0: W0 as printed
+  W0_convention: dimensional_per_deg  # unit of a printed W0: dimensional_per_deg | coefficient_per_rad | coefficient_per_deg
   delta_bar: 5.6
   k_filter_per_s: 1.0
   delta_units: deg

@@ -44,6 +44,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "controller.adp.delta_origin": ("trim", "zero"),
     "controller.adp.K_scaling": ("roll", "per_weight", "none"),
     "controller.adp.regressor_input": ("policy", "applied", "position"),
+    "controller.adp.W0_convention": ("dimensional_per_deg", "coefficient_per_rad", "coefficient_per_deg"),
     "aircraft.thrust_mode": ("hold", "autothrottle"),
     "initial.mode": ("trim", "explicit"),
     "sim.engine": ("fast", "reference"),

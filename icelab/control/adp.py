@@ -25,7 +25,7 @@ from icelab import schema
 from icelab.control import critic as C
 from icelab.control.base import Measurement, Reference
 from icelab.control.ndi import NDIParams, rate_command
-from icelab.sim.plant import moment_model
+from icelab.sim.plant import dynamic_pressure_psf, moment_model
 
 RAD2DEG = 180.0 / np.pi
 
@@ -45,6 +45,7 @@ class ADPParams:
     critic: C.CriticParams
     learn: bool
     W0_bandwidth_rps: float  # > 0: W0[0:3] set at the first step by bandwidth_weights (Remark 8)
+    W0_convention: str  # else the unit of W0[0:3] (convention_scale)
     K_scaling: str  # roll | per_weight | none: how K follows the bandwidth rule's W0 (gain_scale)
     regressor_input: str  # policy | applied | position: the delta of Y and Lambda
     lo_deg: np.ndarray
@@ -81,6 +82,24 @@ def initial_error(prm: ADPParams, W0: np.ndarray, G_u: np.ndarray, target_u: np.
     D = np.diag(W0[:3])  # nabla(W1 e1^2 + W2 e2^2 + W3 e3^2) = 2 D e; delta = -R^-1 G^T D e
     A = -G_u @ (G_u.T / prm.R_diag[:, None]) @ D
     return np.linalg.lstsq(A, G_u @ target_u, rcond=None)[0]
+
+
+W0_CONVENTIONS = ("dimensional_per_deg", "coefficient_per_rad", "coefficient_per_deg")
+
+
+def convention_scale(convention: str, x: np.ndarray, plant: Any) -> np.ndarray:
+    """Multipliers taking a printed W0[0:3] in `convention` to ours (G_delta in rad/s^2 per deg, delta in deg).
+
+    With G_delta read as the coefficient derivative dC/d delta per unit u (rad or deg) and delta in u, the
+    quadratic law delta_u = -R^-1 G_C^T diag(W) e is ours with W_i c^2 / s_i: c = deg per u, and
+    s_i = q_bar S l_i (J^-1)_ii the angular acceleration per unit coefficient on axis i (cross-inertia dropped).
+    """
+    if convention == "dimensional_per_deg":
+        return np.ones(3)
+    if convention not in W0_CONVENTIONS:
+        raise ValueError(f"controller.adp.W0_convention must be one of {W0_CONVENTIONS}, not {convention!r}")
+    c = RAD2DEG if convention == "coefficient_per_rad" else 1.0
+    return c * c / (dynamic_pressure_psf(x) * plant.ac.mg.S_ft2 * plant.ref_len_ft * np.diag(plant.J_inv))
 
 
 K_SCALINGS = ("roll", "per_weight", "none")
@@ -132,6 +151,10 @@ class ADPController:
                 W0[:3] = bandwidth_weights(prm.W0_bandwidth_rps, G_u, prm.R_diag)
                 K = prm.critic.K_diag * gain_scale(prm.K_scaling, W0, prm.W0, prm.basis.exponents)
                 state = state._replace(critic=C.critic_init(W0), K_diag=K)
+            elif prm.W0_convention != "dimensional_per_deg":
+                W0 = state.critic.W.copy()
+                W0[:3] = W0[:3] * convention_scale(prm.W0_convention, x, prm.plant)
+                state = state._replace(critic=C.critic_init(W0))
             target = (pos - prm.delta_origin_deg) * prm.unit_per_deg
             e0 = initial_error(prm, state.critic.W, G_u, target) if np.any(target != 0) else np.zeros(3)
             state = state._replace(x2_d=x2 - e0)

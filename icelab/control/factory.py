@@ -10,7 +10,7 @@ from icelab import schema
 from icelab.cfgutil import coerce
 from icelab.config import ControllerConfig
 from icelab.control import critic as C
-from icelab.control.adp import K_SCALINGS, REGRESSOR_INPUTS, ADPController, ADPParams
+from icelab.control.adp import K_SCALINGS, REGRESSOR_INPUTS, W0_CONVENTIONS, ADPController, ADPParams
 from icelab.control.allocation import EffectorLimits, get_allocator
 from icelab.control.indipi import INDIPIController, INDIPIParams
 from icelab.control.ndi import NDIParams
@@ -79,6 +79,9 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limit
     if a.regressor_input not in REGRESSOR_INPUTS:
         allowed = ", ".join(REGRESSOR_INPUTS)
         raise ValueError(f"controller.adp.regressor_input must be one of {allowed}, not {a.regressor_input!r}")
+    if a.W0_convention not in W0_CONVENTIONS:
+        allowed = ", ".join(W0_CONVENTIONS)
+        raise ValueError(f"controller.adp.W0_convention must be one of {allowed}, not {a.W0_convention!r}")
     unit = 1.0 if a.delta_units == "deg" else DEG
     n = schema.N_EFF
     origin = _trim_delta(trim) if a.delta_origin == "trim" else np.zeros(n)
@@ -103,6 +106,7 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limit
         ),
         learn=bool(a.learn) and ccfg.name == "adp",
         W0_bandwidth_rps=float(a.W0_bandwidth_rps),
+        W0_convention=a.W0_convention,
         K_scaling=a.K_scaling,
         regressor_input=a.regressor_input,
         lo_deg=limits.lo_deg,

@@ -32,7 +32,7 @@ KINDS = {"adp": KIND_ADP, "proportional": KIND_PROPORTIONAL, "indipi": KIND_INDI
 # The parameter vector cp as name:size in order; ADP / proportional read K1 .. hi, INDIPI K1 and lo .. dt.
 _LAYOUT = (
     "K1:3 lam:1 R:11 Q:3 v:1 W0:8 dbar:11 unit:1 origin:11 kf:1 Kd:8 h:1 learn:1 bw:1 Kscale:1 regin:1 lo:11 hi:11 "
-    "Krate:3 ff:1 rate:11 dt:1"
+    "Krate:3 ff:1 rate:11 dt:1 w0conv:1"
 ).split()
 _SIZES = [int(item.split(":")[1]) for item in _LAYOUT]
 _OFF = {item.split(":")[0]: sum(_SIZES[:i]) for i, item in enumerate(_LAYOUT)}
@@ -53,6 +53,7 @@ O_LEARN = _OFF["learn"]
 O_BW = _OFF["bw"]
 O_KSCALE = _OFF["Kscale"]
 O_REGIN = _OFF["regin"]
+O_W0CONV = _OFF["w0conv"]
 O_LO = _OFF["lo"]
 O_HI = _OFF["hi"]
 O_KRATE = _OFF["Krate"]
@@ -66,6 +67,7 @@ CR_LMIN, CR_W8, CR_LMINN, CR_E, CR_EDM, CR_ED, CR_LAM = 7, 8, 9, 10, 13, 16, 19
 N_CR = 20
 K_SCALING_CODES = {"none": 0.0, "roll": 1.0, "per_weight": 2.0}
 REGRESSOR_INPUT_CODES = {"policy": 0.0, "applied": 1.0, "position": 2.0}
+W0_CONVENTION_CODES = {"dimensional_per_deg": 0.0, "coefficient_per_rad": 1.0, "coefficient_per_deg": 2.0}
 RAD2DEG = 180.0 / np.pi
 
 
@@ -101,6 +103,7 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
     put("bw", float(getattr(prm, "W0_bandwidth_rps", 0.0)))
     put("Kscale", K_SCALING_CODES[prm.K_scaling])
     put("regin", REGRESSOR_INPUT_CODES[prm.regressor_input])
+    put("w0conv", W0_CONVENTION_CODES[prm.W0_convention])
     put("lo", prm.lo_deg)
     put("hi", prm.hi_deg)
     E = np.ascontiguousarray(prm.basis.exponents, dtype=np.int64)
@@ -254,8 +257,9 @@ def gain_scale_nb(mode, W, cp, E, out):
 
 
 @njit(cache=True)
-def adp_first_step_nb(cs, x, G_u, cp, E):
-    """First step: W0[0:3] by the bandwidth rule (if bw > 0, with K scaled by gain_scale_nb), x2_d = x2 - e0."""
+def adp_first_step_nb(cs, x, G_u, cp, E, prm):
+    """First step: W0[0:3] by the bandwidth rule (if bw > 0, with K scaled by gain_scale_nb) or converted from
+    the printed convention (icelab.control.adp.convention_scale), x2_d = x2 - e0."""
     R, unit, nw = cp[O_R : O_R + NE], cp[O_UNIT], E.shape[0]
     W = cs[S_W : S_W + nw]
     W[:] = cp[O_W0 : O_W0 + nw]
@@ -269,6 +273,12 @@ def adp_first_step_nb(cs, x, G_u, cp, E):
         scale = np.empty(nw)
         gain_scale_nb(cp[O_KSCALE], W, cp, E, scale)
         cs[S_K : S_K + nw] = cp[O_KD : O_KD + nw] * scale
+    elif cp[O_W0CONV] != 0.0:
+        c = RAD2DEG if cp[O_W0CONV] == 1.0 else 1.0
+        qS, Ji = qbar_nb(x) * prm[2], prm[P_JI : P_JI + 9]
+        ref = (prm[3], prm[4], prm[3])
+        for i in range(3):
+            W[i] = W[i] * (c * c / (qS * ref[i] * Ji[4 * i]))
     cs[S_P : S_Q + NW] = 0.0
     target = (x[NR : NR + NE] - cp[O_ORIGIN : O_ORIGIN + NE]) * unit
     e0 = np.zeros(3)
@@ -293,7 +303,7 @@ def adp_step_nb(cs, x, xdot, x2c, cp, E, prm, ak, C, Jc, have, learn, u, crit_ou
     G_u = G_deg / unit
     first = cs[S_STARTED] == 0.0
     if first:
-        adp_first_step_nb(cs, x, G_u, cp, E)
+        adp_first_step_nb(cs, x, G_u, cp, E, prm)
     e = np.empty(3)
     for i in range(3):
         e[i] = x[6 + i] - cs[S_X2D + i]

@@ -43,11 +43,16 @@ class Plant:
         )
 
 
+def dynamic_pressure_psf(x: np.ndarray) -> float:
+    """q_bar = rho(h) V^2 / 2 (lbf/ft^2) of a plant state."""
+    return 0.5 * density_slugft3(x[11]) * x[0] * x[0]
+
+
 def _aero_inputs(x: np.ndarray, plant: Plant) -> tuple[float, float, float, float, float, float]:
     V = x[0]
     b, c = plant.ac.mg.span_ft, plant.ac.mg.mac_ft
     p_hat, q_hat, r_hat = x[6] * b / (2 * V), x[7] * c / (2 * V), x[8] * b / (2 * V)
-    return x[1] * RAD2DEG, x[2] * RAD2DEG, p_hat, q_hat, r_hat, 0.5 * density_slugft3(x[11]) * V * V
+    return x[1] * RAD2DEG, x[2] * RAD2DEG, p_hat, q_hat, r_hat, dynamic_pressure_psf(x)
 
 
 def forces_moments(x: np.ndarray, thrust_lbf: float, plant: Plant, aero: Any = None) -> tuple[np.ndarray, np.ndarray]:
