@@ -31,6 +31,7 @@ RTOL = 1e-9
 LAMBDA_RTOL = 1e-6
 LAMBDA_COLUMNS = ("lambda_min_P", "lambda_min_P_norm")
 DURATION_S = 2.5
+PRINTED_W0 = {"controller.adp.W0_bandwidth_rps": 0.0, "controller.adp.K_scaling": "none"}
 
 
 def _cfg(controller, engine, **over) -> Config:
@@ -118,7 +119,6 @@ def test_fast_engine_matches_reference(controller, disturbance):
         "bias-neuron",
         "bias-neuron-per-weight",
         "printed-W0-dimensional",
-        "printed-W0-coefficient-per-rad",
         "printed-W0-coefficient-per-deg",
     ],
 )
