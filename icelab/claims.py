@@ -1,13 +1,25 @@
-"""The paper's eight claims, checked on our runs with criteria fixed before looking at the results.
+"""The paper's eight claims (section 5, Figs. 6-27) as data, each judged by a small criterion fixed in advance.
 
-Each check takes the metrics of the paper's six runs (keys below) and returns a dict with the keys
-``id, claim, paper_shows, measured, reproduced, note``. ``reproduced`` is None when a run it needs is missing.
-The thresholds are stated here, once, with their reading of the paper's words; they are never tuned.
+``evaluate(metrics)`` takes the metrics of the runs named in RUNS (plus the optional SUPPLEMENTARY ones) and
+returns one Verdict per claim. The thresholds are stated here, once, with their reading of the paper's words;
+they are never tuned. Rules shared by every claim (docs/interpretation.md, "Claims"):
+
+- a run a claim needs that is missing or failed makes it "not testable";
+- a *reference* run (the INDIPI baseline, sim1 for sim2) that did not complete makes it "not testable";
+- a *subject* run that diverged cannot satisfy a claim about a completed run ("not reproduced");
+- ``vacuous``: reproduced, but the contrast that gives the claim its meaning is absent;
+- ``margin``: signed distance to the threshold in the criterion's units, >= 0 passing for a "<=" threshold,
+  > 0 passing for a strict one; for a criterion of several parts, the part nearest its threshold relative to
+  the threshold's size (the note names it and its unit); None for a criterion that is a status.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+from icelab.sim.metrics import SETTLE_FRACTION, converged
 
 RUNS = {
     "sim1_adp": "sim1, ADP, delta_bar 5.6",
@@ -17,6 +29,13 @@ RUNS = {
     "sim2_db17.8": "sim2, ADP, delta_bar 17.8",
     "sim2_db56.4": "sim2, ADP, delta_bar 56.4",
 }
+# Optional context: quoted in notes, never needed for a verdict (icelab.paper.SUPPLEMENTARY flies them).
+SUPPLEMENTARY = ("sim1_indipi_K3", "sim1_adp_printed_W0", "sim1_proportional_printed_W0")
+
+VERDICTS = ("reproduced", "not reproduced", "not testable")
+REPRODUCED, NOT_REPRODUCED, NOT_TESTABLE = VERDICTS
+# Which settling time "the weights converge" reads (icelab.sim.metrics.settling_time).
+CONVERGENCE = {"per_weight": "W_settle_time_s", "shared": "W_settle_time_shared_s"}
 
 # "about as well as": RMS error no worse than twice INDIPI's, or within 0.1 deg of it.
 TRACK_RATIO, TRACK_SLACK_DEG = 2.0, 0.1
@@ -26,217 +45,340 @@ COST_RATIO = 0.5
 EARLY_FRACTION = 0.2
 # "collapses within about 3 s": diverged no later than 5 s.
 COLLAPSE_S = 5.0
+# "converge": settled within the first SETTLE_FRACTION (80 %) of a completed run (icelab.sim.metrics).
 ATTITUDE = ("alpha", "beta", "mu")
 
 
-def _rms(m: dict, axis: str) -> float:
-    return m[f"rms_{axis}_err_deg"]
+@dataclass(frozen=True)
+class Verdict:
+    """One claim judged on our runs."""
+
+    id: int
+    claim: str
+    paper_shows: str
+    verdict: str  # one of VERDICTS
+    vacuous: bool = False  # reproduced, but proves nothing (the contrast it rests on is absent)
+    margin: float | None = None  # signed distance to the threshold (criterion's units), > 0 passing
+    measured: str = ""
+    note: str = ""
+
+    def __post_init__(self) -> None:
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"verdict must be one of {VERDICTS}, not {self.verdict!r}")
+        if self.vacuous and self.verdict != REPRODUCED:
+            raise ValueError("only a reproduced claim can be vacuous")
+        m = self.margin
+        if m is not None and ((self.verdict == REPRODUCED and m < 0) or (self.verdict == NOT_REPRODUCED and m > 0)):
+            raise ValueError(f"claim {self.id}: margin {m} disagrees with the verdict {self.verdict!r}")
+
+    @property
+    def reproduced(self) -> bool | None:
+        """True / False, None when not testable."""
+        return {REPRODUCED: True, NOT_REPRODUCED: False}.get(self.verdict)
 
 
-def _tracks_like(m: dict, ref: dict) -> tuple[bool, str]:
-    ok, parts = True, []
+@dataclass(frozen=True)
+class Claim:
+    """A claim of the paper: its words, figures, the runs it needs and its criterion."""
+
+    id: int
+    text: str
+    paper_shows: str
+    needs: tuple[str, ...]  # keys of RUNS
+    criterion: Callable[..., Verdict]  # criterion(metrics, convergence="per_weight") -> Verdict
+
+
+class _Out(NamedTuple):
+    verdict: str
+    margin: float | None
+    measured: str
+    note: str
+    vacuous: bool = False
+
+
+class _Decided(Exception):
+    """A gate decided the verdict before the criterion's threshold (missing, failed, diverged runs)."""
+
+    def __init__(self, verdict: str, measured: str, note: str = "") -> None:
+        super().__init__(measured)
+        self.out = _Out(verdict, None, measured, note)
+
+
+def _passed(ok: bool) -> str:
+    return REPRODUCED if ok else NOT_REPRODUCED
+
+
+def _status(m: Mapping) -> str:
+    t = m.get("t_fail_s")
+    return m["status"] if t is None else f"{m['status']} at {t:.2f} s"
+
+
+def _completed(m: Mapping) -> bool:
+    return m.get("status") == "completed"
+
+
+def _reference(ms: Mapping, key: str) -> Mapping:
+    """A baseline the claim compares with: it must have completed, or there is nothing to compare."""
+    if not _completed(ms[key]):
+        raise _Decided(NOT_TESTABLE, f"reference run {key} {_status(ms[key])}", "a comparison needs it completed")
+    return ms[key]
+
+
+def _subject(ms: Mapping, key: str) -> Mapping:
+    """The run the claim is about: a diverged one cannot show a property of a completed run."""
+    if not _completed(ms[key]):
+        raise _Decided(NOT_REPRODUCED, f"{key} {_status(ms[key])}", "the claim is about a run that completes")
+    return ms[key]
+
+
+def _binding(parts: list[tuple[str, float, float, str]]) -> tuple[float, str]:
+    """(margin, 'part, unit') of the part nearest its threshold relative to the threshold's size."""
+    nan = [p for p in parts if p[1] != p[1]]
+    name, margin, scale, unit = nan[0] if nan else min(parts, key=lambda p: p[1] / p[2] if p[2] > 0 else p[1])
+    return margin, f"margin: {name}, {unit}"
+
+
+def _tracking_parts(m: Mapping, ref: Mapping) -> tuple[list, str]:
+    parts, txt = [], []
     for a in ATTITUDE:
-        x, y = _rms(m, a), _rms(ref, a)
-        good = x <= max(TRACK_RATIO * y, y + TRACK_SLACK_DEG)
-        ok &= good
-        parts.append(f"{a} {x:.3f} vs {y:.3f}")
-    return ok, "RMS error (deg): " + ", ".join(parts)
+        x, y = m[f"rms_{a}_err_deg"], ref[f"rms_{a}_err_deg"]
+        limit = max(TRACK_RATIO * y, y + TRACK_SLACK_DEG)
+        parts.append((f"{a} RMS", limit - x, limit, "deg"))
+        txt.append(f"{a} {x:.3f} vs {y:.3f}")
+    return parts, "RMS error (deg): " + ", ".join(txt)
+
+
+def _settle(m: Mapping, convergence: str) -> tuple[float | None, float]:
+    """(settling time or None, the time it is judged against: SETTLE_FRACTION of the run)."""
+    key = CONVERGENCE[convergence]
+    if key not in m:
+        raise _Decided(NOT_TESTABLE, f"no critic weights ({key} not measured)")
+    return m[key], SETTLE_FRACTION * m["t_end_s"]
+
+
+def _conv_part(m: Mapping, convergence: str) -> tuple[tuple[str, float, float, str], bool, str]:
+    """Convergence as a part: margin = deadline - settling time (a run that never settles: its end)."""
+    t, deadline = _settle(m, convergence)
+    ok = converged(t, _completed(m), m["t_end_s"])
+    margin = deadline - (m["t_end_s"] if t is None else t)
+    return ("convergence", margin, deadline, "s"), ok, f"converged {ok} ({convergence}, settled: {_t(t)})"
+
+
+def _t(v: float | None) -> str:
+    return "never" if v is None else f"{v:.2f} s"
 
 
 def _ratio(a: float, b: float) -> float:
     return a / b if b > 0 else float("inf")
 
 
-def _t(v) -> str:
-    return "never" if v is None else f"{v:.2f} s"
+CONV_NOTE = f"converged = settled within the first {SETTLE_FRACTION:.0%} of a completed run"
 
 
-def _completed(m: dict) -> bool:
-    return m.get("status") == "completed"
+def _c1(ms: Mapping, convergence: str) -> _Out:
+    ind = _reference(ms, "sim1_indipi")
+    adp = _subject(ms, "sim1_adp")
+    parts, txt = _tracking_parts(adp, ind)
+    margin, which = _binding(parts)
+    note = f"criterion: ADP RMS <= max({TRACK_RATIO:g} x INDIPI, INDIPI + {TRACK_SLACK_DEG:g} deg) on each axis"
+    matched = ms.get("sim1_indipi_K3")  # INDIPI at the ADP's rate bandwidth (K_rate = lambda)
+    if matched is not None and _completed(matched):
+        parts_m, txt_m = _tracking_parts(adp, matched)
+        met = min(p[1] for p in parts_m) >= 0
+        note += f"; against INDIPI at K_rate = lambda = 3/s (supplementary run): {txt_m}, {'met' if met else 'not met'}"
+    return _Out(_passed(margin >= 0), margin, f"ADP vs INDIPI {txt}", f"{note}; {which}")
 
 
-def _status(m: dict) -> str:
-    return m["status"] if m.get("t_fail_s") is None else f"{m['status']} at {m['t_fail_s']:.2f} s"
+def _c2(ms: Mapping, convergence: str) -> _Out:
+    ind = _reference(ms, "sim1_indipi")
+    adp = _subject(ms, "sim1_adp")
+    a, b = adp["effector_cost_integral"], ind["effector_cost_integral"]
+    aa, ba = adp["effector_cost_abs_integral"], ind["effector_cost_abs_integral"]
+    ratio = _ratio(a, b)
+    measured = (
+        f"integral of delta^T R delta, delta from the ADP's cost origin: ADP {a:.4g}, INDIPI {b:.4g} deg^2 s "
+        f"(ratio {ratio:.3f}); on absolute deflections {aa:.4g} vs {ba:.4g} (ratio {_ratio(aa, ba):.3f})"
+    )
+    note = f"criterion: ratio <= {COST_RATIO:g} on the cost the ADP minimises (controller.adp.delta_origin)"
+    matched = ms.get("sim1_indipi_K3")
+    if matched is not None and _completed(matched):
+        r_m = _ratio(a, matched["effector_cost_integral"])
+        note += f"; against INDIPI with K_rate = 3/s (supplementary run): ratio {r_m:.3f}"
+    margin = COST_RATIO - ratio
+    return _Out(_passed(margin >= 0), margin, measured, f"{note}; margin: cost ratio")
 
 
-def check_claims(metrics: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
-    """Evaluate the eight claims on the metrics of the runs named in RUNS."""
-    g = metrics.get
-    out = []
+def _participation(m: Mapping) -> str:
+    """Scale-free participation of one run (issue 9 part 5): top shares, effective number, time on a stop."""
+    from icelab.schema import EFFECTORS
 
-    def claim(cid, text, paper, needs, fn):
-        if any(g(n) is None for n in needs):
-            out.append(dict(id=cid, claim=text, paper_shows=paper, measured="run missing", reproduced=None, note=""))
-            return
-        reproduced, measured, note = fn(*[metrics[n] for n in needs])
-        out.append(
-            dict(
-                id=cid,
-                claim=text,
-                paper_shows=paper,
-                measured=measured,
-                reproduced=bool(reproduced),
-                note=note,
-            )
+    nan = float("nan")
+    shares = sorted(((m.get(f"share_{e}", nan), e) for e in EFFECTORS), reverse=True)
+    top = ", ".join(f"{e} {s:.0%}" for s, e in shares[:3])
+    stop = ", ".join(f"{e} {f:.1%}" for e in EFFECTORS if (f := m.get(f"frac_on_stop_{e}", 0.0)) > 0) or "none"
+    whole = m.get("effectors_on_stop_whole_run", [])
+    return (
+        f"work shares {top}; effective number {m.get('n_effectors_effective', nan):.1f}; time on a stop {stop}; "
+        f"on a stop the whole run {len(whole)} {whole}"
+    )
+
+
+def _c3(ms: Mapping, convergence: str) -> _Out:
+    ind = _reference(ms, "sim1_indipi")
+    adp = _subject(ms, "sim1_adp")
+    na, ni = adp["n_effectors_active"], ind["n_effectors_active"]
+    measured = (
+        f"active effectors: ADP {na} {adp['effectors_active']}, INDIPI {ni} {ind['effectors_active']} "
+        f"({ind['n_effectors_saturated']} of them reach a limit); sharing the work (RMS >= 10 % of the largest): "
+        f"ADP {adp['n_effectors_sharing']}, INDIPI {ind['n_effectors_sharing']}; peak deviation ADP "
+        f"{adp['peak_dev_deg']:.2f} deg, INDIPI {ind['peak_dev_deg']:.2f} deg. "
+        f"Scale-free (not the criterion): ADP {_participation(adp)}; INDIPI {_participation(ind)}"
+    )
+    note = (
+        "criterion: more active effectors under ADP; active = moves > 1 deg from its initial deflection "
+        "for > 10 % of the run; margin: ADP minus INDIPI active effectors (> 0 passes)"
+    )
+    return _Out(_passed(na - ni > 0), float(na - ni), measured, note)
+
+
+def _c4(ms: Mapping, convergence: str) -> _Out:
+    adp = _subject(ms, "sim1_adp")
+    conv, ok_conv, conv_txt = _conv_part(adp, convergence)
+    t_peak, t_end = adp.get("W_peak_rate_time_s"), adp["t_end_s"]
+    limit = EARLY_FRACTION * t_end
+    early = ("early adjustment", limit - (t_end if t_peak is None else t_peak), limit, "s")
+    margin, which = _binding([conv, early])
+    ok = ok_conv and early[1] >= 0
+    note = f"criterion: converged and the largest weight rate within the first {EARLY_FRACTION:.0%} of the run"
+    return _Out(_passed(ok), margin, f"{conv_txt}; largest |dW/dt| at {_t(t_peak)}", f"{note}; {CONV_NOTE}; {which}")
+
+
+def _c5(ms: Mapping, convergence: str) -> _Out:
+    prop = ms["sim1_proportional"]
+    note = "criterion: the run loses control"
+    lit_p, lit_a = ms.get("sim1_proportional_printed_W0"), ms.get("sim1_adp_printed_W0")
+    if lit_p is not None and lit_a is not None:
+        note += (
+            f"; with the paper's printed W0 and K (not admissible on our plant, see docs/interpretation.md)"
+            f" proportional is {_status(lit_p)} and ADP {_status(lit_a)}"
         )
+    adp = ms.get("sim1_adp")
+    vacuous = prop["status"] == "diverged" and adp is not None and adp.get("status") == "diverged"
+    if vacuous:
+        note += "; the learning ADP loses control too, so this shows nothing about learning"
+    return _Out(_passed(prop["status"] == "diverged"), None, f"proportional: {_status(prop)}", note, vacuous)
 
-    matched = g("sim1_indipi_K3")  # supplementary: INDIPI at the ADP's rate bandwidth (K_rate = lambda)
 
-    def c1(adp, ind):
-        ok, txt = _tracks_like(adp, ind)
-        note = f"criterion: ADP RMS <= max({TRACK_RATIO:g} x INDIPI, INDIPI + {TRACK_SLACK_DEG:g} deg) on each axis"
-        if matched is not None:
-            ok_m, txt_m = _tracks_like(adp, matched)
-            note += (
-                f"; against INDIPI at the ADP's rate bandwidth (K_rate = lambda = 3/s, supplementary run): "
-                f"{txt_m}, {'met' if ok_m else 'not met'}"
-            )
-        return ok and _completed(adp) and _completed(ind), f"ADP vs INDIPI {txt}; {_status(adp)} / {_status(ind)}", note
+def _c6(ms: Mapping, convergence: str) -> _Out:
+    s1 = _reference(ms, "sim1_adp")
+    s2 = _subject(ms, "sim2_db17.8")
+    parts, txt = _tracking_parts(s2, s1)
+    conv, ok_conv, conv_txt = _conv_part(s2, convergence)
+    margin, which = _binding([*parts, conv])
+    ok = ok_conv and min(p[1] for p in parts) >= 0
+    note = "criterion: tracking within the claim-1 tolerance of sim1's ADP, and the weights converge"
+    return _Out(_passed(ok), margin, f"sim2 vs sim1 {txt}; {conv_txt}", f"{note}; {CONV_NOTE}; {which}")
 
-    claim(
-        1,
-        "ADP tracks alpha, beta and mu about as well as INDIPI",
-        "Figs. 6-8, 12",
-        ["sim1_adp", "sim1_indipi"],
-        c1,
+
+def _c7(ms: Mapping, convergence: str) -> _Out:
+    s1 = _reference(ms, "sim1_adp")
+    s = _subject(ms, "sim2_db5.6")
+    (_, margin, _, _), ok_conv, conv_txt = _conv_part(s, convergence)
+    _, s1_conv, _ = _conv_part(s1, convergence)
+    note = f"criterion: the weights do not converge; {CONV_NOTE}; margin: settling time past that, s"
+    vacuous = not ok_conv and not s1_conv
+    if vacuous:
+        note += "; sim1's ADP does not converge either, so this is no evidence of the disturbance's effect"
+    return _Out(_passed(not ok_conv), -margin, conv_txt, note, vacuous)
+
+
+def _c8(ms: Mapping, convergence: str) -> _Out:
+    s = ms["sim2_db56.4"]
+    t = s.get("t_fail_s")
+    note = f"criterion: diverged within {COLLAPSE_S:g} s; margin: {COLLAPSE_S:g} s minus the time of divergence"
+    measured = f"{_status(s)}; max |W| {s.get('W_max_abs', float('nan')):.4g}"
+    if s["status"] != "diverged":
+        if s["t_end_s"] < COLLAPSE_S:
+            raise _Decided(NOT_TESTABLE, f"{measured}; the run is shorter than {COLLAPSE_S:g} s", note)
+        return _Out(NOT_REPRODUCED, None, measured, note)
+    margin = COLLAPSE_S - (float("inf") if t is None else t)
+    mid = ms.get("sim2_db17.8")
+    t_mid = None if mid is None or mid.get("status") != "diverged" else mid.get("t_fail_s")
+    vacuous = margin >= 0 and t_mid is not None and t_mid <= COLLAPSE_S
+    if vacuous:
+        note += "; delta_bar 17.8 collapses as fast, so the collapse is not the effect of a large delta_bar"
+    return _Out(_passed(margin >= 0), margin, measured, note, vacuous)
+
+
+def _claim(cid: int, text: str, paper: str, needs: tuple[str, ...], rule: Callable[..., _Out]) -> Claim:
+    def criterion(metrics: Mapping[str, Mapping | None], convergence: str = "per_weight") -> Verdict:
+        if convergence not in CONVERGENCE:
+            raise ValueError(f"convergence must be one of {tuple(CONVERGENCE)}, not {convergence!r}")
+        try:
+            for key in needs:
+                m = metrics.get(key)
+                if not m or m.get("status") == "failed":
+                    raise _Decided(NOT_TESTABLE, f"run {key} {'failed' if m else 'missing'}")
+            out = rule(metrics, convergence)
+        except _Decided as d:
+            out = d.out
+        return Verdict(cid, text, paper, out.verdict, out.vacuous, out.margin, out.measured, out.note)
+
+    return Claim(cid, text, paper, needs, criterion)
+
+
+CLAIMS: tuple[Claim, ...] = (
+    _claim(1, "ADP tracks alpha, beta and mu about as well as INDIPI", "Figs. 6-8, 12",
+           ("sim1_adp", "sim1_indipi"), _c1),
+    _claim(2, "ADP's weighted quadratic sum of deflections is much smaller than INDIPI's", "Fig. 13",
+           ("sim1_adp", "sim1_indipi"), _c2),
+    _claim(3, "More effectors take part under ADP; INDIPI uses about three, some saturated", "Figs. 15-16",
+           ("sim1_adp", "sim1_indipi"), _c3),
+    _claim(4, "The critic weights converge in sim1 after a large early adjustment", "Fig. 17", ("sim1_adp",), _c4),
+    _claim(5, "Proportional control with W0 keeps oscillating and finally loses control", "Fig. 14",
+           ("sim1_proportional",), _c5),
+    _claim(6, "In sim2 (delta_bar 17.8) the disturbance does not spoil tracking and the weights converge",
+           "Figs. 18-25", ("sim2_db17.8", "sim1_adp"), _c6),
+    _claim(7, "With delta_bar 5.6 and the disturbance, the weights do not converge", "Fig. 26",
+           ("sim2_db5.6", "sim1_adp"), _c7),
+    _claim(8, "With delta_bar 56.4 the weights shift strongly and the loop collapses within about 3 s", "Fig. 27",
+           ("sim2_db56.4",), _c8),
+)  # fmt: skip
+
+
+def evaluate(metrics: Mapping[str, Mapping | None], *, convergence: str = "per_weight") -> list[Verdict]:
+    """Judge every claim on the metrics of the runs (keys of RUNS and SUPPLEMENTARY; absent or None: not run)."""
+    return [c.criterion(metrics, convergence=convergence) for c in CLAIMS]
+
+
+def headline(verdicts: list[Verdict] | tuple[Verdict, ...]) -> str:
+    """E.g. '3 of 8 reproduced (1 vacuous), 4 not reproduced, 1 not testable'."""
+    n = {v: sum(x.verdict == v for x in verdicts) for v in VERDICTS}
+    vac = sum(x.vacuous for x in verdicts)
+    return (
+        f"{n[REPRODUCED]} of {len(verdicts)} reproduced ({vac} vacuous), "
+        f"{n[NOT_REPRODUCED]} not reproduced, {n[NOT_TESTABLE]} not testable"
     )
 
-    def c2(adp, ind):
-        a, b = adp["effector_cost_integral"], ind["effector_cost_integral"]
-        ratio = _ratio(a, b)
-        aa, ba = adp["effector_cost_abs_integral"], ind["effector_cost_abs_integral"]
-        note = f"criterion: ratio <= {COST_RATIO:g} on the cost the ADP minimises (controller.adp.delta_origin)"
-        if matched is not None:
-            r_m = _ratio(a, matched["effector_cost_integral"])
-            note += f"; against INDIPI with K_rate = 3/s (supplementary run): ratio {r_m:.3f}"
-        return (
-            ratio <= COST_RATIO and _completed(adp) and _completed(ind),
-            (
-                f"integral of delta^T R delta, delta from the ADP's cost origin: ADP {a:.4g}, INDIPI {b:.4g} deg^2 s "
-                f"(ratio {ratio:.3f}); on absolute deflections {aa:.4g} vs {ba:.4g} (ratio {_ratio(aa, ba):.3f})"
-            ),
-            note,
-        )
 
-    claim(
-        2,
-        "ADP's weighted quadratic sum of deflections is much smaller than INDIPI's",
-        "Fig. 13",
-        ["sim1_adp", "sim1_indipi"],
-        c2,
-    )
-
-    def c3(adp, ind):
-        na, ni = adp["n_effectors_active"], ind["n_effectors_active"]
-        return (
-            na > ni,
-            (
-                f"active effectors: ADP {na} {adp['effectors_active']}, INDIPI {ni} "
-                f"{ind['effectors_active']} ({ind['n_effectors_saturated']} of them reach a limit); "
-                f"sharing the work (RMS >= 10 % of the largest): ADP {adp['n_effectors_sharing']}, "
-                f"INDIPI {ind['n_effectors_sharing']}; peak deviation ADP "
-                f"{adp['peak_dev_deg']:.2f} deg, INDIPI {ind['peak_dev_deg']:.2f} deg"
-            ),
-            (
-                "criterion: more active effectors under ADP; active = moves > 1 deg from its initial deflection "
-                "for > 10 % of the run"
-            ),
-        )
-
-    claim(
-        3,
-        "More effectors take part under ADP; INDIPI uses about three, some saturated",
-        "Figs. 15-16",
-        ["sim1_adp", "sim1_indipi"],
-        c3,
-    )
-
-    def c4(adp):
-        conv = adp.get("W_converged", False)
-        t_peak = adp.get("W_peak_rate_time_s")
-        early = t_peak is not None and t_peak <= EARLY_FRACTION * adp["t_end_s"]
-        return (
-            conv and early,
-            (f"converged {conv} (settled: {_t(adp.get('W_settle_time_s'))}); largest |dW/dt| at {_t(t_peak)}"),
-            (f"criterion: converged and the largest weight rate within the first {EARLY_FRACTION:.0%} of the run"),
-        )
-
-    claim(4, "The critic weights converge in sim1 after a large early adjustment", "Fig. 17", ["sim1_adp"], c4)
-
-    def c5(prop):
-        note = "criterion: the run loses control"
-        lit_p, lit_a = g("sim1_proportional_printed_W0"), g("sim1_adp_printed_W0")
-        if lit_p is not None and lit_a is not None:
-            note += (
-                f"; with the paper's printed W0 and K (not admissible on our plant, see docs/interpretation.md)"
-                f" proportional is {_status(lit_p)} and ADP {_status(lit_a)}"
-            )
-        return prop["status"] == "diverged", f"proportional: {_status(prop)}", note
-
-    claim(
-        5,
-        "Proportional control with W0 keeps oscillating and finally loses control",
-        "Fig. 14",
-        ["sim1_proportional"],
-        c5,
-    )
-
-    def c6(s2, s1):
-        ok, txt = _tracks_like(s2, s1)
-        conv = s2.get("W_converged", False)
-        return (
-            ok and conv and _completed(s2),
-            f"sim2 vs sim1 {txt}; converged {conv}; {_status(s2)}",
-            ("criterion: tracking within the claim-1 tolerance of sim1's ADP, and the weights converge"),
-        )
-
-    claim(
-        6,
-        "In sim2 (delta_bar 17.8) the disturbance does not spoil tracking and the weights converge",
-        "Figs. 18-25",
-        ["sim2_db17.8", "sim1_adp"],
-        c6,
-    )
-
-    def c7(s, s1):
-        conv = s.get("W_converged", False)
-        note = "criterion: the weights do not converge"
-        if not s1.get("W_converged", False):
-            note += "; sim1's ADP does not converge either, so this is no evidence of the disturbance's effect"
-        return not conv, f"converged {conv} (settled: {_t(s.get('W_settle_time_s'))}); {_status(s)}", note
-
-    claim(
-        7,
-        "With delta_bar 5.6 and the disturbance, the weights do not converge",
-        "Fig. 26",
-        ["sim2_db5.6", "sim1_adp"],
-        c7,
-    )
-
-    def c8(s):
-        t = s.get("t_fail_s")
-        return (
-            s["status"] == "diverged" and t is not None and t <= COLLAPSE_S,
-            (f"{_status(s)}; max |W| {s.get('W_max_abs', float('nan')):.4g}"),
-            (f"criterion: diverged within {COLLAPSE_S:g} s"),
-        )
-
-    claim(
-        8,
-        "With delta_bar 56.4 the weights shift strongly and the loop collapses within about 3 s",
-        "Fig. 27",
-        ["sim2_db56.4"],
-        c8,
-    )
-    return out
+def format_margin(v: Verdict) -> str:
+    return "-" if v.margin is None else "0" if v.margin == 0 else f"{v.margin:+.4g}"
 
 
-def format_claims(claims: list[dict[str, Any]]) -> str:
+def format_claims(verdicts: list[Verdict] | tuple[Verdict, ...]) -> str:
+    """Plain text: one block per claim, then the headline."""
     lines = []
-    for c in claims:
-        verdict = {True: "REPRODUCED", False: "NOT REPRODUCED", None: "NOT RUN"}[c["reproduced"]]
-        lines.append(f"[{c['id']}] {verdict}: {c['claim']} ({c['paper_shows']})")
-        lines.append(f"    measured: {c['measured']}")
-        if c["note"]:
-            lines.append(f"    {c['note']}")
+    for v in verdicts:
+        mark = " (vacuous)" if v.vacuous else ""
+        lines.append(f"[{v.id}] {v.verdict.upper()}{mark}: {v.claim} ({v.paper_shows}); margin {format_margin(v)}")
+        lines.append(f"    measured: {v.measured}")
+        if v.note:
+            lines.append(f"    {v.note}")
     return "\n".join(lines)
+
+
+def as_dict(v: Verdict) -> dict[str, Any]:
+    """A Verdict as a JSON-ready dict, with the back-compatible ``reproduced``."""
+    from dataclasses import asdict
+
+    return {**asdict(v), "reproduced": v.reproduced}

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from icelab.claims import RUNS, check_claims
+from icelab.claims import RUNS, Verdict, evaluate
 
 # key -> (experiment, overrides): the paper's Simulations 1 and 2 (claims.RUNS names them).
 PAPER_JOBS: dict[str, tuple[str, list[str]]] = {
@@ -31,7 +31,7 @@ assert set(PAPER_JOBS) == set(RUNS)
 
 @dataclass
 class PaperResult:
-    claims: list[dict[str, Any]]
+    claims: list[Verdict]
     pages: list[Path]
     records: dict[str, Any]  # key -> batch RunRecord
 
@@ -73,8 +73,8 @@ def run_paper(
         raise KeyboardInterrupt
     by_id = {r.spec.run_id: r for r in report.records}
     records = {key: by_id[spec.run_id] for key, spec in specs.items()}
-    metrics = {key: rec.metrics for key, rec in records.items() if rec.status != "failed"}
-    claims = check_claims(metrics)
+    metrics = {key: rec.metrics if rec.status != "failed" else {"status": "failed"} for key, rec in records.items()}
+    claims = evaluate(metrics)
     run_dirs = {key: records[key].path for key in PAPER_JOBS if records[key].path is not None}
     pages = report_paper(run_dirs, claims, reports_dir)
     return PaperResult(claims=claims, pages=pages, records=records)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from icelab.claims import check_claims, format_claims
+from icelab.claims import as_dict, evaluate, format_claims, headline
 from icelab.paper import paper_specs
 from icelab.sim.loop import simulate
 
@@ -16,5 +16,8 @@ if __name__ == "__main__":
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     metrics = {key: simulate(spec.config).metrics for key, spec in paper_specs(args.overrides).items()}
-    claims = check_claims(metrics)
-    print(json.dumps(claims, indent=1, default=str) if args.json else format_claims(claims))
+    verdicts = evaluate(metrics)
+    if args.json:
+        print(json.dumps([as_dict(v) for v in verdicts], indent=1, default=str))
+    else:
+        print(format_claims(verdicts) + "\n\n" + headline(verdicts))

@@ -266,7 +266,7 @@ def paper(
     force: bool = typer.Option(False, "--force", help="Rerun even if identical runs are stored."),
 ) -> None:
     """Reproduce the paper: sim1 (ADP, INDIPI, proportional), sim2 (delta_bar 5.6, 17.8, 56.4), claims, report."""
-    from icelab.claims import format_claims
+    from icelab.claims import format_claims, headline
     from icelab.paper import run_paper
     from icelab.store import ensure_writable
 
@@ -279,8 +279,7 @@ def paper(
             _err("interrupted: finished runs are stored; run `icelab paper` again to continue")
             raise typer.Exit(EXIT_INTERRUPTED) from None
     typer.echo(format_claims(res.claims))
-    n_ok = sum(c["reproduced"] is True for c in res.claims)
-    typer.echo(f"\n{n_ok}/{len(res.claims)} claims reproduced on the surrogate. Report: {res.pages[-1]}")
+    typer.echo(f"\nClaims on the surrogate: {headline(res.claims)}. Report: {res.pages[-1]}")
     for key in res.failed:
         _err(f"run {key} failed: {res.records[key].reason}")
     raise typer.Exit(EXIT_RUNS_FAILED if res.failed else EXIT_OK)

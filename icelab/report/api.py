@@ -17,6 +17,7 @@ from typing import Any
 import pandas as pd
 import yaml
 
+from icelab.claims import Verdict
 from icelab.report import paper
 from icelab.report.index import build_index
 from icelab.report.pages import render_comparison_page, render_run_page, render_sweep_page
@@ -162,7 +163,9 @@ def report(paths: Sequence[str | Path], out_dir: str | Path = "reports") -> list
     return report_runs(paths, out_dir)
 
 
-def report_paper(run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir: str | Path = "reports") -> list[Path]:
+def report_paper(
+    run_dirs: Mapping[str, str | Path], claims: Sequence[Verdict], out_dir: str | Path = "reports"
+) -> list[Path]:
     """``icelab paper``'s pages from its run directories (keyed like ``icelab.claims.RUNS``).
 
     Writes a run page per run, the sim1 comparison (ADP, INDIPI, proportional), the sim2 delta_bar

@@ -13,6 +13,7 @@ from typing import Any, NamedTuple
 
 from matplotlib.figure import Figure
 
+from icelab.claims import Verdict, format_margin, headline
 from icelab.report import plots, tables
 from icelab.report.html import figure_item, write_page
 from icelab.report.pages import NO_CRITIC, NO_DATA, banner
@@ -114,7 +115,7 @@ FIGURE_MAP = (
     (26, "Critic NN weights, delta_bar = 5.6", "sim2-weights-low", ""),
     (27, "Critic NN weights, delta_bar = 56.4", "sim2-weights-high", ""),
 )
-VERDICT = {True: ("yes", "yes"), False: ("no", "no"), None: ("not run", "unknown")}
+VERDICT_CSS = {"reproduced": "yes", "not reproduced": "no", "not testable": "unknown"}
 
 
 def _labelled(runs: Mapping[str, RunResult], keys: Sequence[str]) -> list[RunResult]:
@@ -137,25 +138,19 @@ def _figure(runs: Mapping[str, RunResult], spec: Spec) -> dict[str, Any]:
     return {**item, "missing": []}
 
 
-def claim_rows(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """Claims with a verdict word and CSS class; every field shown as text."""
+def claim_rows(claims: Sequence[Verdict]) -> list[dict[str, Any]]:
+    """Verdicts as table rows: every field as text, a CSS class per verdict, the vacuous marker, the margin."""
     rows = []
-    for c in claims:
-        verdict, css = VERDICT.get(c.get("reproduced"), VERDICT[None])
-        text = {k: tables.format_value(c.get(k, "")) for k in ("id", "claim", "paper_shows", "measured", "note")}
-        rows.append({**text, "verdict": verdict, "css": css})
+    for v in claims:
+        text = {k: tables.format_value(getattr(v, k)) for k in ("id", "claim", "paper_shows", "measured", "note")}
+        css = VERDICT_CSS[v.verdict]
+        rows.append({**text, "verdict": v.verdict, "css": css, "vacuous": v.vacuous, "margin": format_margin(v)})
     return rows
-
-
-def claims_summary(claims: Sequence[Mapping[str, Any]]) -> str:
-    vals = [c.get("reproduced") for c in claims]
-    yes, no = vals.count(True), vals.count(False)
-    return f"{yes} of {len(vals)} claims reproduced, {no} not reproduced, {len(vals) - yes - no} not run."
 
 
 def render_paper_report(
     runs: dict[str, RunResult],
-    claims: list[dict],
+    claims: Sequence[Verdict],
     out_path: str | Path,
     metas: Mapping[str, Mapping[str, Any]] | None = None,
     links: Mapping[str, str] | None = None,
@@ -167,7 +162,7 @@ def render_paper_report(
 
     ``runs`` keys: ``RUN_KEYS`` (``sim1_adp``, ``sim1_indipi``, ``sim1_proportional``, ``sim2_db5.6``,
     ``sim2_db17.8``, ``sim2_db56.4``, as in ``icelab.claims.RUNS``); extra keys appear in the banners
-    and metrics only. Claim dicts: ``id, claim, paper_shows, measured, reproduced, note``.
+    and metrics only. ``claims``: icelab.claims.Verdict records (icelab.claims.evaluate).
     """
     sections = [
         {"id": sid, "title": title, "text": "", "figures": [_figure(runs, spec) for spec in specs]}
@@ -181,8 +176,8 @@ def render_paper_report(
         "kind": "paper",
         "title": kw.pop("title", None) or "Paper reproduction: He et al., Drones 2023 (ADP attitude tracking)",
         "experiment": "paper",
-        "status": tables.status_summary(ordered) + "; " + claims_summary(claims),
-        "bad": any(c.get("reproduced") is False for c in claims),
+        "status": tables.status_summary(ordered) + "; claims: " + (headline(claims) if claims else "none checked"),
+        "bad": any(v.reproduced is False for v in claims),
         "runs": keys,
     }
     provenance = [{"label": k, "rows": tables.provenance_rows(m)} for k, m in (metas or {}).items()]
@@ -192,7 +187,7 @@ def render_paper_report(
         page_meta,
         banners=[banner(runs[k], k, (links or {}).get(k, "")) for k in keys],
         claims=claim_rows(claims),
-        claims_summary=claims_summary(claims),
+        claims_summary=headline(claims),
         figmap=figmap,
         metrics=tables.table_rows(tables.metrics_table(ordered)) if ordered else {"header": [], "rows": []},
         sections=sections,

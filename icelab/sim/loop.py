@@ -163,7 +163,7 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
         config=dataclasses.asdict(cfg),  # = OmegaConf.to_container(OmegaConf.structured(cfg)), 500x faster
         label=f"{cfg.experiment}:{cfg.controller.name}",
     )
-    result.metrics = compute_metrics(result, cfg, s.tp)
+    result.metrics = compute_metrics(result, cfg, s.tp, s.cost_origin)
     return result
 
 

@@ -9,10 +9,16 @@ Definitions (also in docs/interpretation.md, "Experiments and metrics"):
   more than 10 % of the run;
 - n_effectors_sharing: effectors whose RMS deviation from the initial deflection is at least 10 % of the
   largest effector's (a scale-free count of who shares the work);
+- participation, for every effector whatever its travel (issue 9 part 5): share_<e>, its fraction of the
+  integral of delta^T R delta with delta measured from the cost origin (controller.adp.delta_origin; R = r I,
+  so the shares do not depend on r or on the cost units); n_effectors_effective = 1 / sum(share^2) (11 if all
+  share equally, 1 if one does all the work); frac_on_stop_<e>, the fraction of the run its position is within
+  0.05 deg of a limit; effectors_on_stop_whole_run (and n_): those on a stop at every sample;
 - critic: final W; the settling time, after which every weight stays within a band of
   controller.adp.converge_band (5 %) of its final value (band floor: that fraction of ||W_final||);
   converged = the run completed and settled within the first 80 % of the run; the time and size of the
-  largest ||dW/dt||.
+  largest ||dW/dt||. The "shared" reading (W_settle_time_shared_s, W_converged_shared) uses one band for
+  every weight, converge_band * max_i |W_i,final|, as a plot with one axis for all weights shows them.
 """
 
 from __future__ import annotations
@@ -47,7 +53,8 @@ def tracking_metrics(data: dict[str, np.ndarray]) -> dict[str, float]:
     return out
 
 
-def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float) -> dict[str, Any]:
+def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float, origin=None) -> dict[str, Any]:
+    """Effector use; ``origin``: the cost origin (deg) the shares of the work are measured from (default 0)."""
     delta = np.column_stack([data[c] for c in schema.TS_DELTA])
     cmd = np.column_stack([data[c] for c in schema.TS_DELTA_CMD])
     lo, hi = np.asarray(lo), np.asarray(hi)
@@ -71,6 +78,26 @@ def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float) -> dict[str
     for i, e in enumerate(schema.EFFECTORS):
         out[f"peak_abs_{e}_deg"] = float(np.max(np.abs(delta[:, i]))) if len(delta) else float("nan")
         out[f"frac_at_limit_{e}"] = float(frac_limit[i])
+    out.update(participation(delta, lo, hi, np.zeros(schema.N_EFF) if origin is None else origin))
+    return out
+
+
+def participation(delta: np.ndarray, lo, hi, origin) -> dict[str, Any]:
+    """Scale-free effector participation: shares of the work and time on a stop, for every effector."""
+    work = np.sum((delta - np.asarray(origin)) ** 2, axis=0)  # integral of (delta_i - origin_i)^2, / dt
+    total = float(work.sum())
+    share = work / total if total > 0 else np.full(schema.N_EFF, np.nan)
+    on_stop = (delta <= np.asarray(lo) + AT_LIMIT_TOL_DEG) | (delta >= np.asarray(hi) - AT_LIMIT_TOL_DEG)
+    frac_stop = on_stop.mean(axis=0) if len(delta) else np.full(schema.N_EFF, np.nan)
+    whole = [e for e, s in zip(schema.EFFECTORS, on_stop.T) if len(delta) and s.all()]
+    out: dict[str, Any] = {
+        "n_effectors_effective": float(1.0 / np.sum(share**2)) if total > 0 else float("nan"),
+        "effectors_on_stop_whole_run": whole,
+        "n_effectors_on_stop_whole_run": len(whole),
+    }
+    for i, e in enumerate(schema.EFFECTORS):
+        out[f"share_{e}"] = float(share[i])
+        out[f"frac_on_stop_{e}"] = float(frac_stop[i])
     return out
 
 
@@ -84,15 +111,24 @@ def _sharing(delta: np.ndarray) -> int:
     return int(np.sum(rms >= SHARE_FRACTION * rms.max())) if rms.max() > 0 else 0
 
 
-def settling_time(t: np.ndarray, W: np.ndarray, band: float) -> float | None:
-    """First time after which every weight stays within band*max(|W_i,final|, ||W_final||*band) of its final value."""
+def settling_time(t: np.ndarray, W: np.ndarray, band: float, shared: bool = False) -> float | None:
+    """First time after which every weight stays within its band of its final value, or None.
+
+    Per weight (default): band * max(|W_i,final|, band * ||W_final||); shared: band * max_i |W_i,final| for all.
+    """
     final = W[-1]
-    tol = band * np.maximum(np.abs(final), band * np.linalg.norm(final))
+    scale = np.max(np.abs(final)) if shared else np.maximum(np.abs(final), band * np.linalg.norm(final))
+    tol = band * scale
     outside = np.any(np.abs(W - final) > tol, axis=1)
     idx = np.nonzero(outside)[0]
     if idx.size == 0:
         return float(t[0])
     return float(t[idx[-1] + 1]) if idx[-1] + 1 < len(t) else None
+
+
+def converged(t_settle: float | None, completed: bool, duration_s: float) -> bool:
+    """The weights converged: the run completed and settled within the first SETTLE_FRACTION of it."""
+    return bool(completed and t_settle is not None and t_settle <= SETTLE_FRACTION * duration_s)
 
 
 def critic_metrics(data: dict[str, np.ndarray], dt: float, band: float, completed: bool, duration: float):
@@ -101,20 +137,23 @@ def critic_metrics(data: dict[str, np.ndarray], dt: float, band: float, complete
         return {"critic": False}
     w_dot = np.linalg.norm(np.diff(W, axis=0), axis=1) / dt
     t_settle = settling_time(data["t_s"], W, band)
-    converged = completed and t_settle is not None and t_settle <= SETTLE_FRACTION * duration
+    t_shared = settling_time(data["t_s"], W, band, shared=True)
     return {
         "critic": True,
         "W_final": [float(v) for v in W[-1]],
         "W_max_abs": float(np.max(np.abs(W))),
         "W_settle_time_s": t_settle,
-        "W_converged": bool(converged),
+        "W_converged": converged(t_settle, completed, duration),
+        "W_settle_time_shared_s": t_shared,
+        "W_converged_shared": converged(t_shared, completed, duration),
         "W_peak_rate_time_s": float(data["t_s"][int(np.argmax(w_dot))]) if w_dot.size else None,
         "W_peak_rate": float(np.max(w_dot)) if w_dot.size else None,
         "lambda_min_P_final": float(data["lambda_min_P"][-1]),
     }
 
 
-def compute_metrics(result, cfg, tp) -> dict[str, Any]:
+def compute_metrics(result, cfg, tp, cost_origin) -> dict[str, Any]:
+    """Every metric of a run; ``cost_origin`` (deg): where effector_cost measures delta from (RunSetup)."""
     data, dt = result.data, float(cfg.sim.dt_s)
     from icelab.sim.setup import aircraft_from_config
 
@@ -125,7 +164,7 @@ def compute_metrics(result, cfg, tp) -> dict[str, Any]:
     }
     m["t_fail_s"] = result.t_fail_s
     m.update(tracking_metrics(data))
-    m.update(effector_metrics(data, act.min_deg, act.max_deg, dt))
+    m.update(effector_metrics(data, act.min_deg, act.max_deg, dt, cost_origin))
     m.update(
         critic_metrics(
             data,
