@@ -4,6 +4,7 @@ Exit codes: 0 ok, 1 a run failed or diverged, 2 bad input (one line on stderr, n
 """
 
 import json
+import re
 
 import pytest
 from typer.testing import CliRunner
@@ -204,7 +205,14 @@ def test_paper_command_runs_reuses_and_reports(tmp_path):
     ]
     first = runner.invoke(app, args)
     assert first.exit_code == 0, first.output
-    assert first.output.count("REPRODUCED") + first.output.count("NOT RUN") >= 8
+    verdicts = re.findall(r"^\[(\d)\] (REPRODUCED|NOT REPRODUCED|NOT TESTABLE)\b", first.output, re.M)
+    assert [int(i) for i, _ in verdicts] == list(range(1, 9)), first.output
+    counts = {v: sum(w == v for _, w in verdicts) for v in ("REPRODUCED", "NOT REPRODUCED", "NOT TESTABLE")}
+    assert "Claims on the surrogate: " in first.output
+    assert (
+        f"{counts['REPRODUCED']} of 8 reproduced ({first.output.count('(vacuous)')} vacuous), "
+        f"{counts['NOT REPRODUCED']} not reproduced, {counts['NOT TESTABLE']} not testable"
+    ) in first.output
     assert (tmp_path / "rep" / "paper.html").exists() and (tmp_path / "rep" / "index.html").exists()
     run_dirs = sorted(p.name for p in (tmp_path / "runs").iterdir() if p.is_dir() and p.name != "sweeps")
     assert len(run_dirs) == 9  # the six paper runs and three supplementary ones

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 from report_synth import synth_run, write_run_dir, write_sweep_dir
 
+from icelab.claims import Verdict
 from icelab.report import build_index, render_paper_report, report_runs, report_sweep
 
 pytestmark = pytest.mark.browser
@@ -71,7 +72,7 @@ def site(tmp_path_factory):
         "sim1_indipi": synth_run("indipi", n=n),
         "sim2_db17.8": synth_run("adp", n=n),
     }
-    claims = [{"id": "C1", "claim": EVIL, "paper_shows": "x", "measured": "y", "reproduced": True, "note": ""}]
+    claims = [Verdict(1, EVIL, "x", "reproduced", measured="y")]
     pages["paper"] = render_paper_report(runs, claims, out / "paper.html")
     pages["index"] = build_index(out)
     return pages

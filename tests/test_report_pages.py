@@ -11,6 +11,7 @@ import urllib.request
 import pytest
 from report_synth import synth_run, write_run_dir, write_sweep_dir
 
+from icelab.claims import Verdict
 from icelab.report import (
     build_index,
     format_reports_table,
@@ -85,7 +86,7 @@ def test_script_in_config_meta_and_label_is_shown_as_text(tmp_path):
     assert "&lt;script&gt;alert(" in html  # shown, as text, in config, provenance, title and banner
     page = render_comparison_page([run, synth_run("indipi")], [meta, {}], tmp_path / "cmp.html")
     assert "<script" not in page.read_text().lower()
-    claims = [{"id": "C<1>", "claim": EVIL, "paper_shows": EVIL, "measured": EVIL, "reproduced": None, "note": EVIL}]
+    claims = [Verdict(1, EVIL, EVIL, "not testable", measured=EVIL, note=EVIL)]
     paper = render_paper_report({"sim1_adp": run}, claims, tmp_path / "paper.html").read_text()
     assert "<script" not in paper.lower() and paper.count("&lt;script&gt;") >= 4
 
@@ -196,11 +197,9 @@ def test_report_paper_writes_the_site_and_maps_every_figure(tmp_path):
     """icelab paper's pages: 6 run pages, 2 comparisons, the paper report (figure map, claims), the index."""
     dirs = {k: write_run_dir(tmp_path / "runs", r, k.replace(".", "_")) for k, r in _paper_runs(n=120).items()}
     claims = [
-        {"id": 1, "claim": "weights converge", "paper_shows": "Fig. 17", "measured": "4 s",
-         "reproduced": True, "note": ""},
-        {"id": 2, "claim": "proportional diverges", "paper_shows": "Fig. 14", "measured": "no",
-         "reproduced": False, "note": "n"},
-    ]  # fmt: skip
+        Verdict(1, "weights converge", "Fig. 17", "reproduced", vacuous=True, margin=0.5, measured="4 s"),
+        Verdict(2, "proportional diverges", "Fig. 14", "not reproduced", margin=-2.0, measured="no", note="n"),
+    ]
     pages = report_paper(dirs, claims, tmp_path / "reports")
     names = [p.name for p in pages]
     assert len(names) == 9 and names[-1] == "paper.html"
@@ -213,8 +212,9 @@ def test_report_paper_writes_the_site_and_maps_every_figure(tmp_path):
     for n in range(6, 28):
         assert f"<td>Fig. {n}</td>" in html
     assert "not run:" not in html and html.count("<svg ") == 15
-    assert 'class="yes">yes' in html and 'class="no">no' in html
-    assert "1 of 2 claims reproduced, 1 not reproduced, 0 not run." in html
+    assert 'class="yes">reproduced' in html and 'class="no">not reproduced' in html
+    assert "1 of 2 reproduced (1 vacuous), 1 not reproduced, 0 not testable" in html
+    assert '<span class="vacuous">(vacuous)</span>' in html and ">+0.5</td>" in html and ">-2</td>" in html
     assert _external_refs(html) == []
 
 
