@@ -1,0 +1,137 @@
+"""Golden regression of the paper's six runs (issue 9 part 7): key metrics and verdicts, with tolerances.
+
+``record()`` flies the six runs of icelab.paper.PAPER_JOBS (50 s, fast engine, in this process) and returns
+what tests/golden/paper_runs.json keeps; ``drift(golden, now)`` lists what moved beyond its tolerance.
+Regenerate with ``.venv/bin/python scripts/golden.py`` when a change of the results is intended.
+
+Tolerances, and why:
+- The fast engine is deterministic: on one machine a rerun is bit-identical. Across machines, numpy's and
+  LAPACK's rounding differ at ~1e-13, and the stable loops keep it there (docs/performance.md, "Agreement of
+  the engines"), so metrics get REL = 1e-6 relative (critic weights: of the run's max |W_final|), and times
+  (settling, divergence) one step, 0.01 s. Any change to the physics or the controllers moves them far more.
+- SENSITIVE runs amplify rounding to the percent level over 50 s (sim2 with delta_bar 17.8: rms alpha 0.8597
+  fast vs 0.8638 reference, and a 1e-15 change of the initial alpha moves it as much; docs/performance.md):
+  5 % on metrics and margins, 10 % of max |W_final| on the weights, 1 s on times.
+- Verdicts (verdict and vacuous flag, both convergence readings) must match exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from icelab.claims import CONVERGENCE, evaluate
+
+COMMAND = ".venv/bin/python scripts/golden.py"
+OVERRIDES = ("sim.duration_s=50", "sim.engine=fast")
+METRICS = (
+    "rms_alpha_err_deg", "rms_beta_err_deg", "rms_mu_err_deg",
+    "rms_p_err_dps", "rms_q_err_dps", "rms_r_err_dps",
+    "effector_cost_integral",
+)  # fmt: skip
+TIMES = ("t_fail_s", "W_settle_time_s", "W_settle_time_shared_s")
+REL, TIME_S, W_REL = 1e-6, 0.01, 1e-6
+SENSITIVE = ("sim2_db17.8",)
+SENSITIVE_REL, SENSITIVE_TIME_S, SENSITIVE_W_REL = 0.05, 1.0, 0.10
+
+
+def run_record(m: Mapping[str, Any]) -> dict[str, Any]:
+    """The kept part of one run's metrics."""
+    out = {"status": m["status"], **{k: m.get(k) for k in METRICS + TIMES}}
+    out["W_final"] = m.get("W_final")
+    return out
+
+
+def verdict_records(metrics: Mapping[str, Mapping]) -> dict[str, list[dict[str, Any]]]:
+    return {
+        conv: [
+            {"id": v.id, "verdict": v.verdict, "vacuous": v.vacuous, "margin": v.margin}
+            for v in evaluate(metrics, convergence=conv)
+        ]
+        for conv in CONVERGENCE
+    }
+
+
+def record() -> dict[str, Any]:
+    """Fly the paper's six runs and return the golden record."""
+    from icelab.paper import PAPER_JOBS, paper_specs
+    from icelab.sim.loop import simulate
+
+    specs = paper_specs(OVERRIDES)
+    metrics = {key: simulate(specs[key].config).metrics for key in PAPER_JOBS}
+    return {
+        "regenerate": COMMAND,
+        "overrides": list(OVERRIDES),
+        "runs": {key: run_record(m) for key, m in metrics.items()},
+        "verdicts": verdict_records(metrics),
+    }
+
+
+def _differs(a: Any, b: Any, rel: float = 0.0, abs_: float = 0.0) -> bool:
+    if a is None or b is None or isinstance(a, str) or isinstance(b, str):
+        return a != b
+    if math.isnan(a) or math.isnan(b):
+        return not (math.isnan(a) and math.isnan(b))
+    if math.isinf(a) or math.isinf(b):
+        return a != b
+    return abs(a - b) > max(rel * max(abs(a), abs(b)), abs_)
+
+
+def drift(golden: Mapping[str, Any], now: Mapping[str, Any]) -> list[tuple[str, str, Any, Any, str]]:
+    """Rows (run or reading, field, golden, now, tolerance) beyond tolerance."""
+    rows = []
+    for key, g in golden["runs"].items():
+        n = now["runs"].get(key)
+        if n is None:
+            rows.append((key, "run", "present", "missing", "exact"))
+            continue
+        loose = key in SENSITIVE
+        rel, dt, w_rel = (SENSITIVE_REL, SENSITIVE_TIME_S, SENSITIVE_W_REL) if loose else (REL, TIME_S, W_REL)
+        if g["status"] != n["status"]:
+            rows.append((key, "status", g["status"], n["status"], "exact"))
+        rows += [(key, k, g[k], n.get(k), f"rel {rel:g}") for k in METRICS if _differs(g[k], n.get(k), rel)]
+        rows += [(key, k, g[k], n.get(k), f"abs {dt:g} s") for k in TIMES if _differs(g[k], n.get(k), 0.0, dt)]
+        rows += _w_rows(key, g["W_final"], n.get("W_final"), w_rel)
+    for conv, verdicts in golden["verdicts"].items():
+        new = {v["id"]: v for v in now["verdicts"].get(conv, [])}
+        for v in verdicts:
+            rows += _verdict_rows(conv, v, new.get(v["id"]))
+    return rows
+
+
+def _w_rows(key: str, g: list | None, n: list | None, w_rel: float) -> list[tuple]:
+    if g is None or n is None or len(g) != len(n):
+        return [] if g == n else [(key, "W_final", g, n, "exact")]
+    tol = w_rel * max(abs(x) for x in g + n)
+    return [(key, f"W{i + 1}_final", a, b, f"abs {tol:.3g}") for i, (a, b) in enumerate(zip(g, n)) if abs(a - b) > tol]
+
+
+def _verdict_rows(conv: str, g: dict, n: dict | None) -> list[tuple]:
+    where = f"claim {g['id']} ({conv})"
+    if n is None:
+        return [(where, "verdict", g["verdict"], "missing", "exact")]
+    rows = [(where, k, g[k], n[k], "exact") for k in ("verdict", "vacuous") if g[k] != n[k]]
+    from icelab.claims import CLAIMS
+
+    loose = any(k in SENSITIVE for k in CLAIMS[g["id"] - 1].needs)
+    rel = SENSITIVE_REL if loose else REL
+    if _differs(g["margin"], n["margin"], rel, rel * 1e-3):
+        rows.append((where, "margin", g["margin"], n["margin"], f"rel {rel:g}"))
+    return rows
+
+
+def format_drift(rows: list[tuple]) -> str:
+    """A table of what drifted, and how to accept it."""
+    head = ("where", "field", "golden", "now", "tolerance")
+    cells = [head] + [tuple(_cell(x) for x in r) for r in rows]
+    widths = [max(len(c[i]) for c in cells) for i in range(len(head))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths)) for row in cells]
+    return "\n".join(
+        [f"{len(rows)} golden value(s) of the paper's runs drifted:", *lines,
+         f"If the change is intended, regenerate the golden file: {COMMAND}"]
+    )  # fmt: skip
+
+
+def _cell(x: Any) -> str:
+    return f"{x:.10g}" if isinstance(x, float) else str(x)
