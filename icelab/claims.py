@@ -215,7 +215,8 @@ def _participation(m: Mapping) -> str:
     nan = float("nan")
     shares = sorted(((m.get(f"share_{e}", nan), e) for e in EFFECTORS), reverse=True)
     top = ", ".join(f"{e} {s:.0%}" for s, e in shares[:3])
-    stop = ", ".join(f"{e} {f:.1%}" for e in EFFECTORS if (f := m.get(f"frac_on_stop_{e}", 0.0)) > 0) or "none"
+    stops = [(e, m.get(f"frac_on_stop_{e}", 0.0)) for e in EFFECTORS]
+    stop = ", ".join(f"{e} {f:.1%}" for e, f in stops if f >= 0.0005) or "none"  # shown to 0.1 %
     whole = m.get("effectors_on_stop_whole_run", [])
     return (
         f"work shares {top}; effective number {m.get('n_effectors_effective', nan):.1f}; time on a stop {stop}; "
