@@ -184,7 +184,7 @@ def _c1(ms: Mapping, convergence: str) -> _Out:
     matched = ms.get("sim1_indipi_K3")  # INDIPI at the ADP's rate bandwidth (K_rate = lambda)
     if matched is not None and _completed(matched):
         parts_m, txt_m = _tracking_parts(adp, matched)
-        met = min(p[1] for p in parts_m) >= 0
+        met = all(p[1] >= 0 for p in parts_m)
         note += f"; against INDIPI at K_rate = lambda = 3/s (supplementary run): {txt_m}, {'met' if met else 'not met'}"
     return _Out(_passed(margin >= 0), margin, f"ADP vs INDIPI {txt}", f"{note}; {which}")
 
@@ -276,7 +276,7 @@ def _c6(ms: Mapping, convergence: str) -> _Out:
     parts, txt = _tracking_parts(s2, s1)
     conv, ok_conv, conv_txt = _conv_part(s2, convergence)
     margin, which = _binding([*parts, conv])
-    ok = ok_conv and min(p[1] for p in parts) >= 0
+    ok = ok_conv and all(p[1] >= 0 for p in parts)
     note = "criterion: tracking within the claim-1 tolerance of sim1's ADP, and the weights converge"
     return _Out(_passed(ok), margin, f"sim2 vs sim1 {txt}; {conv_txt}", f"{note}; {CONV_NOTE}; {which}")
 

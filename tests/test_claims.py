@@ -113,6 +113,18 @@ def test_claim1_margin_is_the_axis_nearest_its_threshold():
     assert v.reproduced and v.margin == pytest.approx(0.3) and "mu RMS, deg" in v.note
 
 
+def test_an_unmeasured_rms_never_passes():
+    """RMS NaN (no finite error sample) on one axis: claims 1 and 6 fail, whatever the other axes say."""
+    for axis in ("alpha", "beta", "mu"):
+        w = world()
+        w["sim1_adp"][f"rms_{axis}_err_deg"] = float("nan")
+        v = verdict(1, w)
+        assert v.reproduced is False and v.margin != v.margin
+        w = world()
+        w["sim2_db17.8"][f"rms_{axis}_err_deg"] = float("nan")
+        assert verdict(6, w).reproduced is False
+
+
 # --- claim 2: cost ratio <= 0.5 -------------------------------------------------------------------------------
 
 
@@ -405,3 +417,11 @@ def test_format_claims_marks_vacuous_verdicts_and_margins():
     assert lines[3].startswith("[4] NOT REPRODUCED:") and lines[3].endswith("margin -10")
     assert lines[6].startswith("[7] REPRODUCED (vacuous):") and lines[6].endswith("margin +10")
     assert lines[4].endswith("margin -")
+
+
+def test_the_supplementary_keys_are_the_runs_icelab_paper_flies():
+    from icelab.claims import SUPPLEMENTARY
+    from icelab.paper import PAPER_JOBS
+    from icelab.paper import SUPPLEMENTARY as FLOWN
+
+    assert set(SUPPLEMENTARY) == set(FLOWN) and set(PAPER_JOBS) == set(RUNS)
