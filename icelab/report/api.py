@@ -17,6 +17,7 @@ from typing import Any
 import pandas as pd
 import yaml
 
+from icelab.claims import Verdict
 from icelab.report import paper
 from icelab.report.index import build_index
 from icelab.report.pages import render_comparison_page, render_run_page, render_sweep_page
@@ -164,7 +165,7 @@ def report(paths: Sequence[str | Path], out_dir: str | Path = "reports") -> list
 
 def report_paper(
     run_dirs: Mapping[str, str | Path],
-    claims: list[dict],
+    claims: Sequence[Verdict],
     out_dir: str | Path = "reports",
     study: Mapping[str, Any] | None = None,
 ) -> list[Path]:
