@@ -83,7 +83,9 @@ class ADPConfig:
 @dataclass
 class INDIPIConfig:
     K_rate_per_s: list[float] = field(default_factory=lambda: [10.0, 10.0, 10.0])  # p, q, r
-    allocator: str = "pinv"
+    allocator: str = "pinv"  # pinv | rpi | wls (icelab.control.allocation, docs/interpretation.md)
+    wls_gamma: float = 1e6  # wls: moment-error weight relative to mean(R)
+    wls_axis_weight: str = "control_power"  # wls W_v: control_power (1/||B_i||) | equal (1/mean ||B_i||)
     feedforward: bool = False  # add x2_c_dot (backward difference) to nu
 
 

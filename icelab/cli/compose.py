@@ -68,6 +68,7 @@ POSITIVE = (
     "controller.adp.v_per_s",
     "controller.adp.k_filter_per_s",
     "controller.adp.converge_band",
+    "controller.indipi.wls_gamma",
     "command.alpha_noise_sample_s",
 )
 LENGTHS = {
@@ -268,9 +269,13 @@ def validate(cfg: DictConfig | dict[str, Any]) -> None:
             raise ConfigError(f"{key} must be >= 0 (got {value})")
     if plain["sim"]["dt_s"] > plain["sim"]["duration_s"]:
         raise ConfigError(f"sim.dt_s ({plain['sim']['dt_s']}) is longer than sim.duration_s")
-    from icelab.control.allocation import ALLOCATORS
+    from icelab.control.allocation import ALLOCATORS, AXIS_WEIGHTS
 
-    choices = {**CHOICES, "controller.indipi.allocator": tuple(sorted(ALLOCATORS))}
+    choices = {
+        **CHOICES,
+        "controller.indipi.allocator": tuple(sorted(ALLOCATORS)),
+        "controller.indipi.wls_axis_weight": AXIS_WEIGHTS,
+    }
     for key, allowed in choices.items():
         value = _get(plain, key)
         if value not in allowed:

@@ -11,7 +11,7 @@ from icelab.cfgutil import coerce
 from icelab.config import ControllerConfig
 from icelab.control import critic as C
 from icelab.control.adp import ADPController, ADPParams
-from icelab.control.allocation import EffectorLimits, get_allocator
+from icelab.control.allocation import AllocationCost, EffectorLimits, make_allocator
 from icelab.control.indipi import INDIPIController, INDIPIParams
 from icelab.control.ndi import NDIParams
 
@@ -58,7 +58,7 @@ def make_controller(
             ndi=ndi,
             K_rate_per_s=np.asarray(c.K_rate_per_s, dtype=float),
             feedforward=bool(c.feedforward),
-            allocate=get_allocator(c.allocator),
+            allocate=make_allocator(c.allocator, _allocation_cost(ccfg, trim)),
             limits=limits,
             dt_s=float(dt_s),
             aero=plant.aero if indipi_uses_plant_model else ctrl_aero,
@@ -68,13 +68,31 @@ def make_controller(
     raise ValueError(f"controller.name must be one of {CONTROLLERS}, not {ccfg.name!r}")
 
 
-def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limits) -> ADPParams:
-    a = ccfg.adp
+def _allocation_cost(ccfg: ControllerConfig, trim: Any) -> AllocationCost:
+    """The ADP's R (per deg^2) and cost origin, and the WLS weights, for INDIPI's allocator."""
+    a, c = ccfg.adp, ccfg.indipi
+    unit = _cost_unit(a)
+    origin = _trim_delta(trim) if a.delta_origin == "trim" else np.zeros(schema.N_EFF)
+    return AllocationCost(
+        R_deg=np.full(schema.N_EFF, float(a.R) * unit**2),
+        delta_p_deg=origin,
+        gamma=float(c.wls_gamma),
+        axis_weight=str(c.wls_axis_weight),
+    )
+
+
+def _cost_unit(a) -> float:
+    """Units of delta in the ADP's cost per deg (1 for deg, pi/180 for rad); checks the origin choice too."""
     if a.delta_units not in ("deg", "rad"):
         raise ValueError(f"controller.adp.delta_units must be 'deg' or 'rad', not {a.delta_units!r}")
     if a.delta_origin not in ("trim", "zero"):
         raise ValueError(f"controller.adp.delta_origin must be 'trim' or 'zero', not {a.delta_origin!r}")
-    unit = 1.0 if a.delta_units == "deg" else DEG
+    return 1.0 if a.delta_units == "deg" else DEG
+
+
+def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim, dt_s, limits) -> ADPParams:
+    a = ccfg.adp
+    unit = _cost_unit(a)
     n = schema.N_EFF
     origin = _trim_delta(trim) if a.delta_origin == "trim" else np.zeros(n)
     basis = C.PAPER_BASIS

@@ -1,7 +1,8 @@
 """INDIPI baseline: incremental NDI on the body rates with pseudo-inverse allocation, same NDI outer loop.
 
 nu = K_rate (x2_c - x2) [+ x2_c_dot by backward difference if feedforward], rad/s^2;
-delta = delta_0 + B^+ (nu - x2_dot_measured), delta_0 = the measured actuator positions (deg),
+delta = delta_0 + B^+ (nu - x2_dot_measured), delta_0 = the measured actuator positions (deg) (`pinv`; `rpi`
+and `wls` allocate the same increment nu - x2_dot_measured with redistribution or weighted least squares),
 B = d(J^-1 M_a)/d delta (rad/s^2 per deg) from the model's moment Jacobian at delta_0 (sim1: the plant's own
 cubic model, `interpolation.indipi_uses_plant_model`). The result is clipped to the position limits and to the
 rate limits over one step around the previous command (icelab.control.allocation).
