@@ -20,6 +20,7 @@ import numpy as np
 
 from icelab import schema
 from icelab.aero.kernels import njit
+from icelab.control import allocation
 from icelab.fast.plant_nb import P_J, P_JI, aero_nb, qbar_nb
 
 NE, NR, NW = schema.N_EFF, schema.N_RIGID, 7
@@ -30,6 +31,7 @@ KINDS = {"adp": KIND_ADP, "proportional": KIND_PROPORTIONAL, "indipi": KIND_INDI
 _LAYOUT = (
     "K1:3 lam:1 R:11 Q:3 v:1 W0:7 dbar:11 unit:1 origin:11 kf:1 Kd:7 h:1 learn:1 bw:1 Kscale:1 lo:11 hi:11 "
     "Krate:3 ff:1 rate:11 dt:1"
+    " alloc:1 aR:11 ap:11 agam:1 awv:1"  # INDIPI's allocator: code, R per deg^2, cost origin, gamma, W_v mode
 ).split()
 _SIZES = [int(item.split(":")[1]) for item in _LAYOUT]
 _OFF = {item.split(":")[0]: sum(_SIZES[:i]) for i, item in enumerate(_LAYOUT)}
@@ -55,10 +57,17 @@ O_KRATE = _OFF["Krate"]
 O_FF = _OFF["ff"]
 O_RATE = _OFF["rate"]
 O_DT = _OFF["dt"]
+O_ALLOC = _OFF["alloc"]
+O_AR = _OFF["aR"]
+O_AP = _OFF["ap"]
+O_AGAM = _OFF["agam"]
+O_AWV = _OFF["awv"]
+ALLOC_PINV, ALLOC_RPI, ALLOC_WLS = 0, 1, 2
 
 S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K, S_LMIN = 0, 3, 52, 59, 66, 67, 78, 81, 88
 N_CS = 89
 RAD2DEG = 180.0 / np.pi
+WLS_MAX_ITER = allocation.WLS_MAX_ITER
 
 
 def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
@@ -69,8 +78,7 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
     put("K1", prm.ndi.K1_per_s)
     kind = KINDS[ctrl.name]
     if kind == KIND_INDIPI:
-        if prm.allocate.__name__ != "pinv_allocate":
-            raise NotImplementedError(f"the fast engine has only the pinv allocator, not {prm.allocate.__name__}")
+        _pack_allocator(prm.allocate, put)
         put("Krate", prm.K_rate_per_s)
         put("ff", float(prm.feedforward))
         put("lo", prm.limits.lo_deg)
@@ -98,6 +106,20 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
     if E.shape != (NW, 3):
         raise NotImplementedError(f"the fast engine needs a 7-term basis in e (3), not {E.shape}")
     return kind, cp, E
+
+
+def _pack_allocator(alloc, put) -> None:
+    """The allocator's code and frozen cost (icelab.control.allocation) into cp."""
+    if alloc is allocation.pinv_allocate:
+        put("alloc", ALLOC_PINV)
+        return
+    if not isinstance(alloc, (allocation.RPIAllocator, allocation.WLSAllocator)):
+        raise NotImplementedError(f"the fast engine has the pinv, rpi and wls allocators, not {alloc!r}")
+    put("alloc", ALLOC_RPI if isinstance(alloc, allocation.RPIAllocator) else ALLOC_WLS)
+    put("aR", alloc.cost.R_deg)
+    put("ap", alloc.cost.delta_p_deg)
+    put("agam", alloc.cost.gamma)
+    put("awv", float(allocation.AXIS_WEIGHTS.index(alloc.cost.axis_weight)))
 
 
 @njit(cache=True)
@@ -314,7 +336,7 @@ def running_cost_nb(e, delta_u, cp):
 
 @njit(cache=True)
 def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
-    """icelab.control.indipi.INDIPIController.step with pinv_allocate (icelab.control.allocation).
+    """icelab.control.indipi.INDIPIController.step with the allocator coded in cp (icelab.control.allocation).
 
     have: C, Jc hold the model at x already (sim1: INDIPI uses the plant's model, evaluated for the plant)."""
     nu = np.empty(3)
@@ -327,14 +349,150 @@ def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
     g2, B = np.empty(3), np.empty((3, NE))
     moment_model_nb(x, prm, ak, C, Jc, g2, B, have)
     pos = x[NR : NR + NE]
-    Bp = np.linalg.pinv(B, rcond=1e-10)
-    d0, d1, d2 = nu[0] - xdot[6], nu[1] - xdot[7], nu[2] - xdot[8]
+    d_nu = np.empty(3)
+    for i in range(3):
+        d_nu[i] = nu[i] - xdot[6 + i]
     dt = cp[O_DT]
+    lo, hi = np.empty(NE), np.empty(NE)
     for j in range(NE):
         prev = cs[S_PREV + j] if started else pos[j]
-        lo = max(cp[O_LO + j], prev - cp[O_RATE + j] * dt)
-        hi = max(min(cp[O_HI + j], prev + cp[O_RATE + j] * dt), lo)
-        u[j] = min(max(pos[j] + (Bp[j, 0] * d0 + Bp[j, 1] * d1 + Bp[j, 2] * d2), lo), hi)
-        cs[S_PREV + j] = u[j]
+        lo[j] = max(cp[O_LO + j], prev - cp[O_RATE + j] * dt)
+        hi[j] = max(min(cp[O_HI + j], prev + cp[O_RATE + j] * dt), lo[j])
+    code = cp[O_ALLOC]
+    if code == ALLOC_RPI:
+        rpi_nb(B, d_nu, pos, lo, hi, cp[O_AR : O_AR + NE], u)
+    elif code == ALLOC_WLS:
+        wls_nb(B, d_nu, pos, lo, hi, cp, u)
+    else:
+        Bp = np.linalg.pinv(B, rcond=1e-10)
+        for j in range(NE):
+            u[j] = min(max(pos[j] + (Bp[j, 0] * d_nu[0] + Bp[j, 1] * d_nu[1] + Bp[j, 2] * d_nu[2]), lo[j]), hi[j])
+    cs[S_PREV : S_PREV + NE] = u
     cs[S_PREVC : S_PREVC + 3] = x2c
     cs[S_STARTED] = 1.0
+
+
+@njit(cache=True)
+def rpi_nb(B, d_nu, pos, lo, hi, R, u):
+    """icelab.control.allocation.rpi_allocate into u."""
+    m = B.shape[1]
+    s = 1.0 / np.sqrt(R)
+    u[:] = pos
+    fixed = np.zeros(m, dtype=np.bool_)
+    for _ in range(m):
+        free = np.flatnonzero(~fixed)
+        if free.size == 0:
+            break
+        r = d_nu.copy()
+        for j in range(m):
+            if fixed[j]:
+                for i in range(3):
+                    r[i] -= B[i, j] * (u[j] - pos[j])
+        M = np.empty((3, free.size))
+        for k in range(free.size):
+            for i in range(3):
+                M[i, k] = B[i, free[k]] * s[free[k]]
+        P = np.linalg.pinv(M, rcond=1e-10)
+        out = False
+        for k in range(free.size):
+            j = free[k]
+            c = pos[j] + s[j] * (P[k, 0] * r[0] + P[k, 1] * r[1] + P[k, 2] * r[2])
+            if c < lo[j] or c > hi[j]:
+                fixed[j] = True
+                out = True
+            u[j] = min(max(c, lo[j]), hi[j])
+        if not out:
+            break
+
+
+@njit(cache=True)
+def wls_nb(B, d_nu, pos, lo, hi, cp, u):
+    """icelab.control.allocation.wls_allocate into u: the stacked problem of wls_problem, then active_set_nb."""
+    m = B.shape[1]
+    R, dp = cp[O_AR : O_AR + m], cp[O_AP : O_AP + m]
+    norms = np.empty(3)
+    for i in range(3):
+        acc = 0.0
+        for j in range(m):
+            acc += B[i, j] * B[i, j]
+        norms[i] = math.sqrt(acc)
+    floor = max(1e-12 * norms.max(), 2.2250738585072014e-308)
+    w = 1.0 / np.maximum(norms, floor) if cp[O_AWV] == 0.0 else np.full(3, 1.0 / max(norms.mean(), floor))
+    g = math.sqrt(cp[O_AGAM] * R.mean()) * w
+    A = np.zeros((3 + m, m))
+    b = np.empty(3 + m)
+    for i in range(3):
+        acc = d_nu[i]
+        for j in range(m):
+            A[i, j] = g[i] * B[i, j]
+            acc += B[i, j] * pos[j]
+        b[i] = g[i] * acc
+    for j in range(m):
+        r = math.sqrt(R[j])
+        A[3 + j, j] = r
+        b[3 + j] = r * dp[j]
+    active_set_nb(A, b, lo, hi, pos, u)
+
+
+@njit(cache=True)
+def atv_nb(A, v):
+    """A^T v."""
+    out = np.zeros(A.shape[1])
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            out[j] += A[i, j] * v[i]
+    return out
+
+
+@njit(cache=True)
+def active_set_nb(A, b, lo, hi, u0, u):
+    """icelab.control.allocation.active_set_lsq into u."""
+    n, m = A.shape
+    for j in range(m):
+        u[j] = min(max(u0[j], lo[j]), hi[j])
+    ws = np.zeros(m, dtype=np.int64)
+    for j in range(m):
+        ws[j] = -1 if u[j] <= lo[j] else (1 if u[j] >= hi[j] else 0)
+    Aa = np.abs(A)
+    tol = 1e-13 * np.max(atv_nb(Aa, np.abs(b) + Aa @ np.maximum(np.abs(lo), np.abs(hi))))
+    p = np.empty(m)
+    for _ in range(WLS_MAX_ITER):
+        d = b - A @ u
+        free = np.flatnonzero(ws == 0)
+        p[:] = 0.0
+        if free.size:
+            Af = np.empty((n, free.size))
+            for k in range(free.size):
+                Af[:, k] = A[:, free[k]]
+            pf = np.linalg.lstsq(Af, d)[0]
+            for k in range(free.size):
+                p[free[k]] = pf[k]
+        feasible = True
+        for k in range(free.size):
+            j = free[k]
+            if not (lo[j] <= u[j] + p[j] <= hi[j]):
+                feasible = False
+        if feasible:
+            for j in range(m):
+                u[j] += p[j]
+            lam = ws * atv_nb(A, b - A @ u)
+            i = np.argmin(lam)
+            if lam[i] >= -tol:
+                return
+            ws[i] = 0
+            continue
+        dist = np.ones(m)
+        for k in range(free.size):
+            j = free[k]
+            if p[j] < 0.0:
+                dist[j] = (lo[j] - u[j]) / p[j]
+            elif p[j] > 0.0:
+                dist[j] = (hi[j] - u[j]) / p[j]
+        i = np.argmin(dist)
+        a = dist[i]
+        for j in range(m):
+            u[j] += a * p[j]
+        u[i] = lo[i] if p[i] < 0.0 else hi[i]
+        ws[i] = -1 if p[i] < 0.0 else 1
+    for j in range(m):
+        u[j] = min(max(u[j], lo[j]), hi[j])
