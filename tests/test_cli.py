@@ -86,6 +86,7 @@ def test_a_diverged_single_run_exits_1(cli, fake_sim):
     [
         ["run", "sim9"],
         ["run", "sim1", "controller=pid"],
+        ["run", "sim1", "controller=indipi", "controller.indipi.allocator=lp"],
         ["run", "sim1", "controller.adp.delta_barr=1"],
         ["run", "sim1", "delta_bar=abc"],
         ["run", "sim1", "delta_bar=-1"],

@@ -73,6 +73,9 @@ def test_every_group_option_composes():
         (["delta_bar=[1"], "[1"),
         (["aircraft.aero_db=/nonexistent/tables.npz"], "/nonexistent/tables.npz"),
         (["controller.name=pid"], "controller.name"),
+        (["controller=indipi", "controller.indipi.allocator=lp"], "controller.indipi.allocator"),
+        (["controller.indipi.wls_axis_weight=max"], "controller.indipi.wls_axis_weight"),
+        (["controller.indipi.wls_gamma=0"], "controller.indipi.wls_gamma"),
     ],
 )
 def test_bad_input_is_one_line_naming_the_key(overrides, needle):

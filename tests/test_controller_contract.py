@@ -11,7 +11,7 @@ import pytest
 
 from icelab import schema
 from icelab.config import Config
-from icelab.control.allocation import EffectorLimits
+from icelab.control.allocation import EffectorLimits, pinv_allocate
 from icelab.control.base import Measurement, Reference
 from icelab.control.factory import make_controller
 from icelab.sim.plant import plant_derivative
@@ -24,6 +24,8 @@ VARIANTS = {
     "proportional": {"name": "proportional"},
     "indipi": {"name": "indipi"},
     "indipi_ff": {"name": "indipi", "indipi": {"feedforward": True}},
+    "indipi_rpi": {"name": "indipi", "indipi": {"allocator": "rpi"}},
+    "indipi_wls": {"name": "indipi", "indipi": {"allocator": "wls"}},
 }
 DT = 0.01
 
@@ -142,6 +144,24 @@ def test_indipi_model_choice(setup):
     off = {"controller": {"name": "indipi"}, "interpolation": {"indipi_uses_plant_model": False}}
     assert make_controller(off, plant, ctrl_aero, tp, DT).prm.aero is ctrl_aero
     assert make_controller({"name": "indipi"}, plant, ctrl_aero, tp.delta, DT).prm.aero is ctrl_aero
+
+
+@pytest.mark.parametrize("units, origin", [("deg", "trim"), ("rad", "zero")])
+def test_indipi_allocator_knows_the_adps_cost(setup, units, origin):
+    """wls / rpi get R per deg^2 (R * unit^2) and the ADP's cost origin, and the WLS settings, from the config;
+    pinv is the bare function."""
+    cfg, plant, ctrl_aero, tp = setup
+    adp = {"R": 3.0, "delta_units": units, "delta_origin": origin}
+    for name in ("rpi", "wls"):
+        ind = {"allocator": name, "wls_gamma": 1e4, "wls_axis_weight": "equal"}
+        ctrl = make_controller({"name": "indipi", "adp": adp, "indipi": ind}, plant, ctrl_aero, tp.delta, DT)
+        cost = ctrl.prm.allocate.cost
+        unit = 1.0 if units == "deg" else np.pi / 180
+        np.testing.assert_array_equal(cost.R_deg, np.full(schema.N_EFF, 3.0 * unit**2))
+        np.testing.assert_array_equal(cost.delta_p_deg, tp.delta if origin == "trim" else np.zeros(schema.N_EFF))
+        assert (cost.gamma, cost.axis_weight) == (1e4, "equal")
+    ctrl = make_controller({"name": "indipi"}, plant, ctrl_aero, tp.delta, DT)
+    assert ctrl.prm.allocate is pinv_allocate
 
 
 def test_unknown_controller_fails(setup):

@@ -13,15 +13,18 @@ forced divergence, 0.18 s): it is rounding noise in both engines. It is compared
 2.5 s runs (measured agreement 2e-10) and only for finiteness on the forced divergence.
 """
 
+import logging
+
 import numpy as np
 import pytest
 from cfg_helpers import make_cfg
 
 from icelab import schema
 from icelab.config import Config
+from icelab.fast.control_nb import ALLOC_RPI, ALLOC_WLS, O_ALLOC, pack_controller
 from icelab.fast.loop_nb import disturbance_table
 from icelab.scenario.disturbance import disturbance_rps2
-from icelab.sim.loop import simulate
+from icelab.sim.loop import setup_run, simulate
 
 CONTROLLERS = ("adp", "indipi", "proportional")
 RTOL = 1e-9
@@ -95,6 +98,32 @@ def test_fast_engine_matches_reference_on_other_options(over):
     _assert_same(fast, ref)
     if over.get("controller.adp.learn") is False:
         assert np.all(fast["W1"] == fast["W1"][0])
+
+
+@pytest.mark.parametrize(
+    "over",
+    [
+        {"controller.indipi.allocator": "rpi"},
+        {"controller.indipi.allocator": "wls"},
+        {
+            "controller.indipi.allocator": "wls",
+            "controller.indipi.wls_axis_weight": "equal",
+            "controller.indipi.wls_gamma": 1e3,
+            "controller.adp.delta_origin": "zero",
+            "controller.adp.delta_units": "rad",
+        },
+    ],
+    ids=["rpi", "wls", "wls-equal-axes-absolute-rad"],
+)
+def test_fast_engine_matches_reference_with_other_allocators(over, caplog):
+    """The kernel's rpi / wls (icelab.fast.control_nb) fly, not a fallback to the reference engine."""
+    cfg = _cfg("indipi", "fast", **{"disturbance.kind": "sinusoidal", **over})
+    code = pack_controller(setup_run(cfg).ctrl)[1][O_ALLOC]
+    assert code == {"rpi": ALLOC_RPI, "wls": ALLOC_WLS}[over["controller.indipi.allocator"]]
+    with caplog.at_level(logging.WARNING):
+        fast, ref = _pair("indipi", **{"disturbance.kind": "sinusoidal", **over})
+    assert "using the reference engine" not in caplog.text
+    _assert_same(fast, ref)
 
 
 @pytest.mark.parametrize("controller", CONTROLLERS)
