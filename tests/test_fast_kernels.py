@@ -79,3 +79,15 @@ def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path, monkeypat
     (tmp_path / cache.STAMP).write_text("an older digest\n")
     assert cache.ensure_fresh() and not any(f.exists() for f in files) and other.exists()
     assert (tmp_path / cache.STAMP).read_text().strip() == cache.sources_digest()
+
+
+def test_every_compiled_module_is_in_the_cache_check():
+    """A kernel module missing from icelab.fast.cache would keep stale compiled code after an edit."""
+    from pathlib import Path
+
+    from icelab.fast import cache
+
+    fast = Path(cache.__file__).parent
+    compiled = sorted(f.stem for f in fast.glob("*.py") if "@njit" in f.read_text())
+    assert compiled and set(compiled) <= set(cache.MODULES)
+    assert all(f"fast/{m}.py" in cache.SOURCES for m in compiled)

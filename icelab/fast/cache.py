@@ -18,13 +18,16 @@ SOURCES = (
     "aircraft/atmosphere.py",
     "aircraft/params.py",
     "aero/kernels.py",
+    "control/allocation.py",
     "fast/aero_values.py",
+    "fast/allocation_nb.py",
     "fast/plant_nb.py",
     "fast/control_nb.py",
     "fast/loop_nb.py",
     "fast/timing.py",
 )
-MODULES = ("aero_values", "plant_nb", "control_nb", "loop_nb", "timing")  # icelab/fast/<module>.py caches
+# icelab/fast/<module>.py caches
+MODULES = ("aero_values", "allocation_nb", "plant_nb", "control_nb", "loop_nb", "timing")
 STAMP = "sources.sha256"
 
 

@@ -1,5 +1,5 @@
 """Compiled controllers on flat arrays: the NDI outer loop, the ADP / proportional rate loop with the critic
-update, and INDIPI with the pseudo-inverse allocator.
+update, and INDIPI with the pseudo-inverse allocator (rpi and wls: icelab.fast.allocation_nb).
 
 The readable definitions are icelab.control.{ndi, adp, critic, indipi, allocation}; these kernels do the same
 arithmetic (closed forms replace a few 3x3 inverses and solves, so results agree to rounding, not bitwise).
@@ -21,6 +21,7 @@ import numpy as np
 from icelab import schema
 from icelab.aero.kernels import njit
 from icelab.control import allocation
+from icelab.fast.allocation_nb import rpi_nb, wls_nb
 from icelab.fast.plant_nb import P_J, P_JI, aero_nb, qbar_nb
 
 NE, NR, NW = schema.N_EFF, schema.N_RIGID, 7
@@ -67,7 +68,6 @@ ALLOC_PINV, ALLOC_RPI, ALLOC_WLS = 0, 1, 2
 S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K, S_LMIN = 0, 3, 52, 59, 66, 67, 78, 81, 88
 N_CS = 89
 RAD2DEG = 180.0 / np.pi
-WLS_MAX_ITER = allocation.WLS_MAX_ITER
 
 
 def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
@@ -362,7 +362,7 @@ def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
     if code == ALLOC_RPI:
         rpi_nb(B, d_nu, pos, lo, hi, cp[O_AR : O_AR + NE], u)
     elif code == ALLOC_WLS:
-        wls_nb(B, d_nu, pos, lo, hi, cp, u)
+        wls_nb(B, d_nu, pos, lo, hi, cp[O_AR : O_AR + NE], cp[O_AP : O_AP + NE], cp[O_AGAM], cp[O_AWV], u)
     else:
         Bp = np.linalg.pinv(B, rcond=1e-10)
         for j in range(NE):
@@ -370,129 +370,3 @@ def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
     cs[S_PREV : S_PREV + NE] = u
     cs[S_PREVC : S_PREVC + 3] = x2c
     cs[S_STARTED] = 1.0
-
-
-@njit(cache=True)
-def rpi_nb(B, d_nu, pos, lo, hi, R, u):
-    """icelab.control.allocation.rpi_allocate into u."""
-    m = B.shape[1]
-    s = 1.0 / np.sqrt(R)
-    u[:] = pos
-    fixed = np.zeros(m, dtype=np.bool_)
-    for _ in range(m):
-        free = np.flatnonzero(~fixed)
-        if free.size == 0:
-            break
-        r = d_nu.copy()
-        for j in range(m):
-            if fixed[j]:
-                for i in range(3):
-                    r[i] -= B[i, j] * (u[j] - pos[j])
-        M = np.empty((3, free.size))
-        for k in range(free.size):
-            for i in range(3):
-                M[i, k] = B[i, free[k]] * s[free[k]]
-        P = np.linalg.pinv(M, rcond=1e-10)
-        out = False
-        for k in range(free.size):
-            j = free[k]
-            c = pos[j] + s[j] * (P[k, 0] * r[0] + P[k, 1] * r[1] + P[k, 2] * r[2])
-            if c < lo[j] or c > hi[j]:
-                fixed[j] = True
-                out = True
-            u[j] = min(max(c, lo[j]), hi[j])
-        if not out:
-            break
-
-
-@njit(cache=True)
-def wls_nb(B, d_nu, pos, lo, hi, cp, u):
-    """icelab.control.allocation.wls_allocate into u: the stacked problem of wls_problem, then active_set_nb."""
-    m = B.shape[1]
-    R, dp = cp[O_AR : O_AR + m], cp[O_AP : O_AP + m]
-    norms = np.empty(3)
-    for i in range(3):
-        acc = 0.0
-        for j in range(m):
-            acc += B[i, j] * B[i, j]
-        norms[i] = math.sqrt(acc)
-    floor = max(1e-12 * norms.max(), 2.2250738585072014e-308)
-    w = 1.0 / np.maximum(norms, floor) if cp[O_AWV] == 0.0 else np.full(3, 1.0 / max(norms.mean(), floor))
-    g = math.sqrt(cp[O_AGAM] * R.mean()) * w
-    A = np.zeros((3 + m, m))
-    b = np.empty(3 + m)
-    for i in range(3):
-        acc = d_nu[i]
-        for j in range(m):
-            A[i, j] = g[i] * B[i, j]
-            acc += B[i, j] * pos[j]
-        b[i] = g[i] * acc
-    for j in range(m):
-        r = math.sqrt(R[j])
-        A[3 + j, j] = r
-        b[3 + j] = r * dp[j]
-    active_set_nb(A, b, lo, hi, pos, u)
-
-
-@njit(cache=True)
-def atv_nb(A, v):
-    """A^T v."""
-    out = np.zeros(A.shape[1])
-    for i in range(A.shape[0]):
-        for j in range(A.shape[1]):
-            out[j] += A[i, j] * v[i]
-    return out
-
-
-@njit(cache=True)
-def active_set_nb(A, b, lo, hi, u0, u):
-    """icelab.control.allocation.active_set_lsq into u."""
-    n, m = A.shape
-    for j in range(m):
-        u[j] = min(max(u0[j], lo[j]), hi[j])
-    ws = np.zeros(m, dtype=np.int64)
-    for j in range(m):
-        ws[j] = -1 if u[j] <= lo[j] else (1 if u[j] >= hi[j] else 0)
-    Aa = np.abs(A)
-    tol = 1e-13 * np.max(atv_nb(Aa, np.abs(b) + Aa @ np.maximum(np.abs(lo), np.abs(hi))))
-    p = np.empty(m)
-    for _ in range(WLS_MAX_ITER):
-        d = b - A @ u
-        free = np.flatnonzero(ws == 0)
-        p[:] = 0.0
-        if free.size:
-            Af = np.empty((n, free.size))
-            for k in range(free.size):
-                Af[:, k] = A[:, free[k]]
-            pf = np.linalg.lstsq(Af, d)[0]
-            for k in range(free.size):
-                p[free[k]] = pf[k]
-        feasible = True
-        for k in range(free.size):
-            j = free[k]
-            if not (lo[j] <= u[j] + p[j] <= hi[j]):
-                feasible = False
-        if feasible:
-            for j in range(m):
-                u[j] += p[j]
-            lam = ws * atv_nb(A, b - A @ u)
-            i = np.argmin(lam)
-            if lam[i] >= -tol:
-                return
-            ws[i] = 0
-            continue
-        dist = np.ones(m)
-        for k in range(free.size):
-            j = free[k]
-            if p[j] < 0.0:
-                dist[j] = (lo[j] - u[j]) / p[j]
-            elif p[j] > 0.0:
-                dist[j] = (hi[j] - u[j]) / p[j]
-        i = np.argmin(dist)
-        a = dist[i]
-        for j in range(m):
-            u[j] += a * p[j]
-        u[i] = lo[i] if p[i] < 0.0 else hi[i]
-        ws[i] = -1 if p[i] < 0.0 else 1
-    for j in range(m):
-        u[j] = min(max(u[j], lo[j]), hi[j])
