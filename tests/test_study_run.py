@@ -56,7 +56,7 @@ def test_study_writes_its_tables_and_resumes_from_the_store(small_study):
     data = json.loads((root / "reports" / "study" / "study.json").read_text())
     for name in ("matrix.csv", "seeds.csv", "frontier.csv"):
         assert (root / "reports" / "study" / name).stat().st_size > 0
-    assert data["n_runs"] == first.data["n_runs"] and data["n_reused"] == 0
+    assert data["n_runs"] == first.data["n_runs"] and first.data["n_reused"] == 0
     assert again.data["n_reused"] == again.data["n_runs"]  # everything comes back from the store
     assert again.data["matrix"] == first.data["matrix"]
     # 2 seeds x (6 default + 2 INDIPI gains) + the frontier (5 families x 7 gains, some shared with the cells)
