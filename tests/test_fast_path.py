@@ -15,21 +15,25 @@ the constant regressor puts lambda_max(P) near 1, so lambda_min_P (6e-6 apart) i
 metric lambda_min_P_norm_final (of the normalised P, rebuilt from the recorded columns) is.
 """
 
+import logging
+
 import numpy as np
 import pytest
 from cfg_helpers import make_cfg
 
 from icelab import schema
 from icelab.config import Config
+from icelab.fast.control_nb import ALLOC_RPI, ALLOC_WLS, O_ALLOC, pack_controller
 from icelab.fast.loop_nb import disturbance_table
 from icelab.scenario.disturbance import disturbance_rps2
-from icelab.sim.loop import simulate
+from icelab.sim.loop import setup_run, simulate
 
 CONTROLLERS = ("adp", "indipi", "proportional")
 RTOL = 1e-9
 LAMBDA_RTOL = 1e-6
 LAMBDA_COLUMNS = ("lambda_min_P",)
 DURATION_S = 2.5
+PRINTED_W0 = {"controller.adp.W0_bandwidth_rps": 0.0, "controller.adp.K_scaling": "none"}
 
 
 def _cfg(controller, engine, **over) -> Config:
@@ -96,6 +100,9 @@ def test_fast_engine_matches_reference(controller, disturbance):
         {"controller.adp.K_scaling": "none", "controller.adp.K": 5.0},
         {"controller.adp.bias_neuron": True},
         {"controller.adp.bias_neuron": True, "controller.adp.K_scaling": "per_weight"},
+        # printed W0 (coefficient_per_rad is left out: its 6000 rad/s loop amplifies rounding past 1e-9 before it
+        # diverges at 0.5 s; its first-step weights are checked on both engines in tests/test_w0_convention.py)
+        *({**PRINTED_W0, "controller.adp.W0_convention": c} for c in ("dimensional_per_deg", "coefficient_per_deg")),
     ],
     ids=[
         "adp-learn-off",
@@ -108,6 +115,8 @@ def test_fast_engine_matches_reference(controller, disturbance):
         "K-none",
         "bias-neuron",
         "bias-neuron-per-weight",
+        "printed-W0-dimensional",
+        "printed-W0-coefficient-per-deg",
     ],
 )
 def test_fast_engine_matches_reference_on_other_options(over):
@@ -123,6 +132,32 @@ def test_fast_engine_matches_reference_on_other_options(over):
         np.testing.assert_allclose(fast.metrics[key], ref.metrics[key], rtol=1e-6)
     if over.get("controller.adp.learn") is False:
         assert np.all(fast["W1"] == fast["W1"][0])
+
+
+@pytest.mark.parametrize(
+    "over",
+    [
+        {"controller.indipi.allocator": "rpi"},
+        {"controller.indipi.allocator": "wls"},
+        {
+            "controller.indipi.allocator": "wls",
+            "controller.indipi.wls_axis_weight": "equal",
+            "controller.indipi.wls_gamma": 1e3,
+            "controller.adp.delta_origin": "zero",
+            "controller.adp.delta_units": "rad",
+        },
+    ],
+    ids=["rpi", "wls", "wls-equal-axes-absolute-rad"],
+)
+def test_fast_engine_matches_reference_with_other_allocators(over, caplog):
+    """The kernel's rpi / wls (icelab.fast.control_nb) fly, not a fallback to the reference engine."""
+    cfg = _cfg("indipi", "fast", **{"disturbance.kind": "sinusoidal", **over})
+    code = pack_controller(setup_run(cfg).ctrl)[1][O_ALLOC]
+    assert code == {"rpi": ALLOC_RPI, "wls": ALLOC_WLS}[over["controller.indipi.allocator"]]
+    with caplog.at_level(logging.WARNING):
+        fast, ref = _pair("indipi", **{"disturbance.kind": "sinusoidal", **over})
+    assert "using the reference engine" not in caplog.text
+    _assert_same(fast, ref)
 
 
 @pytest.mark.parametrize("controller", CONTROLLERS)

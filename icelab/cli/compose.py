@@ -44,6 +44,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "controller.adp.delta_origin": ("trim", "zero"),
     "controller.adp.K_scaling": ("roll", "per_weight", "none"),
     "controller.adp.regressor_input": ("policy", "applied", "position"),
+    "controller.adp.W0_convention": ("dimensional_per_deg", "coefficient_per_rad", "coefficient_per_deg"),
     "aircraft.thrust_mode": ("hold", "autothrottle"),
     "initial.mode": ("trim", "explicit"),
     "sim.engine": ("fast", "reference"),
@@ -70,6 +71,7 @@ POSITIVE = (
     "controller.adp.v_per_s",
     "controller.adp.k_filter_per_s",
     "controller.adp.converge_band",
+    "controller.indipi.wls_gamma",
     "command.alpha_noise_sample_s",
 )
 LENGTHS = {
@@ -270,9 +272,13 @@ def validate(cfg: DictConfig | dict[str, Any]) -> None:
             raise ConfigError(f"{key} must be >= 0 (got {value})")
     if plain["sim"]["dt_s"] > plain["sim"]["duration_s"]:
         raise ConfigError(f"sim.dt_s ({plain['sim']['dt_s']}) is longer than sim.duration_s")
-    from icelab.control.allocation import ALLOCATORS
+    from icelab.control.allocation import ALLOCATORS, AXIS_WEIGHTS
 
-    choices = {**CHOICES, "controller.indipi.allocator": tuple(sorted(ALLOCATORS))}
+    choices = {
+        **CHOICES,
+        "controller.indipi.allocator": tuple(sorted(ALLOCATORS)),
+        "controller.indipi.wls_axis_weight": AXIS_WEIGHTS,
+    }
     for key, allowed in choices.items():
         value = _get(plain, key)
         if value not in allowed:
@@ -329,3 +335,44 @@ def compose_sweep(experiment: str | None, overrides: Sequence[str]) -> list[tupl
             except ConfigError as exc:
                 raise ConfigError(f"{' '.join(job)}: {exc}") from None
     return out
+
+
+class Composer:
+    """Compose many configs quickly: Hydra once per (experiment, group choices), value overrides applied after.
+
+    A plain ``key=value`` override is parsed by Hydra's own override parser and set with OmegaConf on a copy of
+    the composed base, which is what Hydra does after the defaults list, so the result (and its config hash)
+    equals compose_config's (tests/test_compose_cache.py). Anything else (``+key``, ``~key``, a sweep) goes
+    through compose_config. Use inside ``hydra_context()``. Returns validated plain dicts.
+    """
+
+    def __init__(self) -> None:
+        from hydra.core.override_parser.overrides_parser import OverridesParser
+
+        self._parser = OverridesParser.create()
+        self._bases: dict[tuple[str | None, tuple[str, ...]], DictConfig] = {}
+
+    def __call__(self, experiment: str | None, overrides: Sequence[str] = ()) -> dict[str, Any]:
+        import copy
+
+        from hydra.errors import HydraException
+
+        try:
+            parsed = self._parser.parse_overrides(expand_aliases(overrides))
+        except HydraException as exc:
+            raise ConfigError(f"cannot parse the overrides: {_one_line(exc)}") from None
+        if any(o.is_sweep_override() or o.type.name != "CHANGE" or o.package is not None for o in parsed):
+            return to_plain(compose_config(experiment, overrides))
+        groups = tuple(o.input_line for o in parsed if "." not in o.key_or_group)
+        values = [o for o in parsed if "." in o.key_or_group]
+        key = (experiment, groups)
+        if key not in self._bases:
+            self._bases[key] = compose_config(experiment, list(groups))
+        cfg = copy.deepcopy(self._bases[key])
+        try:
+            for o in values:
+                OmegaConf.update(cfg, o.key_or_group, o.value(), merge=True)
+        except Exception:  # an unknown key or a bad type: compose_config raises Hydra's message, translated
+            return to_plain(compose_config(experiment, overrides))
+        validate(cfg)
+        return to_plain(cfg)

@@ -1,5 +1,5 @@
 """Compiled controllers on flat arrays: the NDI outer loop, the ADP / proportional rate loop with the critic
-update, and INDIPI with the pseudo-inverse allocator.
+update, and INDIPI with the pseudo-inverse allocator (rpi and wls: icelab.fast.allocation_nb).
 
 The readable definitions are icelab.control.{ndi, adp, critic, indipi, allocation}; these kernels do the same
 arithmetic (closed forms replace a few 3x3 inverses and solves, so results agree to rounding, not bitwise).
@@ -23,6 +23,8 @@ import numpy as np
 
 from icelab import schema
 from icelab.aero.kernels import njit
+from icelab.control import allocation
+from icelab.fast.allocation_nb import rpi_nb, wls_nb
 from icelab.fast.plant_nb import P_J, P_JI, aero_nb, qbar_nb
 
 NE, NR, NW = schema.N_EFF, schema.N_RIGID, 8  # NW: room for the weights (7, or 8 with the bias neuron)
@@ -32,7 +34,8 @@ KINDS = {"adp": KIND_ADP, "proportional": KIND_PROPORTIONAL, "indipi": KIND_INDI
 # The parameter vector cp as name:size in order; ADP / proportional read K1 .. hi, INDIPI K1 and lo .. dt.
 _LAYOUT = (
     "K1:3 lam:1 R:11 Q:3 v:1 W0:8 dbar:11 unit:1 origin:11 kf:1 Kd:8 h:1 learn:1 bw:1 Kscale:1 regin:1 lo:11 hi:11 "
-    "Krate:3 ff:1 rate:11 dt:1"
+    "Krate:3 ff:1 rate:11 dt:1 w0conv:1"
+    " alloc:1 aR:11 ap:11 agam:1 awv:1"  # INDIPI's allocator: code, R per deg^2, cost origin, gamma, W_v mode
 ).split()
 _SIZES = [int(item.split(":")[1]) for item in _LAYOUT]
 _OFF = {item.split(":")[0]: sum(_SIZES[:i]) for i, item in enumerate(_LAYOUT)}
@@ -53,12 +56,19 @@ O_LEARN = _OFF["learn"]
 O_BW = _OFF["bw"]
 O_KSCALE = _OFF["Kscale"]
 O_REGIN = _OFF["regin"]
+O_W0CONV = _OFF["w0conv"]
 O_LO = _OFF["lo"]
 O_HI = _OFF["hi"]
 O_KRATE = _OFF["Krate"]
 O_FF = _OFF["ff"]
 O_RATE = _OFF["rate"]
 O_DT = _OFF["dt"]
+O_ALLOC = _OFF["alloc"]
+O_AR = _OFF["aR"]
+O_AP = _OFF["ap"]
+O_AGAM = _OFF["agam"]
+O_AWV = _OFF["awv"]
+ALLOC_PINV, ALLOC_RPI, ALLOC_WLS = 0, 1, 2
 
 S_X2D, S_P, S_Q, S_W, S_STARTED, S_PREV, S_PREVC, S_K, S_LMIN = 0, 3, 67, 75, 83, 84, 95, 98, 106
 N_CS = 107
@@ -66,6 +76,7 @@ CR_LMIN, CR_W8, CR_E, CR_EDM, CR_LAM = 7, 8, 9, 12, 15
 N_CR = 16
 K_SCALING_CODES = {"none": 0.0, "roll": 1.0, "per_weight": 2.0}
 REGRESSOR_INPUT_CODES = {"policy": 0.0, "applied": 1.0, "position": 2.0}
+W0_CONVENTION_CODES = {"dimensional_per_deg": 0.0, "coefficient_per_rad": 1.0, "coefficient_per_deg": 2.0}
 RAD2DEG = 180.0 / np.pi
 
 
@@ -77,8 +88,7 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
     put("K1", prm.ndi.K1_per_s)
     kind = KINDS[ctrl.name]
     if kind == KIND_INDIPI:
-        if prm.allocate.__name__ != "pinv_allocate":
-            raise NotImplementedError(f"the fast engine has only the pinv allocator, not {prm.allocate.__name__}")
+        _pack_allocator(prm.allocate, put)
         put("Krate", prm.K_rate_per_s)
         put("ff", float(prm.feedforward))
         put("lo", prm.limits.lo_deg)
@@ -101,12 +111,27 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
     put("bw", float(getattr(prm, "W0_bandwidth_rps", 0.0)))
     put("Kscale", K_SCALING_CODES[prm.K_scaling])
     put("regin", REGRESSOR_INPUT_CODES[prm.regressor_input])
+    put("w0conv", W0_CONVENTION_CODES[prm.W0_convention])
     put("lo", prm.lo_deg)
     put("hi", prm.hi_deg)
     E = np.ascontiguousarray(prm.basis.exponents, dtype=np.int64)
     if E.shape[1] != 3 or not 1 <= E.shape[0] <= NW:
         raise NotImplementedError(f"the fast engine needs a basis of at most {NW} terms in e (3), not {E.shape}")
     return kind, cp, E
+
+
+def _pack_allocator(alloc, put) -> None:
+    """The allocator's code and frozen cost (icelab.control.allocation) into cp."""
+    if alloc is allocation.pinv_allocate:
+        put("alloc", ALLOC_PINV)
+        return
+    if not isinstance(alloc, (allocation.RPIAllocator, allocation.WLSAllocator)):
+        raise NotImplementedError(f"the fast engine has the pinv, rpi and wls allocators, not {alloc!r}")
+    put("alloc", ALLOC_RPI if isinstance(alloc, allocation.RPIAllocator) else ALLOC_WLS)
+    put("aR", alloc.cost.R_deg)
+    put("ap", alloc.cost.delta_p_deg)
+    put("agam", alloc.cost.gamma)
+    put("awv", float(allocation.AXIS_WEIGHTS.index(alloc.cost.axis_weight)))
 
 
 @njit(cache=True)
@@ -246,8 +271,9 @@ def gain_scale_nb(mode, W, cp, E, out):
 
 
 @njit(cache=True)
-def adp_first_step_nb(cs, x, G_u, cp, E):
-    """First step: W0[0:3] by the bandwidth rule (if bw > 0, with K scaled by gain_scale_nb), x2_d = x2 - e0."""
+def adp_first_step_nb(cs, x, G_u, cp, E, prm):
+    """First step: W0[0:3] by the bandwidth rule (if bw > 0, with K scaled by gain_scale_nb) or converted from
+    the printed convention (icelab.control.adp.convention_scale), x2_d = x2 - e0."""
     R, unit, nw = cp[O_R : O_R + NE], cp[O_UNIT], E.shape[0]
     W = cs[S_W : S_W + nw]
     W[:] = cp[O_W0 : O_W0 + nw]
@@ -261,6 +287,12 @@ def adp_first_step_nb(cs, x, G_u, cp, E):
         scale = np.empty(nw)
         gain_scale_nb(cp[O_KSCALE], W, cp, E, scale)
         cs[S_K : S_K + nw] = cp[O_KD : O_KD + nw] * scale
+    elif cp[O_W0CONV] != 0.0:
+        c = RAD2DEG if cp[O_W0CONV] == 1.0 else 1.0
+        qS, Ji = qbar_nb(x) * prm[2], prm[P_JI : P_JI + 9]
+        ref = (prm[3], prm[4], prm[3])
+        for i in range(3):
+            W[i] = W[i] * (c * c / (qS * ref[i] * Ji[4 * i]))
     cs[S_P : S_Q + NW] = 0.0
     target = (x[NR : NR + NE] - cp[O_ORIGIN : O_ORIGIN + NE]) * unit
     e0 = np.zeros(3)
@@ -285,7 +317,7 @@ def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, have, learn, u, crit_out):
     G_u = G_deg / unit
     first = cs[S_STARTED] == 0.0
     if first:
-        adp_first_step_nb(cs, x, G_u, cp, E)
+        adp_first_step_nb(cs, x, G_u, cp, E, prm)
     e = np.empty(3)
     for i in range(3):
         e[i] = x[6 + i] - cs[S_X2D + i]
@@ -359,7 +391,7 @@ def running_cost_nb(e, delta_u, cp):
 
 @njit(cache=True)
 def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
-    """icelab.control.indipi.INDIPIController.step with pinv_allocate (icelab.control.allocation).
+    """icelab.control.indipi.INDIPIController.step with the allocator coded in cp (icelab.control.allocation).
 
     have: C, Jc hold the model at x already (sim1: INDIPI uses the plant's model, evaluated for the plant)."""
     nu = np.empty(3)
@@ -372,14 +404,24 @@ def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
     g2, B = np.empty(3), np.empty((3, NE))
     moment_model_nb(x, prm, ak, C, Jc, g2, B, have)
     pos = x[NR : NR + NE]
-    Bp = np.linalg.pinv(B, rcond=1e-10)
-    d0, d1, d2 = nu[0] - xdot[6], nu[1] - xdot[7], nu[2] - xdot[8]
+    d_nu = np.empty(3)
+    for i in range(3):
+        d_nu[i] = nu[i] - xdot[6 + i]
     dt = cp[O_DT]
+    lo, hi = np.empty(NE), np.empty(NE)
     for j in range(NE):
         prev = cs[S_PREV + j] if started else pos[j]
-        lo = max(cp[O_LO + j], prev - cp[O_RATE + j] * dt)
-        hi = max(min(cp[O_HI + j], prev + cp[O_RATE + j] * dt), lo)
-        u[j] = min(max(pos[j] + (Bp[j, 0] * d0 + Bp[j, 1] * d1 + Bp[j, 2] * d2), lo), hi)
-        cs[S_PREV + j] = u[j]
+        lo[j] = max(cp[O_LO + j], prev - cp[O_RATE + j] * dt)
+        hi[j] = max(min(cp[O_HI + j], prev + cp[O_RATE + j] * dt), lo[j])
+    code = cp[O_ALLOC]
+    if code == ALLOC_RPI:
+        rpi_nb(B, d_nu, pos, lo, hi, cp[O_AR : O_AR + NE], u)
+    elif code == ALLOC_WLS:
+        wls_nb(B, d_nu, pos, lo, hi, cp[O_AR : O_AR + NE], cp[O_AP : O_AP + NE], cp[O_AGAM], cp[O_AWV], u)
+    else:
+        Bp = np.linalg.pinv(B, rcond=1e-10)
+        for j in range(NE):
+            u[j] = min(max(pos[j] + (Bp[j, 0] * d_nu[0] + Bp[j, 1] * d_nu[1] + Bp[j, 2] * d_nu[2]), lo[j]), hi[j])
+    cs[S_PREV : S_PREV + NE] = u
     cs[S_PREVC : S_PREVC + 3] = x2c
     cs[S_STARTED] = 1.0

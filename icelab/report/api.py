@@ -17,6 +17,7 @@ from typing import Any
 import pandas as pd
 import yaml
 
+from icelab.claims import Verdict
 from icelab.report import paper
 from icelab.report.index import build_index
 from icelab.report.pages import render_comparison_page, render_run_page, render_sweep_page
@@ -162,7 +163,12 @@ def report(paths: Sequence[str | Path], out_dir: str | Path = "reports") -> list
     return report_runs(paths, out_dir)
 
 
-def report_paper(run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir: str | Path = "reports") -> list[Path]:
+def report_paper(
+    run_dirs: Mapping[str, str | Path],
+    claims: Sequence[Verdict],
+    out_dir: str | Path = "reports",
+    study: Mapping[str, Any] | None = None,
+) -> list[Path]:
     """``icelab paper``'s pages from its run directories (keyed like ``icelab.claims.RUNS``).
 
     Writes a run page per run, the sim1 comparison (ADP, INDIPI, proportional), the sim2 delta_bar
@@ -189,6 +195,6 @@ def report_paper(run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir
             )
     runs = {key: run for key, (run, _) in loaded.items()}
     metas = {key: meta for key, (_, meta) in loaded.items()}
-    pages.append(paper.render_paper_report(runs, claims, out_dir / "paper.html", metas=metas, links=links))
+    pages.append(paper.render_paper_report(runs, claims, out_dir / "paper.html", metas=metas, links=links, study=study))
     build_index(out_dir)
     return pages
