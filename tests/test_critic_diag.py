@@ -84,6 +84,6 @@ def test_time_on_a_stop_reads_the_claims_keys_when_present(sim1_short):
     from matplotlib.figure import Figure
 
     ax = Figure().subplots()
-    critic_plots._stops(ax, {"frac_on_stop_ssd_l": 0.6, **sim1_short.metrics})
+    critic_plots._stops(ax, {**sim1_short.metrics, "frac_on_stop_ssd_l": 0.6})
     assert ax.get_title() == "time on a stop"
     assert ax.patches[4].get_width() == 0.6  # ssd_l is the fifth effector

@@ -123,12 +123,9 @@ def test_fast_engine_matches_reference_on_other_options(over):
     fast, ref = _pair("adp", **{"disturbance.kind": "sinusoidal", **over})
     # the bias neuron's constant regressor makes lambda_max(P) ~ 1 and lambda_min(P) ~ 1e-20: noise (docstring)
     _assert_same(fast, ref, skip=("lambda_min_P",) if over.get("controller.adp.bias_neuron") else ())
-    for key in (
-        "K_eff",
-        "edot_model_err_rms_p_rps2",
-        "lambda_min_P_norm_final",
-        "lambda_min_P_norm_quad_final",
-    ):  # metrics from the columns
+    keys = ("K_eff", "edot_model_err_rms_p_rps2", "lambda_min_P_norm_final", "lambda_min_P_norm_quad_final")
+    assert [k in fast.metrics for k in keys] == [k in ref.metrics for k in keys]
+    for key in (k for k in keys if k in ref.metrics):  # critic metrics from the recorded columns
         np.testing.assert_allclose(fast.metrics[key], ref.metrics[key], rtol=1e-6)
     if over.get("controller.adp.learn") is False:
         assert np.all(fast["W1"] == fast["W1"][0])

@@ -67,15 +67,29 @@ def plot_weight_panels(run: RunResult) -> Figure | None:
     return fig
 
 
+def _config(run: RunResult):
+    """The run's Config, or None when its stored config is not one (a synthetic or foreign run)."""
+    from icelab.sim.setup import to_config
+
+    try:
+        return to_config(run.config)
+    except Exception:  # noqa: BLE001 - any config that does not compose: no diagnostics drawn
+        return None
+
+
 def _normalised_lambda(run: RunResult) -> np.ndarray | None:
     """lambda_min of the normalised P per row (icelab.sim.critic_diag), for learning runs with the columns."""
     if "e_p_rps" not in run.data or not isinstance(run.config, dict) or not run.config:
         return None
     from icelab.sim.critic_diag import lambda_min_norm_series
-    from icelab.sim.setup import to_config
 
-    cfg = to_config(run.config)
-    if cfg.controller.name != "adp" or not cfg.controller.adp.learn or not np.isfinite(run["e_p_rps"]).all():
+    cfg = _config(run)
+    if (
+        cfg is None
+        or cfg.controller.name != "adp"
+        or not cfg.controller.adp.learn
+        or not np.isfinite(run["e_p_rps"]).all()
+    ):
         return None
     return lambda_min_norm_series(run.data, cfg)
 
@@ -114,9 +128,11 @@ def plot_model_error(run: RunResult) -> Figure | None:
     if "edot_model_err_rms_p_rps2" not in m or "edot_model_p_rps2" not in run.data:
         return None
     from icelab.sim.critic_diag import measured_edot
-    from icelab.sim.setup import to_config
 
-    measured = measured_edot(run.data, to_config(run.config))
+    cfg = _config(run)
+    if cfg is None:
+        return None
+    measured = measured_edot(run.data, cfg)
     fig = new_figure(10.0, 7.0)
     axes = fig.subplots(2, 2).ravel()
     for i, ax_name in enumerate("pqr"):
