@@ -241,13 +241,16 @@ def _get(cfg: dict[str, Any], dotted: str) -> Any:
     return node
 
 
-def validate(cfg: DictConfig | dict[str, Any]) -> None:
-    """Numeric ranges and choices the schemas cannot express; the aero file. Raises ConfigError."""
+def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
+    """Numeric ranges and choices the schemas cannot express; the aero file. Raises ConfigError.
+
+    ``schema=False`` skips the schema check, for a structured DictConfig changed only by OmegaConf (Composer)."""
     plain = to_plain(cfg)
     from icelab.sim.setup import to_config
 
     try:  # keys added with '+' and their types are checked against the schema here
-        to_config(plain)
+        if schema:
+            to_config(plain)
     except Exception as exc:
         raise ConfigError(_one_line(exc)) from None
     for key in POSITIVE:
@@ -374,5 +377,5 @@ class Composer:
                 OmegaConf.update(cfg, o.key_or_group, o.value(), merge=True)
         except Exception:  # an unknown key or a bad type: compose_config raises Hydra's message, translated
             return to_plain(compose_config(experiment, overrides))
-        validate(cfg)
+        validate(cfg, schema=False)  # the base passed it; OmegaConf checked each value against the schema
         return to_plain(cfg)

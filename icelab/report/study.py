@@ -10,6 +10,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter
 
 from icelab.report.figures import CYCLE, fit, new_figure, styled
 from icelab.report.html import figure_item
@@ -22,25 +23,31 @@ FAMILY_STYLE = {
     "indipi-wls": {"color": "#9467bd", "marker": "v"},
     "indipi-rpi": {"color": "#ff7f0e", "marker": "D"},
 }
+PLAIN = FuncFormatter(lambda v, _pos: f"{v:g}")
 AXES = (("alpha", r"$\alpha$"), ("beta", r"$\beta$"), ("mu", r"$\mu$"), ("combined", "combined"))
 
 
 def fraction(row: Mapping[str, Any]) -> str:
-    """'k/n reproduced' text of a matrix or seed row, vacuous passes counted apart."""
-    text = f"{row['reproduced']}/{row['n']}"
+    """'k/n' reproduced of the n testable seeds, vacuous passes and untestable seeds counted apart."""
+    untestable = row.get("not_testable", 0)
+    n_test = row["n"] - untestable
+    if n_test == 0:
+        return f"not testable ({row['n']})"
+    text = f"{row['reproduced']}/{n_test}"
     if row.get("vacuous"):
         text += f" ({row['vacuous']} vacuous)"
-    if row.get("not_testable"):
-        text += f", {row['not_testable']} not testable"
+    if untestable:
+        text += f", {untestable} not testable"
     return text
 
 
 def css(row: Mapping[str, Any]) -> str:
+    """yes: reproduced on every testable seed (vacuous: and vacuously on all), no: on none, mixed: between."""
     n_test = row["n"] - row["not_testable"]
     if n_test == 0:
         return "unknown"
     if row["reproduced"] == n_test:
-        return "yes"
+        return "vacuous" if row.get("vacuous") == n_test else "yes"
     return "no" if row["reproduced"] == 0 else "mixed"
 
 
@@ -80,29 +87,33 @@ def seed_rows(data: Mapping[str, Any]) -> list[dict[str, Any]]:
 
 
 def matrix_table(data: Mapping[str, Any]) -> dict[str, Any]:
-    """Header groups (reading -> value columns, default marked) and one row per claim of cells."""
-    cols = [(r["key"], r["label"], v["label"], v["default"]) for r in data["readings"] for v in r["values"]]
+    """One column per claim; per reading a group of rows, one per value (the default marked)."""
     cells = {(m["reading"], m["value"], m["claim"]): m for m in data["matrix"]}
     claims = sorted({m["claim"] for m in data["matrix"]})
-    groups = [{"label": r["label"], "span": len(r["values"]), "why": r["why"]} for r in data["readings"]]
-    header = [{"label": v + (" *" if d else ""), "default": d} for _, _, v, d in cols]
-    rows = []
-    for cid in claims:
-        row = []
-        for key, _, value, default in cols:
-            m = cells.get((key, value, cid))
-            row.append({"text": fraction(m) if m else "-", "css": css(m) if m else "unknown", "default": default})
-        rows.append({"id": cid, "cells": row})
-    return {"groups": groups, "header": header, "rows": rows}
+    groups = []
+    for r in data["readings"]:
+        rows = []
+        for v in r["values"]:
+            ms = [cells.get((r["key"], v["label"], c)) for c in claims]
+            rows.append(
+                {
+                    "label": v["label"] + (" *" if v["default"] else ""),
+                    "default": v["default"],
+                    "cells": [{"text": fraction(m) if m else "-", "css": css(m) if m else "unknown"} for m in ms],
+                }
+            )
+        groups.append({"label": r["label"], "why": r["why"], "rows": rows})
+    return {"claims": claims, "groups": groups}
 
 
 def flip_rows(data: Mapping[str, Any]) -> list[str]:
+    """One line per reading value that moves a majority verdict: which claims, from what to what."""
     labels = {r["key"]: r["label"] for r in data["readings"]}
-    return [
-        f"claim {f['claim']}: {labels.get(f['reading'], f['reading'])} = {f['value']} moves the majority verdict "
-        f"from {f['from'].replace('_', ' ')} to {f['to'].replace('_', ' ')}"
-        for f in data["flips"]
-    ]
+    by_value: dict[tuple[str, str], list[str]] = {}
+    for f in data["flips"]:
+        move = f"claim {f['claim']} {f['from'].replace('_', ' ')} -> {f['to'].replace('_', ' ')}"
+        by_value.setdefault((f["reading"], f["value"]), []).append(move)
+    return [f"{labels.get(k, k)} = {v}: " + "; ".join(moves) for (k, v), moves in by_value.items()]
 
 
 @styled
@@ -127,6 +138,9 @@ def plot_frontier(points: Sequence[Mapping[str, Any]]) -> Figure | None:
                                 xytext=(3, 3), textcoords="offset points", color=style["color"])  # fmt: skip
         ax.set_xscale("log")
         ax.set_yscale("log")
+        for a in (ax.xaxis, ax.yaxis):
+            a.set_major_formatter(PLAIN)
+            a.set_minor_formatter(PLAIN)
         ax.set_xlabel(f"RMS tracking error, {name} (deg)")
         ax.set_ylabel(r"$\int \delta^T R \delta\, dt$ (deg$^2$ s)")
         ax.set_title(f"{name}: tracking vs effector cost")
@@ -136,19 +150,26 @@ def plot_frontier(points: Sequence[Mapping[str, Any]]) -> Figure | None:
     return fig
 
 
+INDI_FAMILIES = ("indipi-pinv", "indipi-wls", "indipi-rpi")
+FRONTIER_HEADER = ["family", "gain (1/s)", "alpha RMS (deg)", "beta RMS", "mu RMS", "combined RMS", "cost (deg^2 s)",
+                   *(f"ADP / {f} at equal tracking" for f in INDI_FAMILIES), "status"]  # fmt: skip
+
+
 def frontier_rows(data: Mapping[str, Any]) -> list[list[str]]:
+    """The frontier's mean points; ADP rows carry their cost ratio to each INDI curve at equal tracking."""
     fr = data["frontier"]
-    ratio = {c["gain_per_s"]: c["ratio"] for c in fr["adp_vs"].get("indipi-pinv", [])}
+    ratios = {f: {c["gain_per_s"]: c["ratio"] for c in fr["adp_vs"].get(f, [])} for f in INDI_FAMILIES}
     rows = []
     for p in fr["points"]:
         r = p["rms_deg"] or {}
+        adp = p["family"] == "adp"
         rows.append(
             [
                 p["family"],
                 format_value(p["gain_per_s"]),
                 *(format_value(r.get(a)) for a, _ in AXES),
                 format_value(p["cost"]),
-                format_value(ratio.get(p["gain_per_s"])) if p["family"] == "adp" else "",
+                *(format_value(ratios[f].get(p["gain_per_s"]), 3) if adp else "" for f in INDI_FAMILIES),
                 p["status"],
             ]
         )
@@ -200,17 +221,7 @@ def study_context(data: Mapping[str, Any]) -> dict[str, Any]:
         "flips": flip_rows(data),
         "readings": data["readings"],
         "frontier_figure": fig,
-        "frontier_header": [
-            "family",
-            "gain (1/s)",
-            "alpha RMS (deg)",
-            "beta RMS",
-            "mu RMS",
-            "combined RMS",
-            "cost (deg^2 s)",
-            "ADP / INDIPI-pinv cost at equal tracking",
-            "status",
-        ],  # fmt: skip
+        "frontier_header": FRONTIER_HEADER,
         "frontier_rows": frontier_rows(data),
         "frontier_verdict": frontier_verdict(data),
     }

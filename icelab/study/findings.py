@@ -49,14 +49,8 @@ def seeds(data: Mapping[str, Any]) -> str:
 
 def matrix(data: Mapping[str, Any]) -> str:
     t = S.matrix_table(data)
-    labels = []
-    i = 0
-    for g in t["groups"]:
-        for h in t["header"][i : i + g["span"]]:
-            labels.append((g["label"], h["label"]))
-        i += g["span"]
-    rows = [[f"{grp}: {val}"] + [r["cells"][j]["text"] for r in t["rows"]] for j, (grp, val) in enumerate(labels)]
-    return _table(["reading: value (* default)"] + [f"claim {r['id']}" for r in t["rows"]], rows)
+    rows = [[f"{g['label']}: {r['label']}"] + [c["text"] for c in r["cells"]] for g in t["groups"] for r in g["rows"]]
+    return _table(["reading: value (* default)"] + [f"claim {c}" for c in t["claims"]], rows)
 
 
 def flips(data: Mapping[str, Any]) -> str:
@@ -65,10 +59,11 @@ def flips(data: Mapping[str, Any]) -> str:
 
 
 def frontier(data: Mapping[str, Any]) -> str:
-    text = "".join(f"- {s}\n" for s in S.frontier_verdict(data))
-    header = ["family", "gain (1/s)", "alpha", "beta", "mu", "combined RMS (deg)", "cost (deg^2 s)",
-              "ADP / INDIPI-pinv at equal tracking", "status"]  # fmt: skip
-    return text + "\n" + _table(header, S.frontier_rows(data))
+    return "".join(f"- {s}\n" for s in S.frontier_verdict(data))
+
+
+def frontier_table(data: Mapping[str, Any]) -> str:
+    return _table(S.FRONTIER_HEADER, S.frontier_rows(data))
 
 
 def paper_runs(data: Mapping[str, Any]) -> str:
@@ -97,6 +92,7 @@ RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "matrix": matrix,
     "flips": flips,
     "frontier": frontier,
+    "frontier-table": frontier_table,
     "paper-runs": paper_runs,
 }
 
