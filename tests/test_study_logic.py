@@ -103,3 +103,18 @@ def test_matrix_rows_and_flips():
     ]
     assert majority({"reproduced": 3, "not_reproduced": 1, "not_testable": 0}) == "reproduced"
     assert majority({"reproduced": 0, "not_reproduced": 1, "not_testable": 2}) == "not_testable"
+
+
+def test_fraction_and_colour_of_a_cell():
+    from icelab.report.study import css, fraction
+
+    row = {"n": 10, "reproduced": 4, "not_testable": 6, "vacuous": 0}
+    assert fraction(row) == "4/4, 6 not testable" and css(row) == "yes"
+    row = {"n": 10, "reproduced": 10, "not_testable": 0, "vacuous": 10}
+    assert fraction(row) == "10/10 (10 vacuous)" and css(row) == "vacuous"
+    row = {"n": 10, "reproduced": 10, "not_testable": 0, "vacuous": 9}
+    assert css(row) == "yes"
+    assert css({"n": 3, "reproduced": 1, "not_testable": 0}) == "mixed"
+    assert css({"n": 3, "reproduced": 0, "not_testable": 0}) == "no"
+    row = {"n": 3, "reproduced": 0, "not_testable": 3}
+    assert fraction(row) == "not testable (3)" and css(row) == "unknown"

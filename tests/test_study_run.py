@@ -75,3 +75,23 @@ def test_the_default_column_equals_the_seed_verdicts(small_study):
         if m["default"]:
             seeds = [s for s in d["seed_verdicts"] if s["claim"] == m["claim"]]
             assert m["reproduced"] == sum(s["verdict"] == "reproduced" for s in seeds)
+
+
+def test_the_paper_report_draws_the_study(small_study, tmp_path):
+    from icelab.report.paper import render_paper_report
+
+    _, first, _ = small_study
+    page = render_paper_report({}, [], tmp_path / "paper.html", study=first.data).read_text()
+    assert 'id="study"' in page and 'id="study-frontier"' in page
+    n_values = sum(len(r["values"]) for r in first.data["readings"])
+    matrix = page[page.index('<table class="matrix">') : page.index("</table>", page.index('<table class="matrix">'))]
+    assert matrix.count("<tr") == 1 + n_values  # the header and one row per reading value
+    assert matrix.count('class="default"') == len(first.data["readings"])  # one default per reading
+    assert "<svg" in page[page.index('id="study-frontier"') :]
+
+
+def test_the_paper_report_says_when_the_study_was_not_run(tmp_path):
+    from icelab.report.paper import render_paper_report
+
+    page = render_paper_report({}, [], tmp_path / "paper.html").read_text()
+    assert "icelab paper --study" in page and 'id="study"' not in page
