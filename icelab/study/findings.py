@@ -13,6 +13,7 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from icelab.report import study as S
+from icelab.schema import EFFECTORS
 from icelab.report.tables import format_value
 
 BLOCK = re.compile(r"(<!-- generated:([\w-]+) -->\n)(.*?)(<!-- /generated:\2 -->)", re.S)
@@ -86,6 +87,48 @@ def paper_runs(data: Mapping[str, Any]) -> str:
     return _table(header, rows)
 
 
+def _pct(v: float) -> str:
+    return f"{100 * v:.0f} %"
+
+
+def participation(data: Mapping[str, Any]) -> str:
+    """Who does the work in sim1 (claim 3): effective number of effectors, the largest shares, time on a stop."""
+    header = ["sim1 run", "effective number of effectors", "largest shares of delta^T R delta", "on a stop > 50 %"]
+    rows = []
+    for key in ("sim1_adp", "sim1_indipi"):
+        m = data["runs"].get(key)
+        if m is None:
+            continue
+        shares = sorted(((m[f"share_{e}"], e) for e in EFFECTORS), reverse=True)[:3]
+        stops = [(m[f"frac_on_stop_{e}"], e) for e in EFFECTORS if m[f"frac_on_stop_{e}"] > 0.5]
+        rows.append(
+            [
+                PAPER_RUN_LABELS[key],
+                format_value(m["n_effectors_effective"], 2),
+                ", ".join(f"{e} {_pct(v)}" for v, e in shares),
+                ", ".join(f"{e} {100 * v:.1f} %" for v, e in stops) or "none",
+            ]
+        )
+    return _table(header, rows)
+
+
+def _run_cell(m: Mapping[str, Any] | None) -> str:
+    if m is None:
+        return "failed"
+    if m["status"] != "completed":
+        return f"{m['status']} at {format_value(m['t_fail_s'], 3)} s"
+    conv = "converged" if m.get("W_converged") else "not converged"
+    return f"alpha {format_value(m['rms_alpha_err_deg'], 2)} deg, {conv}"
+
+
+def ablation_bias(data: Mapping[str, Any]) -> str:
+    """The bias-neuron ablation on the first seed: tracking and convergence with and without Psi_8 = 1."""
+    off, on = data["cells"]["bias_neuron=paper basis"], data["cells"]["bias_neuron=with bias neuron"]
+    keys = ("sim1_adp", "sim2_db5.6", "sim2_db17.8", "sim2_db56.4")
+    rows = [[PAPER_RUN_LABELS[k], _run_cell(off[k]), _run_cell(on[k])] for k in keys]
+    return _table(["run (seed %d)" % data["seeds"][0], "paper basis", "with a bias neuron"], rows)
+
+
 RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "headline": headline,
     "seeds": seeds,
@@ -94,6 +137,8 @@ RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "frontier": frontier,
     "frontier-table": frontier_table,
     "paper-runs": paper_runs,
+    "participation": participation,
+    "ablation-bias": ablation_bias,
 }
 
 

@@ -85,6 +85,15 @@ READINGS: tuple[Reading, ...] = (
         tuple(Value(v, _on(LEARNING_ROLES, f"controller.adp.K_scaling={v}")) for v in ("roll", "per_weight", "none")),
     ),
     Reading(
+        "bias_neuron",
+        "constant activation (ablation)",
+        "the paper's basis has no constant term, so the constant delta_bar^T R delta_bar cost cannot be represented",
+        (
+            Value("paper basis", _on(LEARNING_ROLES, "controller.adp.bias_neuron=false")),
+            Value("with bias neuron", _on(LEARNING_ROLES, "controller.adp.bias_neuron=true")),
+        ),
+    ),
+    Reading(
         "indipi_K_rate",
         "INDIPI rate gain (1/s)",
         "the paper does not give INDIPI's gains",

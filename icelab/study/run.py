@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from icelab.schema import EFFECTORS
 from icelab.study import frontier as F
 from icelab.study.readings import PAPER_RUNS, READINGS, Reading, Value
 from icelab.study.robustness import Cell, flips, matrix_rows
@@ -147,6 +148,11 @@ def evaluate_plan(plan: StudyPlan, records: dict[str, Any], readings: Sequence[R
         "runs": {
             k: _key_metrics(_metrics(records, s)) for k, s in plan.cells[Cell("default", "default", first)].items()
         },
+        "cells": {  # the key metrics of every reading value's runs on the first seed
+            f"{c.reading}={c.value}": {k: _key_metrics(_metrics(records, s)) for k, s in runs.items()}
+            for c, runs in plan.cells.items()
+            if c.seed == first and c.reading != "default"
+        },
         "matrix": rows,
         "flips": flips(rows),
         "seed_verdicts": seed_rows,
@@ -172,6 +178,9 @@ KEY_METRICS = (
     "W_converged",
     "W_final",
     "n_effectors_sharing",
+    "n_effectors_effective",
+    *(f"share_{e}" for e in EFFECTORS),
+    *(f"frac_on_stop_{e}" for e in EFFECTORS),
 )
 
 
