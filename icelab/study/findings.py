@@ -13,8 +13,8 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from icelab.report import study as S
-from icelab.schema import EFFECTORS
 from icelab.report.tables import format_value
+from icelab.schema import EFFECTORS
 
 BLOCK = re.compile(r"(<!-- generated:([\w-]+) -->\n)(.*?)(<!-- /generated:\2 -->)", re.S)
 PAPER_RUN_LABELS = {
@@ -126,7 +126,7 @@ def ablation_bias(data: Mapping[str, Any]) -> str:
     off, on = data["cells"]["bias_neuron=paper basis"], data["cells"]["bias_neuron=with bias neuron"]
     keys = ("sim1_adp", "sim2_db5.6", "sim2_db17.8", "sim2_db56.4")
     rows = [[PAPER_RUN_LABELS[k], _run_cell(off[k]), _run_cell(on[k])] for k in keys]
-    return _table(["run (seed %d)" % data["seeds"][0], "paper basis", "with a bias neuron"], rows)
+    return _table([f"run (seed {data['seeds'][0]})", "paper basis", "with a bias neuron"], rows)
 
 
 RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
