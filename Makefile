@@ -23,7 +23,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/icelab paper
+	$(BIN)/icelab paper --study
 
 test: $(STAMP)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
