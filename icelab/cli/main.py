@@ -284,10 +284,19 @@ def paper(
                 study=study, seeds=range(seeds), echo=typer.echo,
             )  # fmt: skip
         except KeyboardInterrupt:
-            _err("interrupted: finished runs are stored; run `icelab paper` again to continue")
+            again = "icelab paper --study" if study else "icelab paper"
+            _err(f"interrupted: finished runs are stored; run `{again}` again to continue")
             raise typer.Exit(EXIT_INTERRUPTED) from None
     typer.echo(format_claims(res.claims))
     typer.echo(f"\nClaims on the surrogate: {headline(res.claims)}. Report: {res.pages[-1]}")
+    if res.study is not None:
+        from icelab.report.study import frontier_verdict, seed_rows
+
+        typer.echo(f"\nOver seeds {res.study.data['seeds'][0]}..{res.study.data['seeds'][-1]} (default readings):")
+        for r in seed_rows(res.study.data):
+            typer.echo(f"  [{r['id']}] reproduced {r['fraction']} (pre-registered: {r['preregistered']})")
+        typer.echo("Frontier:\n" + "\n".join(f"  {line}" for line in frontier_verdict(res.study.data)))
+        typer.echo(f"Study tables: {res.study.path.parent}")
     for key in res.failed:
         _err(f"run {key} failed: {res.records[key].reason}")
     raise typer.Exit(EXIT_RUNS_FAILED if res.failed else EXIT_OK)
