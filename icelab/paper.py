@@ -86,8 +86,9 @@ def run_paper(
     if study:
         from icelab.study.run import DEFAULT_SEEDS, run_study
 
+        seeds = tuple(seeds or DEFAULT_SEEDS)
         result = run_study(
-            runs_dir, reports_dir, seeds=tuple(seeds or DEFAULT_SEEDS), jobs=jobs, force=False,
+            runs_dir, reports_dir, seeds=seeds, frontier_seeds=seeds[:3], jobs=jobs, force=False,
             extra=extra, executor=executor, echo=echo,
         )  # fmt: skip
     pages = report_paper(run_dirs, claims, reports_dir, study=result.data if result else None)

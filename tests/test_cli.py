@@ -274,3 +274,22 @@ def test_a_run_is_not_reused_when_its_aero_file_or_code_changed(tmp_path, monkey
     assert third.exit_code == 0 and "reused" not in third.output, third.output
     monkeypatch.setattr(provenance, "code_fingerprint", lambda: "other-code")
     assert "reused" not in runner.invoke(app, args).output
+
+
+def test_paper_study_flag_runs_the_study_and_prints_it(tmp_path):
+    """`icelab paper --study --seeds 1` on short runs: the study's tables, its sections and its summary."""
+    from typer.testing import CliRunner
+
+    from icelab.cli.main import app
+
+    out, rep = tmp_path / "runs", tmp_path / "rep"
+    res = CliRunner().invoke(
+        app, ["paper", "sim.duration_s=0.2", "--study", "--seeds", "1", "--out", out, "--reports", rep]
+    )
+    assert res.exit_code == 0, res.output
+    assert re.search(r"^study: \d+ runs \(9 stored, \d+ to run\), 1 seeds$", res.output, re.M), res.output
+    assert "Over seeds 0..0 (default readings):" in res.output and "Frontier:" in res.output
+    assert len(re.findall(r"^  \[\d\] reproduced ", res.output, re.M)) == 8
+    for name in ("study.json", "matrix.csv", "seeds.csv", "frontier.csv"):
+        assert (rep / "study" / name).is_file()
+    assert 'id="study-frontier"' in (rep / "paper.html").read_text()

@@ -22,7 +22,7 @@ from icelab.study.readings import PAPER_RUNS, READINGS, Reading, Value
 from icelab.study.robustness import Cell, flips, matrix_rows
 
 DEFAULT_SEEDS = tuple(range(10))
-DEFAULT_FRONTIER_SEEDS = (0, 1, 2)
+DEFAULT_FRONTIER_SEEDS = DEFAULT_SEEDS[:3]
 
 
 def claim_defaults() -> dict[str, Any]:
