@@ -43,6 +43,7 @@ def test_round_trip_is_exact(tmp_path, cfg):
         "metrics.json",
         "status.json",
         "run.log",
+        "manifest.json",
     }
     back = load_run(path)
     assert back.status == "completed" and back.metrics == json.loads(json.dumps(result.metrics))
@@ -56,10 +57,10 @@ def test_interrupted_write_leaves_nothing_that_looks_like_a_run(tmp_path, cfg, m
     def boom(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(store_runs, "write_json", boom)
+    monkeypatch.setattr(store_runs, "_json_text", boom)
     with pytest.raises(KeyboardInterrupt):
         _write(tmp_path, cfg)
-    assert list(tmp_path.iterdir()) == []
+    assert [p.name for p in tmp_path.iterdir()] == [".locks"]
     assert list_runs(tmp_path) == []
 
 
@@ -67,7 +68,7 @@ def test_replacing_a_run_is_atomic(tmp_path, cfg):
     _write(tmp_path, cfg, status="failed")
     path = _write(tmp_path, cfg, status="completed")
     assert read_run(path).status["status"] == "completed"
-    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".locks", path.name]
 
 
 def test_a_real_50_s_run_stays_under_2_MB(tmp_path):
@@ -95,6 +96,7 @@ def test_list_and_resolve(tmp_path, cfg):
     a = _write(tmp_path, cfg, run_id="sim1-adp-aaaaaaaaaa")
     _write(tmp_path, cfg, run_id="sim1-adp-abbbbbbbbb")
     (tmp_path / ".tmp-sim1-adp-cccccccccc-1").mkdir()  # an unfinished run is not listed
+    (tmp_path / "sweeps").mkdir()
     assert [r.run_id for r in list_runs(tmp_path)] == ["sim1-adp-aaaaaaaaaa", "sim1-adp-abbbbbbbbb"]
     assert resolve_run("sim1-adp-aa", tmp_path) == a
     assert resolve_run(str(a)) == a

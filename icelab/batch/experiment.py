@@ -9,6 +9,7 @@ from typing import Any
 
 from icelab.batch.runner import BatchReport, RunRecord, RunSpec, Task, make_spec, run_batch, run_one
 from icelab.store import SweepDir
+from icelab.store.runs import StoreWriteError
 
 HEADLINE = ("rms_alpha_err_deg", "rms_mu_err_deg", "rms_beta_err_deg", "effector_cost_integral")
 
@@ -99,7 +100,10 @@ def run_sweep(
     for spec in specs:  # jobs that did not run (interrupted) still get a row
         if spec.run_id not in sweep.rows:
             sweep.record(spec.run_id, list(spec.overrides), None, "not run")
-    sweep.write_summary()
+    try:
+        sweep.write_summary()
+    except StoreWriteError as exc:
+        sweep.summary_error = str(exc)
     return report, sweep
 
 
@@ -115,5 +119,8 @@ def sweep_summary(report: BatchReport, sweep: SweepDir) -> str:
         lines.append(f"  {r.status:8s} {' '.join(r.spec.overrides) or '(no overrides)'}: {r.reason}  [{r.path}]")
     if report.interrupted:
         lines.append(f"interrupted: {report.n_missing} runs not run; continue with the same command and --resume")
-    lines.append(f"sweep -> {sweep.path} (summary.csv, summary.parquet)")
+    if sweep.summary_error:
+        lines.append(f"error: {sweep.summary_error}")
+    else:
+        lines.append(f"sweep -> {sweep.path} (summary.csv, summary.parquet)")
     return "\n".join(lines)

@@ -23,9 +23,9 @@ from typing import Any
 
 from icelab.batch.executors import BorrowedExecutor, as_factory, shutdown, terminate_workers
 from icelab.batch.worker import Outcome, execute, execute_and_store
-from icelab.store import SweepDir, config_hash, make_run_id, read_run, write_run
+from icelab.store import SweepDir, config_hash, make_run_id, read_run
 from icelab.store.provenance import environment, host, reuse_key, utc_now
-from icelab.store.runs import find_finished, remove_stale_tmp
+from icelab.store.runs import StoreWriteError, commit_run, find_finished, recover
 
 Task = Callable[[dict[str, Any]], Any]
 
@@ -79,8 +79,10 @@ def default_task() -> Task:
     return simulate
 
 
-def store_outcome(root: Path, spec: RunSpec, out: Outcome) -> Path:
-    """Write one finished task to the store (in the parent process)."""
+def store_outcome(root: Path, spec: RunSpec, out: Outcome) -> tuple[Path, bool]:
+    """Write one finished task to the store (from a worker or the parent): (path, written). written is False
+    when the store kept a stored run the outcome may not replace (icelab.store.runs.may_replace).
+    Raises StoreWriteError."""
     result = out.result
     meta = {
         **environment(),
@@ -103,7 +105,7 @@ def store_outcome(root: Path, spec: RunSpec, out: Outcome) -> Path:
         "finished_at": out.ended_at,
     }
     log = f"run {spec.run_id} on {out.host} pid {out.pid}: {out.status} {out.reason}\n{out.log}"
-    return write_run(
+    return commit_run(
         root,
         spec.run_id,
         config=spec.config,
@@ -116,9 +118,19 @@ def store_outcome(root: Path, spec: RunSpec, out: Outcome) -> Path:
 
 
 def _crashed(spec: RunSpec, exc: BaseException) -> Outcome:
+    """A task that produced no outcome: its worker died (BrokenExecutor) or the executor raised."""
     now = utc_now()
-    why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-    return Outcome("failed", f"worker process died: {why}", None, None, now, now, 0.0, host(), 0, "")
+    why = str(exc).splitlines()[0] if str(exc).strip() else ""
+    if isinstance(exc, BrokenExecutor):
+        reason = f"worker process died{': ' + why if why else ''}"
+    else:
+        reason = f"{type(exc).__name__}{': ' + why if why else ''}"
+    return Outcome("failed", reason, None, None, now, now, 0.0, host(), 0, "")
+
+
+def kept_note(path: Path) -> str:
+    stored = read_run(path)
+    return f"; the stored {stored.status['status']} run is kept" if stored is not None else ""
 
 
 class _Batch:
@@ -130,11 +142,21 @@ class _Batch:
         self.records: list[RunRecord] = []
 
     def finish(self, spec: RunSpec, out: Outcome) -> None:
+        reason = out.reason
         if out.path is not None:  # stored by the worker
             path, metrics = Path(out.path), out.metrics or {}
+            written = out.written
         else:
-            path, metrics = store_outcome(self.root, spec, out), getattr(out.result, "metrics", {}) or {}
-        self._add(RunRecord(spec, out.status, out.reason, path, False, out.wall_s, metrics), read_run(path))
+            metrics = getattr(out.result, "metrics", {}) or {}
+            try:
+                path, written = store_outcome(self.root, spec, out)
+            except StoreWriteError as exc:  # e.g. a full disk: reported, earlier runs intact
+                path, written = None, True
+                reason = f"{reason}; {exc}" if reason and str(exc) not in reason else (reason or str(exc))
+        if not written:
+            reason += kept_note(path)
+        rec = RunRecord(spec, "failed" if path is None else out.status, reason, path, False, out.wall_s, metrics)
+        self._add(rec, read_run(path) if path is not None else None, reason)
 
     def reuse(self, spec: RunSpec, stored: Any) -> None:
         rec = RunRecord(
@@ -148,10 +170,10 @@ class _Batch:
         )
         self._add(rec, stored)
 
-    def _add(self, rec: RunRecord, stored: Any) -> None:
+    def _add(self, rec: RunRecord, stored: Any, reason: str = "") -> None:
         self.records.append(rec)
         if self.sweep is not None:
-            self.sweep.record(rec.spec.run_id, list(rec.spec.overrides), stored)
+            self.sweep.record(rec.spec.run_id, list(rec.spec.overrides), stored, reason)
         if self.on_record is not None:
             self.on_record(rec)
 
@@ -211,7 +233,7 @@ class _Batch:
                 fut.cancel()
             terminate_workers(ex)
             for spec in inflight.values():  # a worker killed while storing leaves its temp dir
-                remove_stale_tmp(self.root, spec.run_id)
+                recover(self.root, spec.run_id)
             raise
         return False
 
@@ -223,7 +245,7 @@ class _Batch:
             out = _crashed(spec, exc)
         except BaseException:
             terminate_workers(ex)
-            remove_stale_tmp(self.root, spec.run_id)
+            recover(self.root, spec.run_id)
             raise
         finally:
             shutdown(ex)
@@ -252,7 +274,7 @@ def run_batch(
         if stored is not None:
             batch.reuse(spec, stored)
         else:
-            remove_stale_tmp(root, spec.run_id)
+            recover(root, spec.run_id)
             todo.append(spec)
     make, renewable = as_factory(executor, jobs)
     interrupted = False
@@ -278,7 +300,7 @@ def run_one(
     if stored is not None:
         batch.reuse(spec, stored)
     else:
-        remove_stale_tmp(root, spec.run_id)
+        recover(root, spec.run_id)
         takes_progress = progress is not None and "progress" in inspect.signature(task).parameters
         batch.finish(spec, execute(task, spec.config, progress if takes_progress else None))
     return batch.records[0]

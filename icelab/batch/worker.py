@@ -48,6 +48,7 @@ class Outcome:
     log: str
     path: str | None = None  # set when the worker stored the run itself (execute_and_store)
     metrics: dict[str, Any] | None = None
+    written: bool = True  # False: the store kept a run this outcome may not replace
 
 
 def execute_and_store(task: Callable[..., Any], config: dict[str, Any], root: str, spec: Any) -> Outcome:
@@ -56,11 +57,16 @@ def execute_and_store(task: Callable[..., Any], config: dict[str, Any], root: st
     from pathlib import Path
 
     from icelab.batch.runner import store_outcome
+    from icelab.store.runs import StoreWriteError
 
     out = execute(task, config)
-    path = store_outcome(Path(root), spec, out)
+    try:
+        path, written = store_outcome(Path(root), spec, out)
+    except StoreWriteError as exc:  # the parent records the failure (the store keeps any earlier run)
+        reason = f"{out.reason}; {exc}" if out.reason else str(exc)
+        return dataclasses.replace(out, status="failed", reason=reason, result=None)
     metrics = getattr(out.result, "metrics", {}) or {}
-    return dataclasses.replace(out, result=None, path=str(path), metrics=metrics)
+    return dataclasses.replace(out, result=None, path=str(path), metrics=metrics, written=written)
 
 
 def _utc() -> str:

@@ -131,17 +131,22 @@ def _sweep(experiment, overrides, plain, out, jobs, executor, address, resume, f
     except ValueError as exc:
         _err(str(exc))
         return EXIT_BAD_INPUT
+    from icelab.store import StoreWriteError
+
     try:
         report, sweep = run_sweep(
             experiment, overrides, plain, out, jobs=window, executor=factory, resume=resume, force=force
         )
+    except StoreWriteError as exc:
+        _err(str(exc))
+        return EXIT_RUNS_FAILED
     finally:
         if close is not None:
             close()
     typer.echo(sweep_summary(report, sweep))
     if report.interrupted:
         return EXIT_INTERRUPTED
-    return EXIT_RUNS_FAILED if report.problems else EXIT_OK
+    return EXIT_RUNS_FAILED if report.problems or sweep.summary_error else EXIT_OK
 
 
 @app.command(

@@ -4,6 +4,8 @@ from icelab.store.runs import (
     FINISHED,
     StoredRun,
     StoreError,
+    StoreWriteError,
+    commit_run,
     config_hash,
     ensure_writable,
     list_runs,
@@ -18,6 +20,8 @@ from icelab.store.sweep import SweepDir, list_sweeps, load_sweep
 __all__ = [
     "FINISHED",
     "StoreError",
+    "StoreWriteError",
+    "commit_run",
     "StoredRun",
     "SweepDir",
     "config_hash",

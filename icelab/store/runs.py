@@ -11,10 +11,24 @@ Layout of ``<root>/<run_id>/`` (root is ``runs/`` unless ``--out`` says otherwis
     status.json         {"status": completed|diverged|failed, "reason", "t_fail_s", "finished_at"}
     run.log             what the run logged, and the traceback of a failure
 
-A run is written into ``<root>/.tmp-<run_id>-<pid>/`` and renamed into place when every file is there,
-so a directory named like a run is always complete. The run id is ``<experiment>-<controller>-<hash10>``,
-where the hash is :func:`config_hash` of the resolved config: asking for the same config finds the same
-directory (dedup).
+    manifest.json       name, size and SHA-256 of every other file (icelab.store.atomic), written last
+
+Writing (commit_run), from any process on any host that sees the store:
+
+- the writer holds ``<root>/.locks/<run_id>.lock`` (flock) for the whole write, so writes of one id are
+  serialised, and any ``.tmp-<run_id>-*`` or ``.trash-<run_id>-*`` the lock holder finds is a leftover of a
+  dead writer (removed, or restored when it is the only complete copy);
+- files go into ``<root>/.tmp-<run_id>-<token>/``, which is swapped into place (icelab.store.atomic.swap_in:
+  renameat2 RENAME_EXCHANGE, so a directory named like a run is always there and complete);
+- the replacement rule (may_replace) is the store's own: a completed run is replaced only by a completed
+  one (or a diverged one of other code), never by a failed one;
+- a storage error (full disk) raises StoreWriteError, one line, and leaves every earlier run intact.
+
+Reading: a run directory that cannot be trusted (unparsable files, a file that does not match the
+manifest, a finished run without its time series) reads back with status 'damaged'; it is listed as such,
+refused by load_run, and never reused. A run without a manifest (older icelab) is read but never reused.
+The run id is ``<experiment>-<controller>-<hash10>``, where the hash is :func:`config_hash` of the
+resolved config: asking for the same config finds the same directory (dedup).
 """
 
 from __future__ import annotations
@@ -32,8 +46,20 @@ from typing import Any
 import yaml
 
 from icelab.result import RunResult
+from icelab.store.atomic import (
+    MANIFEST,
+    TMP_PREFIX,
+    id_lock,
+    recover_swap,
+    swap_in,
+    token,
+    verify_manifest,
+    write_manifest,
+)
 
 FINISHED = ("completed", "diverged")  # deterministic outcomes: reused unless --force
+DAMAGED = "damaged"  # what read_run calls a run directory that cannot be trusted
+RUN_FILES = ("status.json", "manifest.json", "config.yaml", "meta.json", "metrics.json", "timeseries.parquet")
 HASH_EXCLUDE = ("hydra", "out", "output_dir")  # top-level keys that are paths, not physics
 # byte_stream_split makes float64 compress well (a noisy 50 s run: 2.6 MB -> 1.9 MB); see tests/test_store.py
 PARQUET = {
@@ -80,15 +106,23 @@ def _json_default(obj: Any) -> Any:
     return str(obj)
 
 
+def _json_text(obj: Any) -> str:
+    return json.dumps(obj, indent=2, default=_json_default, allow_nan=True) + "\n"
+
+
 def write_json(path: Path, obj: Any) -> None:
-    write_text(path, json.dumps(obj, indent=2, default=_json_default, allow_nan=True) + "\n")
+    write_text(path, _json_text(obj))
 
 
 def write_text(path: Path, text: str) -> None:
     """Write via a temp file in the same directory, then rename (atomic on POSIX)."""
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 @dataclass
@@ -108,6 +142,10 @@ class StoredRun:
     @property
     def finished(self) -> bool:
         return self.status.get("status") in FINISHED
+
+    @property
+    def damaged(self) -> bool:
+        return self.status.get("status") == DAMAGED
 
 
 def ensure_writable(root: Path, flag: str = "--out") -> Path:
@@ -131,7 +169,33 @@ def ensure_writable(root: Path, flag: str = "--out") -> Path:
     return root
 
 
-def write_run(
+class StoreWriteError(StoreError):
+    """A run could not be written (full disk, permissions): one line, nothing half-written left behind."""
+
+
+RANK = {"completed": 2, "diverged": 1, "failed": 0}
+
+
+def may_replace(old: StoredRun | None, status: str, reuse: Any) -> bool:
+    """The store's replacement rule. An intact completed run is replaced only by a completed run (or by a
+    diverged one made by other code or another aero file: the old one is stale); an intact diverged run is
+    never replaced by a failed one. Damaged or missing runs are always replaced."""
+    if old is None or old.damaged:
+        return True
+    old_status = old.status.get("status")
+    if status == "completed":
+        return True
+    if status == "diverged":
+        return old_status != "completed" or old.meta.get("reuse_key") != reuse
+    return old_status not in FINISHED
+
+
+def write_run(root: Path, run_id: str, **parts: Any) -> Path:
+    """Write one run directory (see commit_run); returns its path."""
+    return commit_run(root, run_id, **parts)[0]
+
+
+def commit_run(
     root: Path,
     run_id: str,
     *,
@@ -141,84 +205,142 @@ def write_run(
     status: dict[str, Any],
     log: str = "",
     result: RunResult | None = None,
-) -> Path:
-    """Write one run directory atomically; an existing run with this id is replaced."""
+) -> tuple[Path, bool]:
+    """Write one run directory atomically under the id's lock, from any process. Returns (path, written):
+    written is False when the store kept an existing run that the new one may not replace (may_replace).
+    Raises StoreWriteError on a storage error; every earlier run is then intact."""
     root = Path(root)
-    root.mkdir(parents=True, exist_ok=True)
     final = root / run_id
-    tmp = root / f".tmp-{run_id}-{os.getpid()}"
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    tmp.mkdir()
     try:
-        write_text(tmp / "config.yaml", yaml.safe_dump(config, sort_keys=False))
-        write_text(tmp / "overrides.yaml", yaml.safe_dump(overrides, sort_keys=False))
-        write_json(tmp / "meta.json", meta)
-        write_json(tmp / "metrics.json", result.metrics if result is not None else {})
-        if result is not None and result.data:
-            result.to_frame().to_parquet(tmp / "timeseries.parquet", index=False, **PARQUET)
-        write_text(tmp / "run.log", log)
-        write_json(tmp / "status.json", status)
-        _swap_into_place(tmp, final)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return final
+        root.mkdir(parents=True, exist_ok=True)
+        with id_lock(root, run_id):
+            recover_swap(root, run_id, _complete)
+            if not may_replace(read_run(final, hashes=True), status.get("status", "failed"), meta.get("reuse_key")):
+                return final, False
+            tmp = root / f"{TMP_PREFIX}{run_id}-{token()}"
+            tmp.mkdir()
+            try:
+                _write_files(tmp, config, overrides, meta, status, log, result)
+                write_manifest(tmp)
+                swap_in(tmp, final)
+            except BaseException:
+                shutil.rmtree(tmp, ignore_errors=True)
+                raise
+    except OSError as exc:
+        raise StoreWriteError(f"cannot store run {run_id} in {root}: {exc.strerror or exc}") from None
+    return final, True
 
 
-def _swap_into_place(tmp: Path, final: Path) -> None:
-    if final.exists():
-        old = final.with_name(f".old-{final.name}-{os.getpid()}")
-        os.replace(final, old)
-        os.replace(tmp, final)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(tmp, final)
+def _write_files(tmp: Path, config, overrides, meta, status, log, result) -> None:
+    (tmp / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (tmp / "overrides.yaml").write_text(yaml.safe_dump(overrides, sort_keys=False))
+    (tmp / "meta.json").write_text(_json_text(meta))
+    (tmp / "metrics.json").write_text(_json_text(result.metrics if result is not None else {}))
+    if result is not None and result.data:
+        result.to_frame().to_parquet(tmp / "timeseries.parquet", index=False, **PARQUET)
+    (tmp / "run.log").write_text(log)
+    (tmp / "status.json").write_text(_json_text(status))
 
 
-def remove_stale_tmp(root: Path, run_id: str) -> None:
-    """Remove temp dirs of this run left by dead processes (an interrupted earlier attempt)."""
-    for tmp in Path(root).glob(f".tmp-{run_id}-*"):
-        pid = tmp.name.rsplit("-", 1)[-1]
-        if pid.isdigit() and (int(pid) == os.getpid() or not _alive(int(pid))):
-            shutil.rmtree(tmp, ignore_errors=True)
+def _complete(path: Path) -> bool:
+    run = _read(path, hashes=True)
+    return not run.damaged
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
+def recover(root: Path, run_id: str) -> None:
+    """Under the id's lock: restore a run cut short in a swap, remove the id's temp and trash leftovers
+    (their writers are gone: a live writer holds the lock)."""
+    if not Path(root).is_dir():
+        return
+    with id_lock(root, run_id):
+        recover_swap(root, run_id, _complete)
 
 
-def _read_json(path: Path) -> dict[str, Any]:
-    try:
-        return json.loads(path.read_text())
-    except (OSError, ValueError):
-        return {}
+def _read_json(path: Path) -> Any:
+    return json.loads(path.read_text())
 
 
-def read_run(path: Path) -> StoredRun | None:
-    """The stored run at path, or None if path is not a complete run directory."""
+def is_run_dir(path: Path) -> bool:
+    """A directory that holds (or held) a run: not hidden, not sweeps/, with a run file in it."""
     path = Path(path)
-    status = _read_json(path / "status.json")
-    if not status:
-        return None
+    if path.name.startswith(".") or path.name == "sweeps" or path.is_symlink() or not path.is_dir():
+        return False
+    return any((path / name).exists() for name in RUN_FILES)
+
+
+def _problem(path: Path, status: Any, hashes: bool) -> str:
+    """Why the run directory at path cannot be trusted ('' if it can)."""
+    if not isinstance(status, dict) or status.get("status") not in RANK:
+        return "status.json is not a run status"
+    if (path / MANIFEST).exists():  # without one (older icelab, hand-made): readable, never reused
+        problem = verify_manifest(path, hashes=hashes)
+        if problem:
+            return problem
+    if status["status"] in FINISHED:
+        ts = path / "timeseries.parquet"
+        if not ts.is_file():
+            return "timeseries.parquet is missing"
+        if not _parquet_footer(ts):
+            return "timeseries.parquet is truncated"
+        if not (path / "metrics.json").is_file():
+            return "metrics.json is missing"
+    return ""
+
+
+def _parquet_footer(path: Path) -> bool:
     try:
-        overrides = yaml.safe_load((path / "overrides.yaml").read_text()) or {}
+        with open(path, "rb") as fh:
+            fh.seek(-4, os.SEEK_END)
+            return fh.read(4) == b"PAR1"
+    except OSError:
+        return False
+
+
+def read_run(path: Path, hashes: bool = False) -> StoredRun | None:
+    """The stored run at path (None if path is no run directory). A run that cannot be trusted comes back
+    with status 'damaged' and the problem as its reason. hashes: check every file's SHA-256 (else sizes)."""
+    path = Path(path)
+    return _read(path, hashes) if is_run_dir(path) else None
+
+
+def _read(path: Path, hashes: bool) -> StoredRun:
+    parts: dict[str, Any] = {}
+    problem = ""
+    for key, name in (("status", "status.json"), ("meta", "meta.json"), ("metrics", "metrics.json")):
+        try:
+            parts[key] = _read_json(path / name) if (path / name).exists() or key == "status" else {}
+        except (OSError, ValueError):
+            parts[key] = {}
+            problem = problem or f"{name} is {'missing' if not (path / name).exists() else 'unreadable'}"
+    try:
+        parts["overrides"] = yaml.safe_load((path / "overrides.yaml").read_text()) or {}
     except (OSError, yaml.YAMLError):
-        overrides = {}
-    return StoredRun(path, status, _read_json(path / "meta.json"), overrides, _read_json(path / "metrics.json"))
+        parts["overrides"] = {}
+    if isinstance(parts["overrides"], list):  # a bare list of overrides (hand-made run directories)
+        parts["overrides"] = {"overrides": parts["overrides"]}
+    for key in ("meta", "metrics", "overrides"):
+        if not isinstance(parts[key], dict):
+            parts[key], problem = {}, problem or f"{key} is not a mapping"
+    problem = problem or _problem(path, parts["status"], hashes)
+    status = parts["status"] if not problem else {"status": DAMAGED, "reason": problem, "t_fail_s": None}
+    return StoredRun(path, status, parts["meta"], parts["overrides"], parts["metrics"])
 
 
 def find_finished(root: Path, run_id: str, digest: str, reuse_key: str | None = None) -> StoredRun | None:
     """A completed or diverged run with exactly this config hash (and, if given, made by the same code on the
-    same aero file: the reuse key), if stored. A run made by other code is stale and is run again."""
-    run = read_run(Path(root) / run_id)
+    same aero file: the reuse key), if stored intact: every file matches its manifest. A run made by other
+    code is stale and is run again; a damaged one or one without a manifest is never reused."""
+    path = Path(root) / run_id
+    if not path.exists():
+        return None
+    try:
+        with id_lock(root, run_id, shared=True):  # not in the middle of a swap
+            run = read_run(path, hashes=True)
+    except OSError:  # a store where no lock can be made: read without one
+        run = read_run(path, hashes=True)
     if run is None or not run.finished or run.meta.get("config_hash") != digest:
+        return None
+    if not (path / MANIFEST).is_file():
         return None
     if reuse_key is not None and run.meta.get("reuse_key") != reuse_key:
         return None
@@ -226,20 +348,20 @@ def find_finished(root: Path, run_id: str, digest: str, reuse_key: str | None = 
 
 
 def list_runs(root: Path) -> list[StoredRun]:
-    """Every complete run directory directly under root, oldest first."""
+    """Every run directory directly under root (damaged ones with status 'damaged'), oldest first."""
     root = Path(root)
     if not root.is_dir():
         return []
-    runs = [r for p in root.iterdir() if p.is_dir() and not p.name.startswith(".") and (r := read_run(p))]
-    return sorted(runs, key=lambda r: (r.meta.get("started_at", ""), r.run_id))
+    runs = [r for p in root.iterdir() if (r := read_run(p))]
+    return sorted(runs, key=lambda r: (str(r.meta.get("started_at", "")), r.run_id))
 
 
 def resolve_run(ref: str | Path, root: Path = Path("runs")) -> Path:
     """A run directory from a path, an id, or a unique id prefix under root. Raises StoreError."""
     path = Path(ref)
-    if (path / "status.json").is_file():
+    if is_run_dir(path):
         return path
-    if (Path(root) / str(ref) / "status.json").is_file():
+    if str(ref) and is_run_dir(Path(root) / str(ref)):
         return Path(root) / str(ref)
     matches = [r.path for r in list_runs(root) if r.run_id.startswith(str(ref))]
     if len(matches) == 1:
@@ -254,12 +376,18 @@ def load_run(path: str | Path) -> RunResult:
     import pandas as pd
 
     path = Path(path)
-    run = read_run(path)
+    run = read_run(path, hashes=True)
     if run is None:
-        raise StoreError(f"{path}: not a complete run directory (no status.json)")
-    config = yaml.safe_load((path / "config.yaml").read_text()) or {}
+        raise StoreError(f"{path}: not a run directory")
+    if run.damaged:
+        raise StoreError(f"run {run.run_id} is damaged: {run.status['reason']} (icelab check lists damaged runs)")
     ts = path / "timeseries.parquet"
-    frame = pd.read_parquet(ts) if ts.is_file() else pd.DataFrame()
+    try:
+        config = yaml.safe_load((path / "config.yaml").read_text()) or {}
+        frame = pd.read_parquet(ts) if ts.is_file() else pd.DataFrame()
+    except Exception as exc:  # a legacy run without a manifest can still be damaged
+        why = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise StoreError(f"run {run.run_id} is damaged: {why}") from None
     return RunResult.from_frame(
         frame,
         status=run.status.get("status", "failed"),

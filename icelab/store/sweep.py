@@ -21,7 +21,7 @@ from typing import Any
 
 import yaml
 
-from icelab.store.runs import StoredRun, write_text
+from icelab.store.runs import StoredRun, StoreWriteError, write_text
 
 SWEEPS = "sweeps"
 
@@ -52,6 +52,7 @@ class SweepDir:
     overrides: list[str]
     jobs: list[dict[str, Any]] = field(default_factory=list)  # {"overrides": [...], "run_id": ...}
     rows: dict[str, dict[str, Any]] = field(default_factory=dict)
+    summary_error: str = ""  # the last failure to write the summary (e.g. a full disk)
 
     @classmethod
     def create(cls, root: Path, experiment: str | None, overrides: list[str], jobs: list[dict]) -> SweepDir:
@@ -63,8 +64,11 @@ class SweepDir:
             n += 1
             path = base.with_name(f"{base.name}-{n}")
         sweep = cls(path, experiment, list(overrides), jobs)
-        path.mkdir(parents=True)
-        sweep._write_definition(digest)
+        try:
+            path.mkdir(parents=True)
+            sweep._write_definition(digest)
+        except OSError as exc:
+            raise StoreWriteError(f"cannot create the sweep directory {path}: {exc.strerror or exc}") from None
         return sweep
 
     @classmethod
@@ -110,16 +114,27 @@ class SweepDir:
         """Add or replace one job's row and rewrite the summary (atomically)."""
         row: dict[str, Any] = {"run_id": run_id}
         row["status"] = run.status.get("status") if run else "missing"
-        row["reason"] = (run.status.get("reason") if run else reason) or ""
+        row["reason"] = (reason or (run.status.get("reason") if run else "")) or ""
         for ov in job_overrides:
             key, _, value = ov.partition("=")
             row[key.lstrip("+~")] = _param(value)
         if run is not None:
             row.update({f"m.{k}": v for k, v in _scalar_metrics(run.metrics).items()})
         self.rows[run_id] = row
-        self.write_summary()
+        try:
+            self.write_summary()
+        except StoreWriteError as exc:  # the runs are stored; the final write_summary reports it
+            self.summary_error = str(exc)
 
     def write_summary(self) -> None:
+        """Write summary.parquet and summary.csv atomically. Raises StoreWriteError (nothing half-written)."""
+        try:
+            self._write_summary()
+        except OSError as exc:
+            raise StoreWriteError(f"cannot write the sweep summary in {self.path}: {exc.strerror or exc}") from None
+        self.summary_error = ""
+
+    def _write_summary(self) -> None:
         import pandas as pd
 
         frame = pd.DataFrame(list(self.rows.values()))
@@ -129,8 +144,12 @@ class SweepDir:
                 if len(kinds) > 1 or kinds - {str}:
                     frame[col] = frame[col].map(lambda v: None if v is None else str(v))
         tmp = self.path / ".summary.parquet.tmp"
-        frame.to_parquet(tmp, index=False)
-        tmp.replace(self.path / "summary.parquet")
+        try:
+            frame.to_parquet(tmp, index=False)
+            tmp.replace(self.path / "summary.parquet")
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
         write_text(self.path / "summary.csv", frame.to_csv(index=False))
 
 

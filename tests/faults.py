@@ -1,0 +1,54 @@
+"""Fault injection helpers for the reliability tests: a small tmpfs (as root), run writers in real processes.
+
+No tests here.
+"""
+
+import contextlib
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+TESTS = Path(__file__).parent
+
+
+@contextlib.contextmanager
+def small_tmpfs(size: str = "2m"):
+    """A fresh tmpfs of this size (a real full disk); skips the test where mounting is not allowed."""
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root (the patched-writer tests cover this case)")
+    mnt = Path(tempfile.mkdtemp(prefix="icelab-tmpfs-"))
+    proc = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(mnt)], capture_output=True)
+    if proc.returncode != 0:
+        mnt.rmdir()
+        pytest.skip(f"cannot mount a tmpfs: {proc.stderr.decode().strip()}")
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", "-l", str(mnt)], check=False)
+        mnt.rmdir()
+
+
+def fill(directory: Path, leave_bytes: int) -> None:
+    """Fill the file system of directory until about leave_bytes are free."""
+    st = os.statvfs(directory)
+    free = st.f_bavail * st.f_frsize
+    with open(directory / "filler", "wb") as fh:
+        fh.write(b"\0" * max(0, free - leave_bytes))
+
+
+def python(script: str, *args, env=None, **kw) -> subprocess.Popen:
+    """Start `python -c script args...` with tests/ importable, stdin/stdout/stderr piped (text)."""
+    env = {**os.environ, "PYTHONPATH": f"{TESTS}{os.pathsep}{os.environ.get('PYTHONPATH', '')}", **(env or {})}
+    return subprocess.Popen(
+        [sys.executable, "-c", script, *map(str, args)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        **kw,
+    )

@@ -1,0 +1,217 @@
+"""Issue 12, items 1-2 and 8: no completed run is ever lost, writes of one id from many processes are
+serialised, a swap never leaves a moment without a run directory, a full disk is one line.
+
+Faults are real where possible: a small tmpfs (as root), real processes for concurrency.
+"""
+
+import errno
+import textwrap
+
+import pytest
+from faults import fill, python, small_tmpfs
+from sweep_fakes import fake_result, fake_task
+
+from icelab.batch.executors import SerialExecutor, process_pool
+from icelab.batch.runner import make_spec, run_batch, run_one
+from icelab.cli.compose import compose_config, compose_sweep, to_plain
+from icelab.store import StoreWriteError, atomic, list_runs, read_run, write_run
+from icelab.store.runs import commit_run, find_finished, may_replace, recover
+
+pytestmark = pytest.mark.reliability
+
+
+def _specs(sweep, extra=("sim.duration_s=25",)):
+    return [make_spec("sim2", job, to_plain(cfg)) for job, cfg in compose_sweep("sim2", [sweep, *extra])]
+
+
+def _write(root, cfg, status="completed", run_id="sim1-adp-0123456789", reuse="k", result=True):
+    return commit_run(
+        root,
+        run_id,
+        config=cfg,
+        overrides={"experiment": "sim1", "overrides": []},
+        meta={"config_hash": "x", "reuse_key": reuse},
+        status={"status": status, "reason": "", "t_fail_s": None},
+        result=fake_result(cfg) if result else None,
+    )
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return to_plain(compose_config("sim1", ["sim.duration_s=0.5"]))
+
+
+def test_force_on_a_full_tmpfs_keeps_the_completed_runs():
+    """The issue's probe: 2 runs stored on a small tmpfs, then the same sweep with force fails to store."""
+    with small_tmpfs("2560k") as mnt:
+        store = mnt / "store"
+        specs = _specs("seed=0,1")
+        first = run_batch(specs, store, task=fake_task, executor=process_pool(2), jobs=2)
+        assert {r.status for r in first.records} == {"completed"}
+        before = {r.run_id: (r.path / "manifest.json").read_bytes() for r in list_runs(store)}
+        forced = run_batch(specs, store, task=fake_task, executor=process_pool(2), jobs=2, force=True)
+        assert all(r.status == "failed" for r in forced.records)
+        for rec in forced.records:
+            assert "No space left on device" in rec.reason and "stored completed run is kept" in rec.reason
+            assert "worker process died" not in rec.reason
+        after = list_runs(store)
+        assert {r.run_id: (r.path / "manifest.json").read_bytes() for r in after} == before
+        assert all(read_run(r.path, hashes=True).status["status"] == "completed" for r in after)
+        assert not atomic.leftovers(store)
+
+
+def test_storage_error_in_the_parent_keeps_the_earlier_run(tmp_path, cfg, monkeypatch):
+    """A patched writer (ENOSPC on the parquet file) on the serial executor: the parent path."""
+    specs = [make_spec("sim1", ["seed=0"], cfg)]
+    run_batch(specs, tmp_path, task=fake_task, executor=SerialExecutor(), jobs=1)
+    good = (tmp_path / specs[0].run_id / "manifest.json").read_bytes()
+
+    def full(*a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr("pandas.DataFrame.to_parquet", full)
+    rep = run_batch(specs, tmp_path, task=fake_task, executor=SerialExecutor(), jobs=1, force=True)
+    (rec,) = rep.records
+    assert rec.status == "failed" and "No space left on device" in rec.reason and "is kept" in rec.reason
+    assert (tmp_path / specs[0].run_id / "manifest.json").read_bytes() == good
+    assert not atomic.leftovers(tmp_path)
+
+
+def test_a_failed_outcome_never_replaces_a_finished_run(tmp_path, cfg):
+    path, written = _write(tmp_path, cfg, "completed")
+    assert written
+    for status in ("failed", "diverged"):
+        assert _write(tmp_path, cfg, status, result=status != "failed") == (path, False)
+    assert read_run(path).status["status"] == "completed"
+    assert _write(tmp_path, cfg, "diverged", reuse="other code")[1]  # the completed run was stale
+    assert not _write(tmp_path, cfg, "failed", result=False)[1]  # a diverged run is kept too
+    assert _write(tmp_path, cfg, "completed")[1]
+    (path / "timeseries.parquet").write_bytes(b"damaged")
+    assert _write(tmp_path, cfg, "failed", result=False)[1]  # a damaged run may be replaced by anything
+    assert may_replace(None, "failed", None)
+
+
+WRITER = textwrap.dedent("""
+    import sys
+    from sweep_fakes import fake_result
+    from icelab.cli.compose import compose_config, to_plain
+    from icelab.store import write_run
+    cfg = to_plain(compose_config("sim1", ["sim.duration_s=0.3", f"seed={sys.argv[1]}"]))
+    result = fake_result(cfg)
+    print("ready", flush=True)
+    sys.stdin.readline()
+    for i in range(20):
+        write_run(sys.argv[2], "sim1-adp-0123456789", config=cfg, overrides={}, meta={"config_hash": "x"},
+                  status={"status": "completed", "reason": ""}, result=result)
+    print("done", flush=True)
+""")
+
+READER = textwrap.dedent("""
+    import sys, os
+    from pathlib import Path
+    from icelab.store.runs import find_finished
+    final = Path(sys.argv[1]) / "sim1-adp-0123456789"
+    missing = damaged = reads = 0
+    print("ready", flush=True)
+    while not os.path.exists(sys.argv[2]):
+        reads += 1
+        missing += sum(not final.is_dir() for _ in range(200))
+        run = find_finished(sys.argv[1], final.name, "x")
+        if run is None:
+            damaged += 1
+    print(reads, missing, damaged, flush=True)
+""")
+
+
+@pytest.mark.parametrize("exchange", [True, False], ids=["renameat2", "fallback"])
+def test_four_processes_writing_one_id(tmp_path, cfg, exchange):
+    """The issue's probe: 4 processes x 20 writes of one id. No write fails, nothing is left over; with
+    RENAME_EXCHANGE a reader never sees the run directory missing, nor (under the shared lock) damaged."""
+    (path, _) = _write(tmp_path, cfg)
+    env = {} if exchange else {"ICELAB_NO_RENAME_EXCHANGE": "1"}
+    stop = tmp_path / "stop"
+    writers = [python(WRITER, i, tmp_path, env=env) for i in range(4)]
+    reader = python(READER, tmp_path, stop, env=env)
+    procs = [*writers, reader]
+    for p in procs:
+        assert p.stdout.readline().strip() == "ready", p.stderr.read()
+    for p in writers:
+        p.stdin.write("go\n")
+        p.stdin.flush()
+    outs = [p.communicate(timeout=120) for p in writers]
+    stop.touch()
+    r_out, r_err = reader.communicate(timeout=60)
+    for (out, err), p in zip(outs, writers, strict=True):
+        assert p.returncode == 0 and out.strip().endswith("done"), err
+    reads, missing, damaged = map(int, r_out.split())
+    assert reads > 0
+    if exchange:
+        assert missing == 0 and damaged == 0, (reads, missing, damaged)
+    assert not atomic.leftovers(tmp_path)
+    assert read_run(path, hashes=True).status["status"] == "completed"
+
+
+def test_a_replacement_never_leaves_the_run_directory_missing(tmp_path, cfg, monkeypatch):
+    """Deterministic: every rename and delete during a replacement happens with the run directory there."""
+    path, _ = _write(tmp_path, cfg)
+    seen = []
+    for name in ("rename", "replace"):
+        real = getattr(atomic.os, name)
+        monkeypatch.setattr(atomic.os, name, lambda *a, _real=real: (seen.append(path.is_dir()), _real(*a))[1])
+    real_rmtree = atomic.shutil.rmtree
+    monkeypatch.setattr(atomic.shutil, "rmtree", lambda *a, **k: (seen.append(path.is_dir()), real_rmtree(*a, **k)))
+    _write(tmp_path, cfg, "completed")
+    assert seen and all(seen), seen
+
+
+def test_an_interrupted_fallback_swap_is_recovered_by_the_next_command(tmp_path, cfg, monkeypatch):
+    path, _ = _write(tmp_path, cfg)
+    monkeypatch.setattr(atomic, "exchange", lambda a, b: False)
+    real_rename = atomic.os.rename
+    calls = []
+
+    def cut_after_first(src, dst):
+        calls.append(src)
+        if len(calls) == 2:  # final -> trash done, tmp -> final not: the process "dies" here
+            raise KeyboardInterrupt
+        real_rename(src, dst)
+
+    monkeypatch.setattr(atomic.os, "rename", cut_after_first)
+    with pytest.raises(KeyboardInterrupt):
+        _write(tmp_path, cfg)
+    monkeypatch.setattr(atomic.os, "rename", real_rename)
+    assert not path.exists() and [p.name[:7] for p in atomic.leftovers(tmp_path)] == [".trash-"]
+    recover(tmp_path, path.name)
+    assert read_run(path, hashes=True).status["status"] == "completed"
+    assert not atomic.leftovers(tmp_path)
+
+
+def test_leftover_temp_dirs_of_dead_writers_are_removed(tmp_path, cfg):
+    path, _ = _write(tmp_path, cfg)
+    (tmp_path / f".tmp-{path.name}-deadbeef0000").mkdir()
+    _write(tmp_path, cfg, "completed")
+    assert not atomic.leftovers(tmp_path)
+
+
+def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, cfg):
+    with small_tmpfs("1m") as mnt:
+        fill(mnt, 64 * 1024)
+        with pytest.raises(StoreWriteError, match=r"^cannot store run a in [^\n]*No space left on device$"):
+            write_run(
+                mnt / "store",
+                "a",
+                config=cfg,
+                overrides={},
+                meta={},
+                status={"status": "completed"},
+                result=fake_result(cfg),
+            )
+        assert not (mnt / "store" / "a").exists() and not atomic.leftovers(mnt / "store")
+
+
+def test_reuse_needs_an_intact_manifest(tmp_path, cfg):
+    spec = make_spec("sim1", [], cfg)
+    rec = run_one(spec, tmp_path, task=fake_task)
+    assert find_finished(tmp_path, spec.run_id, spec.config_hash, spec.reuse_key) is not None
+    (rec.path / "manifest.json").unlink()
+    assert find_finished(tmp_path, spec.run_id, spec.config_hash, spec.reuse_key) is None
