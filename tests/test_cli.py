@@ -206,9 +206,8 @@ def test_paper_command_runs_reuses_and_reports(tmp_path):
     assert first.exit_code == 0, first.output
     assert first.output.count("REPRODUCED") + first.output.count("NOT RUN") >= 8
     assert (tmp_path / "rep" / "paper.html").exists() and (tmp_path / "rep" / "index.html").exists()
-    run_dirs = sorted(
-        p.name for p in (tmp_path / "runs").iterdir() if p.is_dir() and p.name not in ("sweeps", ".locks")
-    )
+    run_dirs = sorted(p.name for p in (tmp_path / "runs").iterdir() if p.is_dir() and p.name[0] != ".")
+    run_dirs = [d for d in run_dirs if d != "sweeps"]
     assert len(run_dirs) == 9  # the six paper runs and three supplementary ones
     stamps = {d: (tmp_path / "runs" / d / "meta.json").stat().st_mtime_ns for d in run_dirs}
     second = runner.invoke(app, args)
