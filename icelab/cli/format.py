@@ -56,7 +56,9 @@ def runs_table(root: Path, all_metrics: bool = False) -> str:
                 str(r.meta.get("started_at", ""))[:19].replace("T", " "),
             ]
         )
-    return table(header, rows) + f"\n{len(runs)} runs in {root}" + _sweeps_note(root)
+    n_damaged = sum(r.damaged for r in runs)
+    damaged = f" ({n_damaged} damaged: icelab check {root})" if n_damaged else ""
+    return table(header, rows) + f"\n{len(runs)} runs in {root}{damaged}" + _sweeps_note(root)
 
 
 def _sweeps_note(root: Path) -> str:

@@ -183,6 +183,9 @@ def list_(
     """A table of the stored runs: id, experiment, key overrides, status, headline metrics, date."""
     from icelab.cli.format import runs_table
 
+    if directory.exists() and not directory.is_dir() or not directory.exists() and directory != RUNS_DIR:
+        _err(f"no run store {directory}" + (" (it is a file)" if directory.exists() else ""))
+        raise typer.Exit(EXIT_BAD_INPUT)
     typer.echo(runs_table(directory, all_metrics=all_metrics))
 
 
@@ -203,7 +206,10 @@ def show(
     from icelab.store import read_run, resolve_run
 
     with _bad_input():
-        run = read_run(resolve_run(run_ref, directory))
+        run = read_run(resolve_run(run_ref, directory), hashes=True)
+    if run.damaged:
+        _err(f"run {run.run_id} is damaged: {run.status['reason']} (icelab check --repair moves it aside)")
+        raise typer.Exit(EXIT_RUNS_FAILED)
     if as_json:
         body = {
             "run_id": run.run_id,
@@ -307,7 +313,7 @@ def report(
     from icelab.report import report as write_report
     from icelab.store import StoreError, ensure_writable, resolve_run
 
-    with _bad_input():
+    with _bad_input(), _unreadable("cannot report"):
         paths = [Path(r) if Path(r, "sweep.yaml").exists() else resolve_run(r, directory) for r in refs]
         paths = list(dict.fromkeys(paths))  # a run named twice is one run
         if len(paths) > 1 and any(Path(p, "sweep.yaml").exists() for p in paths):
@@ -316,6 +322,37 @@ def report(
         pages = write_report(paths, out)
     for page in pages:
         typer.echo(str(page))
+
+
+@contextmanager
+def _unreadable(what: str) -> Iterator[None]:
+    """Files that do not parse (a damaged run or sweep directory): one line, exit 2."""
+    import yaml
+
+    try:
+        yield
+    except (OSError, ValueError, yaml.YAMLError) as exc:
+        from icelab.cli.compose import _one_line
+
+        _err(f"{what}: {_one_line(exc) or type(exc).__name__}")
+        raise typer.Exit(EXIT_BAD_INPUT) from None
+
+
+@app.command(epilog=_examples("icelab check", "icelab check my_runs --repair"))
+def check(
+    directory: Path = typer.Argument(RUNS_DIR, metavar="DIR", help="Run store directory."),
+    repair: bool = typer.Option(False, "--repair", help="Move damaged runs aside, restore and remove leftovers."),
+) -> None:
+    """Verify every run against its manifest; list damaged runs, interrupted swaps and leftovers."""
+    from icelab.store.check import check_store, format_check
+
+    if not directory.is_dir():
+        _err(f"no run store {directory}" + (" (it is a file)" if directory.exists() else ""))
+        raise typer.Exit(EXIT_BAD_INPUT)
+    n_runs, findings = check_store(directory, repair=repair)
+    typer.echo(format_check(directory, n_runs, findings))
+    unresolved = [f for f in findings if f.kind != "unverified" and not f.repaired]
+    raise typer.Exit(EXIT_RUNS_FAILED if unresolved else EXIT_OK)
 
 
 @app.command(epilog=_examples("icelab reports", "icelab reports --dir my_reports"))

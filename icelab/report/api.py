@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -23,6 +24,7 @@ from icelab.report.pages import render_comparison_page, render_run_page, render_
 from icelab.result import RunResult
 
 SWEEP_FILES = ("sweep.yaml", "summary.parquet", "summary.csv")
+log = logging.getLogger(__name__)
 
 
 def _read_json(path: Path) -> dict[str, Any]:
@@ -124,7 +126,11 @@ def sweep_runs(sweep_dir: str | Path, summary: pd.DataFrame) -> dict[str, RunRes
     runs = {}
     for d in dirs:
         if d is not None and (d / "timeseries.parquet").is_file():
-            run, meta = load_run_dir(d)
+            try:
+                run, meta = load_run_dir(d)
+            except Exception as exc:  # a damaged run: its summary row stays, its curves are left out
+                log.warning("%s left out of the sweep page: %s", d, exc)
+                continue
             runs[str(meta["run_id"])] = run
     return runs
 

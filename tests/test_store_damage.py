@@ -1,0 +1,130 @@
+"""Issue 12, item 7: damaged runs are damaged everywhere (one line, never reused); icelab check [--repair]."""
+
+import pytest
+from typer.testing import CliRunner
+
+from icelab.cli.main import app
+from icelab.store import list_runs, read_run
+from icelab.store.check import check_store
+
+pytestmark = pytest.mark.reliability
+SHORT = "sim.duration_s=0.2"
+
+
+@pytest.fixture
+def cli(tmp_path, monkeypatch):
+    import sweep_fakes
+
+    import icelab.batch.runner as runner
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(runner, "default_task", lambda: sweep_fakes.fake_task)
+    runner_ = CliRunner()
+    return lambda *args: runner_.invoke(app, [str(a) for a in args])
+
+
+def _one_run(cli, tmp_path, *extra):
+    res = cli("run", "sim1", SHORT, *extra)
+    assert res.exit_code == 0, res.output
+    (run,) = [r for r in list_runs(tmp_path / "runs") if r.overrides["overrides"] == [SHORT, *extra]]
+    return run.path
+
+
+DAMAGE = {
+    "garbage status.json": ("status.json", b"\x00\xffnot json"),
+    "status.json a list": ("status.json", b"[1, 2]"),
+    "truncated parquet": ("timeseries.parquet", None),
+    "bad config.yaml": ("config.yaml", b"a: [unclosed"),
+    "bad meta.json": ("meta.json", b"{"),
+    "no parquet": ("timeseries.parquet", "unlink"),
+    "no metrics": ("metrics.json", "unlink"),
+    "same-size edit": ("config.yaml", "flip"),
+}
+
+
+def _damage(path, how):
+    name, content = DAMAGE[how]
+    f = path / name
+    if content is None:
+        f.write_bytes(f.read_bytes()[:100])
+    elif content == "unlink":
+        f.unlink()
+    elif content == "flip":
+        data = bytearray(f.read_bytes())
+        data[-2] ^= 1
+        f.write_bytes(bytes(data))
+    else:
+        f.write_bytes(content)
+
+
+@pytest.mark.parametrize("how", list(DAMAGE))
+def test_a_damaged_run_is_damaged_everywhere(cli, tmp_path, how):
+    path = _one_run(cli, tmp_path)
+    _damage(path, how)
+    assert read_run(path, hashes=True).status["status"] == "damaged"
+
+    listed = cli("list")  # list checks sizes, not hashes (it would read every time series)
+    assert listed.exit_code == 0 and path.name in listed.output
+    assert ("damaged" in listed.output) == (how != "same-size edit")
+
+    for args in (("show", path.name), ("report", path.name)):
+        res = cli(*args)
+        assert res.exit_code != 0 and "Traceback" not in res.output, res.output
+        (line,) = res.stderr.strip().splitlines()
+        assert "damaged" in line
+
+    again = cli("run", "sim1", SHORT)  # dedup: rerun, not reused; the damaged run is replaced
+    assert again.exit_code == 0 and "reused" not in again.output
+    assert read_run(path, hashes=True).status["status"] == "completed"
+
+
+def test_resume_reruns_damaged_runs(cli, tmp_path):
+    first = cli("run", "sim1", "-m", "seed=0,1", SHORT)
+    assert first.exit_code == 0, first.output
+    victim = sorted(p for p in (tmp_path / "runs").iterdir() if p.name.startswith("sim1-"))[0]
+    _damage(victim, "truncated parquet")
+    res = cli("run", "sim1", "-m", "seed=0,1", SHORT, "--resume")
+    assert res.exit_code == 0, res.output
+    assert "(1 reused)" in res.output
+    assert read_run(victim, hashes=True).status["status"] == "completed"
+
+
+def test_check_lists_and_repairs(cli, tmp_path):
+    good = _one_run(cli, tmp_path)
+    bad = _one_run(cli, tmp_path, "seed=3")
+    _damage(bad, "truncated parquet")
+    runs = tmp_path / "runs"
+    (runs / f".tmp-{good.name}-0123456789ab").mkdir()
+    (runs / "sweeps" / "x").mkdir(parents=True)
+    (runs / "sweeps" / "x" / ".summary.parquet.tmp").write_bytes(b"")
+
+    res = cli("check")
+    assert res.exit_code == 1, res.output
+    kinds = sorted(line.split()[0] for line in res.output.splitlines()[:-2])
+    assert kinds == ["damaged", "leftover", "leftover"]
+    assert "2 runs checked" in res.output and "1 damaged" in res.output
+
+    fixed = cli("check", "--repair")
+    assert fixed.exit_code == 0, fixed.output
+    assert check_store(runs) == (1, [])
+    assert [p.name.rsplit("-", 1)[0] for p in (runs / ".damaged").iterdir()] == [bad.name]
+    assert read_run(good, hashes=True).status["status"] == "completed"
+
+
+def test_check_needs_a_directory(cli, tmp_path):
+    (tmp_path / "afile").write_text("")
+    for target in ("nothing", "afile"):
+        res = cli("check", target)
+        assert res.exit_code == 2 and res.stderr.startswith("error: no run store")
+
+
+def test_a_run_without_manifest_is_read_but_never_reused(cli, tmp_path):
+    path = _one_run(cli, tmp_path)
+    (path / "manifest.json").unlink()
+    assert read_run(path, hashes=True).status["status"] == "completed"
+    (path / "config.yaml").write_text("a: [unclosed")
+    res = cli("report", path.name)
+    assert res.exit_code == 2 and len(res.stderr.strip().splitlines()) == 1 and "damaged" in res.stderr
+    again = cli("run", "sim1", SHORT)
+    assert again.exit_code == 0 and "reused" not in again.output
+    assert (path / "manifest.json").is_file()
