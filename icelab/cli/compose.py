@@ -51,6 +51,7 @@ POSITIVE = (
     "sim.dt_s",
     "sim.duration_s",
     "trim.V_fps",
+    "initial.V_fps",
     "sim.max_rate_dps",
     "aircraft.weight_lbf",
     "aircraft.Ixx_slugft2",
@@ -78,6 +79,7 @@ LENGTHS = {
     "disturbance.phase": 3,
 }
 MIN_DT_S, MAX_STEPS = 1e-4, 10_000_000
+MAX_ABS = 1e15  # any float config value beyond this is refused (1e308 squared is inf)
 _GROUP_SCHEMAS = {
     "aircraft": schemas.AircraftConfig,
     "controller": schemas.ControllerConfig,
@@ -219,8 +221,25 @@ def compose_config(experiment: str | None, overrides: Sequence[str] = ()) -> Dic
                 cfg = compose(config_name=CONFIG_NAME, overrides=full)
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
         raise _translate(exc, experiment, overrides) from None
+    try:
+        OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
+    except OmegaConfBaseException as exc:  # ${...} that does not resolve (a missing key, an unset variable)
+        key = getattr(exc, "full_key", "") or ""
+        raise ConfigError(f"cannot resolve {key + ': ' if key else ''}{_one_line(exc)}") from None
     validate(cfg)
     return cfg
+
+
+def check_numbers(node: Any, where: str = "") -> None:
+    """Every number in a plain config is finite and at most MAX_ABS in magnitude. Raises ConfigError."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            check_numbers(value, f"{where}.{key}" if where else str(key))
+    elif isinstance(node, list | tuple):
+        for i, value in enumerate(node):
+            check_numbers(value, f"{where}[{i}]")
+    elif isinstance(node, float) and not (math.isfinite(node) and abs(node) <= MAX_ABS):
+        raise ConfigError(f"{where} must be a finite number of magnitude at most {MAX_ABS:g} (got {node})")
 
 
 def to_plain(cfg: DictConfig | dict[str, Any]) -> dict[str, Any]:
@@ -246,6 +265,7 @@ def validate(cfg: DictConfig | dict[str, Any]) -> None:
         to_config(plain)
     except Exception as exc:
         raise ConfigError(_one_line(exc)) from None
+    check_numbers(plain)
     for key in POSITIVE:
         value = _get(plain, key)
         if not (math.isfinite(value) and value > 0):

@@ -1,0 +1,102 @@
+"""Issue 12, items 8-9: NaN, inf, zero and unresolved ${...} are refused before any run, in one line;
+a full disk during `icelab run` is one line too, and leaves no temp file."""
+
+import pytest
+from faults import fill, small_tmpfs
+from typer.testing import CliRunner
+
+from icelab.cli.compose import ConfigError, compose_config, hydra_context, to_plain
+from icelab.cli.main import app
+
+pytestmark = pytest.mark.reliability
+SHORT = "sim.duration_s=0.2"
+
+
+@pytest.fixture
+def cli(tmp_path, monkeypatch):
+    import sweep_fakes
+
+    import icelab.batch.runner as runner
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(runner, "default_task", lambda: sweep_fakes.fake_task)
+    runner_ = CliRunner()
+    return lambda *args: runner_.invoke(app, [str(a) for a in args])
+
+
+ISSUE_PROBES = [
+    "controller.ndi.K1_per_s=[nan,2,2]",
+    "controller.adp.W0_bandwidth_rps=inf",
+    "command.mu_amp_deg=1e308",
+    "initial.V_fps=0",
+    "disturbance.omega_rps=nan",
+    "aircraft.name=${nope}",
+    "aircraft.name=${oc.env:ICELAB_SURELY_UNSET}",
+]
+
+
+@pytest.mark.parametrize("override", ISSUE_PROBES)
+@pytest.mark.parametrize("multirun", [False, True], ids=["run", "sweep"])
+def test_bad_numbers_and_interpolations_are_one_line(cli, tmp_path, override, multirun):
+    args = ["run", "sim1", SHORT, override] + (["-m", "seed=0,1"] if multirun else [])
+    res = cli(*args)
+    assert res.exit_code == 2, res.output
+    (line,) = res.stderr.strip().splitlines()
+    assert line.startswith("error: ") and "Traceback" not in res.output
+    assert not (tmp_path / "runs").exists()
+
+
+def _leaves(node, where=""):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _leaves(v, f"{where}.{k}" if where else k)
+    elif isinstance(node, list) and node and all(isinstance(v, float) for v in node):
+        yield where, node
+    elif isinstance(node, float):
+        yield where, node
+
+
+def test_every_float_in_the_config_must_be_finite():
+    """Each float (and float list) of the composed config, set to nan and to -inf, is refused."""
+    plain = to_plain(compose_config("sim2"))
+    keys = list(_leaves(plain))
+    assert len(keys) > 40
+    with hydra_context():
+        for key, value in keys:
+            for bad in ("nan", "-inf"):
+                text = f"[{','.join([bad] + [str(v) for v in value[1:]])}]" if isinstance(value, list) else bad
+                with pytest.raises(ConfigError, match=key.replace("[", r"\[")):
+                    compose_config("sim2", [f"{key}={text}"])
+
+
+def test_an_interpolation_that_resolves_is_fine():
+    assert to_plain(compose_config("sim1", ["aircraft.name=${experiment}"]))["aircraft"]["name"] == "sim1"
+
+
+def test_a_full_disk_during_run_is_one_line(cli, tmp_path):
+    with small_tmpfs("1m") as mnt:
+        store = mnt / "store"
+        store.mkdir()
+        fill(mnt, 48 * 1024)
+        res = cli("run", "sim1", SHORT, "--out", store)
+        assert res.exit_code == 1 and "Traceback" not in res.output
+        assert "No space left on device" in res.stdout.splitlines()[0]
+        assert not [p for p in store.rglob("*") if ".tmp" in p.name]
+
+
+def test_a_full_disk_during_a_resumed_sweep_leaves_no_temp_file(cli, tmp_path):
+    with small_tmpfs("3m") as mnt:
+        store = mnt / "store"
+        first = cli("run", "sim1", "-m", "seed=0,1", SHORT, "--out", store)
+        assert first.exit_code == 0, first.output
+        fill(mnt, 0)
+        res = cli("run", "sim1", "-m", "seed=0,1,2", SHORT, "--out", store, "--force")
+        assert res.exit_code in (1, 2) and "Traceback" not in res.output, res.output
+        (mnt / "filler").unlink()
+        cli("run", "sim1", "-m", "seed=0,1", SHORT, "--out", store)  # makes the sweep dir to resume
+        fill(mnt, 0)
+        res = cli("run", "sim1", "-m", "seed=0,1", SHORT, "--out", store, "--resume", "--force")
+        assert res.exit_code == 1 and "Traceback" not in res.output, res.output
+        assert "No space left on device" in res.output
+        assert not [p for p in store.rglob("*") if ".tmp" in p.name]
+        assert all(r in res.output for r in ("2 failed", "is kept"))
