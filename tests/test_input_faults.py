@@ -100,3 +100,26 @@ def test_a_full_disk_during_a_resumed_sweep_leaves_no_temp_file(cli, tmp_path):
         assert "No space left on device" in res.output
         assert not [p for p in store.rglob("*") if ".tmp" in p.name]
         assert all(r in res.output for r in ("2 failed", "is kept"))
+
+
+@pytest.mark.parametrize("sweep", ["seed=range(0,1e9)", "seed=range(0,1000000)", "seed=range(0,60) delta_bar=1,2"])
+def test_a_huge_sweep_is_refused_before_composing(cli, tmp_path, sweep):
+    import time
+
+    t0 = time.perf_counter()
+    res = cli("run", "sim1", "-m", *sweep.split(), "--max-jobs", "100")
+    assert time.perf_counter() - t0 < 20  # counting, not composing (the issue: silent for 300 s)
+    assert res.exit_code == 2
+    (line,) = res.stderr.strip().splitlines()
+    assert "more than --max-jobs 100" in line and not (tmp_path / "runs").exists()
+
+
+def test_the_job_count_comes_before_the_first_run(cli):
+    res = cli("run", "sim1", "-m", "seed=range(0,3)", "delta_bar=1,2", SHORT)
+    assert res.exit_code == 0, res.output
+    assert res.stderr.splitlines()[0] == "sweep: 6 jobs"
+
+
+def test_executor_without_multirun_is_refused(cli):
+    res = cli("run", "sim1", SHORT, "--executor", "dask")
+    assert res.exit_code == 2 and "add -m" in res.stderr

@@ -336,6 +336,49 @@ def expand_sweep(experiment: str | None, overrides: Sequence[str]) -> list[list[
     return [list(job) for job in jobs]
 
 
+MAX_JOBS = 5000  # default of `icelab run -m --max-jobs`
+
+
+def _sweep_length(override: Any) -> int:
+    """How many values one parsed override takes, without listing a range."""
+    from hydra.core.override_parser.types import RangeSweep
+
+    if not override.is_sweep_override():
+        return 1
+    value = override.value()
+    if isinstance(value, RangeSweep) and not value.shuffle:
+        start, stop, step = float(value.start), float(value.stop), float(value.step or 1)
+        if step == 0 or not all(map(math.isfinite, (start, stop, step))):
+            raise ConfigError(f"bad sweep: {override.input_line}")
+        return max(0, math.ceil((stop - start) / step))
+    return sum(1 for _ in override.sweep_string_iterator())
+
+
+def count_sweep(overrides: Sequence[str]) -> int:
+    """The number of jobs a sweep expands to (the product of the swept lengths), without expanding it.
+    Like Hydra's BasicSweeper, a key given twice counts once (the last one wins)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    try:
+        with hydra_context() as loader:
+            parsed = OverridesParser.create(config_loader=loader).parse_overrides(expand_aliases(overrides))
+            lengths = {o.get_key_element(): _sweep_length(o) for o in parsed}
+    except HydraException as exc:
+        raise ConfigError(f"bad sweep: {_one_line(exc)}") from None
+    return math.prod(lengths.values())
+
+
+def check_sweep_size(overrides: Sequence[str], max_jobs: int = MAX_JOBS) -> int:
+    """count_sweep, refused above max_jobs (before anything is composed). Raises ConfigError."""
+    n = count_sweep(overrides)
+    if n > max_jobs:
+        raise ConfigError(f"the sweep has {n:,} jobs, more than --max-jobs {max_jobs:,}: narrow it or raise --max-jobs")
+    if n == 0:
+        raise ConfigError(f"the sweep {' '.join(overrides)} expands to no runs")
+    return n
+
+
 def compose_sweep(experiment: str | None, overrides: Sequence[str]) -> list[tuple[list[str], DictConfig]]:
     """Expand a sweep and compose + validate every job before anything runs."""
     out = []

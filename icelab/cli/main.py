@@ -84,6 +84,7 @@ def run(
     force: bool = typer.Option(False, "--force", help="Rerun even if an identical run is stored."),
     executor: str = typer.Option("process", "--executor", help="process | serial | dask."),
     address: str | None = typer.Option(None, "--address", help="Dask scheduler, tcp://HOST:PORT."),
+    max_jobs: int = typer.Option(5000, "--max-jobs", min=1, help="Refuse sweeps with more jobs than this."),
 ) -> None:
     """Fly one run of an experiment, or a sweep of them with -m. Runs are stored under --out."""
     from icelab.cli import compose
@@ -93,8 +94,13 @@ def run(
     if resume and not multirun:
         _err("--resume continues a sweep: add -m")
         raise typer.Exit(EXIT_BAD_INPUT)
+    if (executor != "process" or address) and not multirun:
+        _err("--executor and --address apply to sweeps: add -m")
+        raise typer.Exit(EXIT_BAD_INPUT)
     with _bad_input():
         if multirun:
+            n_jobs = compose.check_sweep_size(overrides, max_jobs)
+            typer.echo(f"sweep: {n_jobs} jobs", err=True)
             composed = compose.compose_sweep(experiment, overrides)
         else:
             composed = [(overrides, compose.compose_config(experiment, overrides))]
