@@ -99,8 +99,7 @@ def run(
         raise typer.Exit(EXIT_BAD_INPUT)
     with _bad_input():
         if multirun:
-            n_jobs = compose.check_sweep_size(overrides, max_jobs)
-            typer.echo(f"sweep: {n_jobs} jobs", err=True)
+            compose.check_sweep_size(overrides, max_jobs)
             composed = compose.compose_sweep(experiment, overrides)
         else:
             composed = [(overrides, compose.compose_config(experiment, overrides))]
@@ -138,6 +137,8 @@ def _sweep(experiment, overrides, plain, out, jobs, executor, address, resume, f
         _err(str(exc))
         return EXIT_BAD_INPUT
     from icelab.store import StoreWriteError
+
+    typer.echo(f"sweep: {len(plain)} jobs", err=True)
 
     try:
         report, sweep = run_sweep(
