@@ -20,6 +20,9 @@ FORMAT_VERSION = 1
 DAMPING_NAMES = ("Clp", "Cmq", "Cnr", "Clr", "Cnp")  # per rad of p_hat, q_hat, r_hat
 SURROGATE_FILE = "ice_surrogate_aero.npz"
 _N_C = len(schema.COEFFS)
+# Archive limits, checked from headers before decompressing (the shipped surrogate: 38 arrays, 1.2 MB)
+MAX_MEMBERS, MAX_HEADER = 256, 10_000
+MAX_ARRAY_BYTES, MAX_TOTAL_BYTES = 64 * 2**20, 256 * 2**20
 
 
 class AeroFileError(ValueError):
@@ -90,6 +93,7 @@ def load_tables(source: str | Path = "surrogate") -> AeroTables:
     with open(path, "rb") as fh:
         if fh.read(4) != b"PK\x03\x04":  # every .npz is a zip archive
             raise AeroFileError(path, "not an .npz archive (no zip header)")
+    check_archive(path)
     try:
         z = np.load(path, allow_pickle=False)
         if not isinstance(z, np.lib.npyio.NpzFile):
@@ -100,7 +104,50 @@ def load_tables(source: str | Path = "surrogate") -> AeroTables:
         raise
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise AeroFileError(path, f"not a readable .npz archive ({type(exc).__name__}: {exc})") from None
+    except MemoryError:
+        raise AeroFileError(path, "its arrays do not fit in memory") from None
     return validate(data, path)
+
+
+def check_archive(path: Path) -> None:
+    """Refuse an archive from its headers alone, before anything is decompressed: member names, the
+    uncompressed sizes the zip directory states, and each .npy header (dtype, shape, bytes). Only the first
+    bytes of each member (its .npy header) are inflated. Raises AeroFileError."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            infos = zf.infolist()
+            if len(infos) > MAX_MEMBERS:
+                raise AeroFileError(path, f"{len(infos)} members in the archive (at most {MAX_MEMBERS})")
+            total = sum(i.file_size for i in infos)
+            if total > MAX_TOTAL_BYTES:
+                raise AeroFileError(path, f"{total:,} bytes uncompressed (at most {MAX_TOTAL_BYTES:,})")
+            for info in infos:
+                _check_member(zf, info, path)
+    except AeroFileError:
+        raise
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise AeroFileError(path, f"not a readable .npz archive ({type(exc).__name__}: {exc})") from None
+
+
+def _check_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo, path: Path) -> None:
+    if not info.filename.endswith(".npy") or "/" in info.filename or info.is_dir():
+        raise AeroFileError(path, f"archive member {info.filename!r} is not an .npy array")
+    with zf.open(info) as fh:  # inflates only what is read: the magic and the header
+        version = np.lib.format.read_magic(fh)
+        if version == (1, 0):
+            shape, _, dtype = np.lib.format.read_array_header_1_0(fh, max_header_size=MAX_HEADER)
+        else:
+            shape, _, dtype = np.lib.format.read_array_header_2_0(fh, max_header_size=MAX_HEADER)
+    name = info.filename[:-4]
+    if dtype.hasobject or dtype.kind not in "fiubU":
+        raise AeroFileError(path, f"array '{name}' has dtype {dtype} (numbers or text only)")
+    nbytes = int(np.prod(shape, dtype=np.float64)) * dtype.itemsize
+    if nbytes > MAX_ARRAY_BYTES or nbytes > info.file_size:
+        raise AeroFileError(
+            path,
+            f"array '{name}' {dtype} {shape} is {nbytes:,} bytes (the archive says "
+            f"{info.file_size:,}; at most {MAX_ARRAY_BYTES:,})",
+        )
 
 
 def _need(data: dict, path, name: str) -> np.ndarray:
