@@ -383,6 +383,9 @@ def serve(
         raise typer.Exit(EXIT_BAD_INPUT)
     try:
         serve_reports(directory, port)
+    except ValueError as exc:  # a directory that holds no reports: nothing is written into it
+        _err(str(exc))
+        raise typer.Exit(EXIT_BAD_INPUT) from None
     except OSError as exc:  # e.g. the port is taken
         _err(f"cannot serve on 127.0.0.1:{port}: {exc.strerror or exc}")
         raise typer.Exit(EXIT_BAD_INPUT) from None

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import re
 import time
 from collections.abc import Callable
@@ -72,6 +73,20 @@ def figure_item(
     }
 
 
+def write_nofollow(path: Path, text: str) -> None:
+    """Write text to path without following a symlink there: a fresh temp file (O_EXCL|O_NOFOLLOW) is
+    renamed over it, which replaces a symlink instead of writing through it."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
 def write_page(template: str, out_path: str | Path, page_meta: dict[str, Any], **context: Any) -> Path:
     """Render ``template`` to ``out_path``. ``page_meta`` (kind, title, experiment, status, date) is
     embedded in the page so the index can be rebuilt from the files alone."""
@@ -96,6 +111,6 @@ def write_page(template: str, out_path: str | Path, page_meta: dict[str, Any], *
             **context,
         )
     )
-    out_path.write_text(html, encoding="utf-8")
+    write_nofollow(out_path, html)
     log.info("wrote %s (figures %.2f s, page %.2f s)", out_path, meta["figures_s"], time.perf_counter() - t0)
     return out_path

@@ -13,7 +13,7 @@ import re
 from pathlib import Path
 from typing import Any
 
-from icelab.report.html import META_NAME, write_page
+from icelab.report.html import META_NAME, write_nofollow, write_page
 
 MANIFEST = "manifest.json"
 INDEX = "index.html"
@@ -38,7 +38,7 @@ def scan_reports(reports_dir: str | Path) -> list[dict[str, Any]]:
     root = Path(reports_dir)
     entries = []
     for path in sorted(root.rglob("*.html")):
-        if path == root / INDEX:
+        if path == root / INDEX or path.is_symlink():
             continue
         meta = read_page_meta(path)
         if meta is None or meta.get("kind") == "index":
@@ -53,7 +53,7 @@ def build_index(reports_dir: str | Path = "reports") -> Path:
     root = Path(reports_dir)
     root.mkdir(parents=True, exist_ok=True)
     entries = scan_reports(root)
-    (root / MANIFEST).write_text(json.dumps({"reports": entries}, indent=1, default=str), encoding="utf-8")
+    write_nofollow(root / MANIFEST, json.dumps({"reports": entries}, indent=1, default=str))
     rows = [
         {
             "date": str(e.get("generated", ""))[:19].replace("T", " "),

@@ -1,20 +1,90 @@
-"""``icelab serve``: the reports directory over HTTP on 127.0.0.1 (local only)."""
+"""``icelab serve``: the reports directory over HTTP on 127.0.0.1 (local only).
+
+What it answers: GET/HEAD of regular files whose real path (symlinks resolved) lies inside the reports
+directory; ``/`` is ``index.html``. Everything else is 404: directories (no listings), symlinks leading
+out, special files. Requests whose ``Host`` is not a loopback name get 403 (a DNS-rebinding page cannot
+read the reports). Every answer carries a Content-Security-Policy (no scripts, no outside resources),
+``X-Content-Type-Options: nosniff`` and ``Referrer-Policy: no-referrer``.
+"""
 
 from __future__ import annotations
 
 import functools
+import os
+import stat
+from http import HTTPStatus
 from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
+from urllib.parse import unquote, urlsplit
 
-from icelab.report.index import INDEX, build_index
+from icelab.report.index import INDEX, MANIFEST, build_index
+
+LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "[::1]", "::1")
+SECURITY_HEADERS = {
+    "Content-Security-Policy": (
+        "default-src 'none'; style-src 'unsafe-inline'; img-src 'self' data:; "
+        "base-uri 'none'; form-action 'none'; frame-ancestors 'none'"
+    ),
+    "X-Content-Type-Options": "nosniff",
+    "Referrer-Policy": "no-referrer",
+}
+
+
+def _host_name(header: str | None) -> str:
+    host = (header or "").strip().lower()
+    if host.startswith("["):
+        return host.split("]", 1)[0] + "]"
+    return host.rsplit(":", 1)[0] if host.count(":") == 1 else host
+
+
+class ReportHandler(SimpleHTTPRequestHandler):
+    """SimpleHTTPRequestHandler restricted to regular files inside ``directory``."""
+
+    def end_headers(self) -> None:
+        for key, value in SECURITY_HEADERS.items():
+            self.send_header(key, value)
+        super().end_headers()
+
+    def send_head(self):  # noqa: ANN201 - the base class's contract: a file object or None
+        if _host_name(self.headers.get("Host")) not in LOOPBACK_HOSTS:
+            self.send_error(HTTPStatus.FORBIDDEN, "Host not allowed")
+            return None
+        path = self._regular_file()
+        if path is None:
+            self.send_error(HTTPStatus.NOT_FOUND, "File not found")
+            return None
+        self.path = "/" + path.relative_to(Path(self.directory)).as_posix()
+        return super().send_head()
+
+    def _regular_file(self) -> Path | None:
+        root = Path(self.directory)
+        rel = unquote(urlsplit(self.path).path).lstrip("/") or INDEX
+        if "\0" in rel:
+            return None
+        try:
+            real = Path(os.path.realpath(root / rel))
+            st = os.stat(real)
+        except (OSError, ValueError):
+            return None
+        if not real.is_relative_to(root) or not stat.S_ISREG(st.st_mode):
+            return None
+        return real
+
+    def list_directory(self, path):  # noqa: ANN001, ANN201 - never reached; no listings
+        self.send_error(HTTPStatus.NOT_FOUND, "File not found")
+        return None
 
 
 def make_server(reports_dir: str | Path = "reports", port: int = 8000) -> ThreadingHTTPServer:
-    """An HTTP server for ``reports_dir`` bound to 127.0.0.1 (port 0: any free port)."""
-    root = Path(reports_dir).resolve()
+    """An HTTP server for ``reports_dir`` bound to 127.0.0.1 (port 0: any free port). The index is built
+    only in a new or empty directory or a reports directory (one with manifest.json); raises ValueError
+    for any other directory without an index, so that serve never writes into a stranger's directory."""
+    root = Path(os.path.realpath(reports_dir))
     if not (root / INDEX).is_file():
+        if root.is_dir() and any(root.iterdir()) and not (root / MANIFEST).is_file():
+            raise ValueError(f"{reports_dir} holds no icelab reports (no {INDEX}): run `icelab report` first")
         build_index(root)
-    handler = functools.partial(SimpleHTTPRequestHandler, directory=str(root))
+    handler = functools.partial(ReportHandler, directory=str(root))
     return ThreadingHTTPServer(("127.0.0.1", port), handler)
 
 
