@@ -7,8 +7,12 @@ replace a process pool broken by a worker that died.
 from __future__ import annotations
 
 import multiprocessing
-from collections.abc import Callable
+import os
+import signal
+import threading
+from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from contextlib import contextmanager
 from typing import Any
 
 from icelab.batch.worker import init_worker
@@ -33,7 +37,27 @@ class SerialExecutor(Executor):
 def process_pool(jobs: int) -> Callable[[], Executor]:
     """Spawned workers (a clean interpreter: no inherited threads, BLAS limited before numpy loads)."""
     ctx = multiprocessing.get_context("spawn")
-    return lambda: ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=init_worker)
+    return lambda: ProcessPoolExecutor(
+        max_workers=jobs, mp_context=ctx, initializer=init_worker, initargs=(os.getpid(),)
+    )
+
+
+@contextmanager
+def sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM (what `timeout`, `kill` and batch schedulers send) handled like Ctrl-C for the block: it
+    raises KeyboardInterrupt in the main thread, so workers are reaped and the finished runs reported."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):  # noqa: ANN001
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 class DaskExecutor:

@@ -7,7 +7,7 @@
   then reruns each of those runs alone on a fresh executor (only the culprit fails again, and is stored
   as failed) and carries on with a fresh pool. This needs an executor *factory*; with a bare Executor
   instance, the runs in flight and the rest are marked failed instead.
-- Ctrl-C (KeyboardInterrupt) cancels what has not finished, stops pool workers, and returns a report
+- Ctrl-C (KeyboardInterrupt), or SIGTERM, cancels what has not finished, stops pool workers, and returns a report
   with ``interrupted=True``: finished runs are stored, the rest are not, and a rerun continues.
 """
 
@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from icelab.batch.executors import BorrowedExecutor, as_factory, shutdown, terminate_workers
+from icelab.batch.executors import BorrowedExecutor, as_factory, shutdown, sigterm_as_interrupt, terminate_workers
 from icelab.batch.worker import Outcome, execute, execute_and_store
 from icelab.store import SweepDir, config_hash, make_run_id, read_run
 from icelab.store.provenance import environment, host, reuse_key, utc_now
@@ -279,7 +279,8 @@ def run_batch(
     make, renewable = as_factory(executor, jobs)
     interrupted = False
     try:
-        batch.drive(todo, make, max(1, jobs), renewable)
+        with sigterm_as_interrupt():
+            batch.drive(todo, make, max(1, jobs), renewable)
     except KeyboardInterrupt:
         interrupted = True
     return BatchReport(batch.records, len(unique), interrupted)
@@ -302,5 +303,7 @@ def run_one(
     else:
         recover(root, spec.run_id)
         takes_progress = progress is not None and "progress" in inspect.signature(task).parameters
-        batch.finish(spec, execute(task, spec.config, progress if takes_progress else None))
+        with sigterm_as_interrupt():
+            out = execute(task, spec.config, progress if takes_progress else None)
+        batch.finish(spec, out)
     return batch.records[0]

@@ -10,7 +10,10 @@ import dataclasses
 import io
 import logging
 import os
+import signal
 import socket
+import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable
@@ -27,9 +30,30 @@ def limit_threads() -> None:
         os.environ[var] = "1"
 
 
-def init_worker() -> None:
-    """ProcessPoolExecutor initializer."""
+PR_SET_PDEATHSIG = 1
+
+
+def init_worker(parent_pid: int | None = None) -> None:
+    """ProcessPoolExecutor initializer: thread limits, and end this worker when its parent dies, however it
+    dies (kill -9 included): PR_SET_PDEATHSIG on Linux, and a watchdog thread on the parent pid everywhere
+    (it also covers a parent that died before the prctl call)."""
     limit_threads()
+    if parent_pid is None:
+        return
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True, name="icelab-parent-watch").start()
+
+
+def _watch_parent(parent_pid: int, every_s: float = 1.0) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(every_s)
+    os._exit(1)  # the parent is gone (reparented to init or a subreaper)
 
 
 @dataclass
