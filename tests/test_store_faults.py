@@ -215,3 +215,13 @@ def test_reuse_needs_an_intact_manifest(tmp_path, cfg):
     assert find_finished(tmp_path, spec.run_id, spec.config_hash, spec.reuse_key) is not None
     (rec.path / "manifest.json").unlink()
     assert find_finished(tmp_path, spec.run_id, spec.config_hash, spec.reuse_key) is None
+
+
+def test_an_experiment_name_with_a_slash_is_one_directory(tmp_path, cfg):
+    from icelab.store import StoreError, make_run_id
+
+    run_id = make_run_id({**cfg, "experiment": "../team/x"})
+    assert "/" not in run_id and not run_id.startswith(".")
+    with pytest.raises(StoreError, match="single directory name"):
+        _write(tmp_path, cfg, run_id="../escape")
+    assert _write(tmp_path, cfg, run_id=run_id)[0].parent == tmp_path

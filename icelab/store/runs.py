@@ -95,7 +95,13 @@ def make_run_id(config: dict[str, Any], digest: str | None = None) -> str:
     digest = digest or config_hash(config)
     exp = str(config.get("experiment", "custom"))
     ctrl = str(config.get("controller", {}).get("name", "run"))
-    return f"{exp}-{ctrl}-{digest[:10]}"
+    return _one_component(f"{exp}-{ctrl}-{digest[:10]}")
+
+
+def _one_component(name: str) -> str:
+    """A run id is one directory name: path separators in an experiment name become '_'."""
+    name = name.replace("/", "_").replace("\\", "_")
+    return "_" + name[1:] if name.startswith(".") else name
 
 
 def _json_default(obj: Any) -> Any:
@@ -210,6 +216,8 @@ def commit_run(
     written is False when the store kept an existing run that the new one may not replace (may_replace).
     Raises StoreWriteError on a storage error; every earlier run is then intact."""
     root = Path(root)
+    if not run_id or run_id != _one_component(run_id):
+        raise StoreError(f"run id {run_id!r} is not a single directory name")
     final = root / run_id
     try:
         root.mkdir(parents=True, exist_ok=True)

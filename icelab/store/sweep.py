@@ -58,7 +58,8 @@ class SweepDir:
     def create(cls, root: Path, experiment: str | None, overrides: list[str], jobs: list[dict]) -> SweepDir:
         stamp = time.strftime("%Y%m%d-%H%M%S")
         digest = definition_hash(experiment, overrides)
-        base = Path(root) / SWEEPS / f"{stamp}-{experiment or 'custom'}-{digest[:6]}"
+        name = str(experiment or "custom").replace("/", "_").replace("\\", "_").lstrip(".")
+        base = Path(root) / SWEEPS / f"{stamp}-{name}-{digest[:6]}"
         path, n = base, 1
         while path.exists():
             n += 1
