@@ -10,7 +10,10 @@ import dataclasses
 import io
 import logging
 import os
+import signal
 import socket
+import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable
@@ -27,9 +30,30 @@ def limit_threads() -> None:
         os.environ[var] = "1"
 
 
-def init_worker() -> None:
-    """ProcessPoolExecutor initializer."""
+PR_SET_PDEATHSIG = 1
+
+
+def init_worker(parent_pid: int | None = None) -> None:
+    """ProcessPoolExecutor initializer: thread limits, and end this worker when its parent dies, however it
+    dies (kill -9 included): PR_SET_PDEATHSIG on Linux, and a watchdog thread on the parent pid everywhere
+    (it also covers a parent that died before the prctl call)."""
     limit_threads()
+    if parent_pid is None:
+        return
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True, name="icelab-parent-watch").start()
+
+
+def _watch_parent(parent_pid: int, every_s: float = 1.0) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(every_s)
+    os._exit(1)  # the parent is gone (reparented to init or a subreaper)
 
 
 @dataclass
@@ -48,6 +72,7 @@ class Outcome:
     log: str
     path: str | None = None  # set when the worker stored the run itself (execute_and_store)
     metrics: dict[str, Any] | None = None
+    written: bool = True  # False: the store kept a run this outcome may not replace
 
 
 def execute_and_store(task: Callable[..., Any], config: dict[str, Any], root: str, spec: Any) -> Outcome:
@@ -56,11 +81,16 @@ def execute_and_store(task: Callable[..., Any], config: dict[str, Any], root: st
     from pathlib import Path
 
     from icelab.batch.runner import store_outcome
+    from icelab.store.runs import StoreWriteError
 
     out = execute(task, config)
-    path = store_outcome(Path(root), spec, out)
+    try:
+        path, written = store_outcome(Path(root), spec, out)
+    except StoreWriteError as exc:  # the parent records the failure (the store keeps any earlier run)
+        reason = f"{out.reason}; {exc}" if out.reason else str(exc)
+        return dataclasses.replace(out, status="failed", reason=reason, result=None)
     metrics = getattr(out.result, "metrics", {}) or {}
-    return dataclasses.replace(out, result=None, path=str(path), metrics=metrics)
+    return dataclasses.replace(out, result=None, path=str(path), metrics=metrics, written=written)
 
 
 def _utc() -> str:

@@ -54,6 +54,7 @@ POSITIVE = (
     "sim.dt_s",
     "sim.duration_s",
     "trim.V_fps",
+    "initial.V_fps",
     "sim.max_rate_dps",
     "aircraft.weight_lbf",
     "aircraft.Ixx_slugft2",
@@ -82,6 +83,7 @@ LENGTHS = {
     "disturbance.phase": 3,
 }
 MIN_DT_S, MAX_STEPS = 1e-4, 10_000_000
+MAX_ABS = 1e15  # any float config value beyond this is refused (1e308 squared is inf)
 _GROUP_SCHEMAS = {
     "aircraft": schemas.AircraftConfig,
     "controller": schemas.ControllerConfig,
@@ -223,8 +225,25 @@ def compose_config(experiment: str | None, overrides: Sequence[str] = ()) -> Dic
                 cfg = compose(config_name=CONFIG_NAME, overrides=full)
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
         raise _translate(exc, experiment, overrides) from None
+    try:
+        OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
+    except OmegaConfBaseException as exc:  # ${...} that does not resolve (a missing key, an unset variable)
+        key = getattr(exc, "full_key", "") or ""
+        raise ConfigError(f"cannot resolve {key + ': ' if key else ''}{_one_line(exc)}") from None
     validate(cfg)
     return cfg
+
+
+def check_numbers(node: Any, where: str = "") -> None:
+    """Every number in a plain config is finite and at most MAX_ABS in magnitude. Raises ConfigError."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            check_numbers(value, f"{where}.{key}" if where else str(key))
+    elif isinstance(node, list | tuple):
+        for i, value in enumerate(node):
+            check_numbers(value, f"{where}[{i}]")
+    elif isinstance(node, float) and not (math.isfinite(node) and abs(node) <= MAX_ABS):
+        raise ConfigError(f"{where} must be a finite number of magnitude at most {MAX_ABS:g} (got {node})")
 
 
 def to_plain(cfg: DictConfig | dict[str, Any]) -> dict[str, Any]:
@@ -253,6 +272,7 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
             to_config(plain)
     except Exception as exc:
         raise ConfigError(_one_line(exc)) from None
+    check_numbers(plain)
     for key in POSITIVE:
         value = _get(plain, key)
         if not (math.isfinite(value) and value > 0):
@@ -325,6 +345,49 @@ def expand_sweep(experiment: str | None, overrides: Sequence[str]) -> list[list[
     if not jobs:
         raise ConfigError(f"the sweep {' '.join(overrides)} expands to no runs")
     return [list(job) for job in jobs]
+
+
+MAX_JOBS = 5000  # default of `icelab run -m --max-jobs`
+
+
+def _sweep_length(override: Any) -> int:
+    """How many values one parsed override takes, without listing a range."""
+    from hydra.core.override_parser.types import RangeSweep
+
+    if not override.is_sweep_override():
+        return 1
+    value = override.value()
+    if isinstance(value, RangeSweep) and not value.shuffle:
+        start, stop, step = float(value.start), float(value.stop), float(value.step or 1)
+        if step == 0 or not all(map(math.isfinite, (start, stop, step))):
+            raise ConfigError(f"bad sweep: {override.input_line}")
+        return max(0, math.ceil((stop - start) / step))
+    return sum(1 for _ in override.sweep_string_iterator())
+
+
+def count_sweep(overrides: Sequence[str]) -> int:
+    """The number of jobs a sweep expands to (the product of the swept lengths), without expanding it.
+    Like Hydra's BasicSweeper, a key given twice counts once (the last one wins)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    try:
+        with hydra_context() as loader:
+            parsed = OverridesParser.create(config_loader=loader).parse_overrides(expand_aliases(overrides))
+            lengths = {o.get_key_element(): _sweep_length(o) for o in parsed}
+    except HydraException as exc:
+        raise ConfigError(f"bad sweep: {_one_line(exc)}") from None
+    return math.prod(lengths.values())
+
+
+def check_sweep_size(overrides: Sequence[str], max_jobs: int = MAX_JOBS) -> int:
+    """count_sweep, refused above max_jobs (before anything is composed). Raises ConfigError."""
+    n = count_sweep(overrides)
+    if n > max_jobs:
+        raise ConfigError(f"the sweep has {n:,} jobs, more than --max-jobs {max_jobs:,}: narrow it or raise --max-jobs")
+    if n == 0:
+        raise ConfigError(f"the sweep {' '.join(overrides)} expands to no runs")
+    return n
 
 
 def compose_sweep(experiment: str | None, overrides: Sequence[str]) -> list[tuple[list[str], DictConfig]]:

@@ -84,6 +84,7 @@ def run(
     force: bool = typer.Option(False, "--force", help="Rerun even if an identical run is stored."),
     executor: str = typer.Option("process", "--executor", help="process | serial | dask."),
     address: str | None = typer.Option(None, "--address", help="Dask scheduler, tcp://HOST:PORT."),
+    max_jobs: int = typer.Option(5000, "--max-jobs", min=1, help="Refuse sweeps with more jobs than this."),
 ) -> None:
     """Fly one run of an experiment, or a sweep of them with -m. Runs are stored under --out."""
     from icelab.cli import compose
@@ -93,8 +94,12 @@ def run(
     if resume and not multirun:
         _err("--resume continues a sweep: add -m")
         raise typer.Exit(EXIT_BAD_INPUT)
+    if (executor != "process" or address) and not multirun:
+        _err("--executor and --address apply to sweeps: add -m")
+        raise typer.Exit(EXIT_BAD_INPUT)
     with _bad_input():
         if multirun:
+            compose.check_sweep_size(overrides, max_jobs)
             composed = compose.compose_sweep(experiment, overrides)
         else:
             composed = [(overrides, compose.compose_config(experiment, overrides))]
@@ -131,17 +136,24 @@ def _sweep(experiment, overrides, plain, out, jobs, executor, address, resume, f
     except ValueError as exc:
         _err(str(exc))
         return EXIT_BAD_INPUT
+    from icelab.store import StoreWriteError
+
+    typer.echo(f"sweep: {len(plain)} jobs", err=True)
+
     try:
         report, sweep = run_sweep(
             experiment, overrides, plain, out, jobs=window, executor=factory, resume=resume, force=force
         )
+    except StoreWriteError as exc:
+        _err(str(exc))
+        return EXIT_RUNS_FAILED
     finally:
         if close is not None:
             close()
     typer.echo(sweep_summary(report, sweep))
     if report.interrupted:
         return EXIT_INTERRUPTED
-    return EXIT_RUNS_FAILED if report.problems else EXIT_OK
+    return EXIT_RUNS_FAILED if report.problems or sweep.summary_error else EXIT_OK
 
 
 @app.command(
@@ -178,6 +190,9 @@ def list_(
     """A table of the stored runs: id, experiment, key overrides, status, headline metrics, date."""
     from icelab.cli.format import runs_table
 
+    if directory.exists() and not directory.is_dir() or not directory.exists() and directory != RUNS_DIR:
+        _err(f"no run store {directory}" + (" (it is a file)" if directory.exists() else ""))
+        raise typer.Exit(EXIT_BAD_INPUT)
     typer.echo(runs_table(directory, all_metrics=all_metrics))
 
 
@@ -198,7 +213,10 @@ def show(
     from icelab.store import read_run, resolve_run
 
     with _bad_input():
-        run = read_run(resolve_run(run_ref, directory))
+        run = read_run(resolve_run(run_ref, directory), hashes=True)
+    if run.damaged:
+        _err(f"run {run.run_id} is damaged: {run.status['reason']} (icelab check --repair moves it aside)")
+        raise typer.Exit(EXIT_RUNS_FAILED)
     if as_json:
         body = {
             "run_id": run.run_id,
@@ -318,7 +336,7 @@ def report(
     from icelab.report import report as write_report
     from icelab.store import StoreError, ensure_writable, resolve_run
 
-    with _bad_input():
+    with _bad_input(), _unreadable("cannot report"):
         paths = [Path(r) if Path(r, "sweep.yaml").exists() else resolve_run(r, directory) for r in refs]
         paths = list(dict.fromkeys(paths))  # a run named twice is one run
         if len(paths) > 1 and any(Path(p, "sweep.yaml").exists() for p in paths):
@@ -327,6 +345,37 @@ def report(
         pages = write_report(paths, out)
     for page in pages:
         typer.echo(str(page))
+
+
+@contextmanager
+def _unreadable(what: str) -> Iterator[None]:
+    """Files that do not parse (a damaged run or sweep directory): one line, exit 2."""
+    import yaml
+
+    try:
+        yield
+    except (OSError, ValueError, yaml.YAMLError) as exc:
+        from icelab.cli.compose import _one_line
+
+        _err(f"{what}: {_one_line(exc) or type(exc).__name__}")
+        raise typer.Exit(EXIT_BAD_INPUT) from None
+
+
+@app.command(epilog=_examples("icelab check", "icelab check my_runs --repair"))
+def check(
+    directory: Path = typer.Argument(RUNS_DIR, metavar="DIR", help="Run store directory."),
+    repair: bool = typer.Option(False, "--repair", help="Move damaged runs aside, restore and remove leftovers."),
+) -> None:
+    """Verify every run against its manifest; list damaged runs, interrupted swaps and leftovers."""
+    from icelab.store.check import check_store, format_check
+
+    if not directory.is_dir():
+        _err(f"no run store {directory}" + (" (it is a file)" if directory.exists() else ""))
+        raise typer.Exit(EXIT_BAD_INPUT)
+    n_runs, findings = check_store(directory, repair=repair)
+    typer.echo(format_check(directory, n_runs, findings))
+    unresolved = [f for f in findings if f.kind != "unverified" and not f.repaired]
+    raise typer.Exit(EXIT_RUNS_FAILED if unresolved else EXIT_OK)
 
 
 @app.command(epilog=_examples("icelab reports", "icelab reports --dir my_reports"))
@@ -350,6 +399,9 @@ def serve(
         raise typer.Exit(EXIT_BAD_INPUT)
     try:
         serve_reports(directory, port)
+    except ValueError as exc:  # a directory that holds no reports: nothing is written into it
+        _err(str(exc))
+        raise typer.Exit(EXIT_BAD_INPUT) from None
     except OSError as exc:  # e.g. the port is taken
         _err(f"cannot serve on 127.0.0.1:{port}: {exc.strerror or exc}")
         raise typer.Exit(EXIT_BAD_INPUT) from None
