@@ -94,4 +94,4 @@ def test_the_paper_report_says_when_the_study_was_not_run(tmp_path):
     from icelab.report.paper import render_paper_report
 
     page = render_paper_report({}, [], tmp_path / "paper.html").read_text()
-    assert "icelab paper --study" in page and 'id="study"' not in page
+    assert "no robustness study" in page and "icelab paper --study" in page and 'id="study"' not in page
