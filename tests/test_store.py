@@ -98,7 +98,7 @@ def test_list_and_resolve(tmp_path, cfg):
     assert [r.run_id for r in list_runs(tmp_path)] == ["sim1-adp-aaaaaaaaaa", "sim1-adp-abbbbbbbbb"]
     assert resolve_run("sim1-adp-aa", tmp_path) == a
     assert resolve_run(str(a)) == a
-    with pytest.raises(StoreError, match="ambiguous"):
+    with pytest.raises(StoreError, match="matches 2 runs"):
         resolve_run("sim1-adp-a", tmp_path)
     with pytest.raises(StoreError, match="no run"):
         resolve_run("nothing", tmp_path)

@@ -24,6 +24,7 @@ from typing import Any
 from icelab.batch.executors import BorrowedExecutor, as_factory, shutdown, terminate_workers
 from icelab.batch.worker import Outcome, execute, execute_and_store
 from icelab.store import SweepDir, config_hash, make_run_id, read_run, write_run
+from icelab.store.naming import run_name, settings_tag
 from icelab.store.provenance import environment, host, reuse_key, utc_now
 from icelab.store.runs import find_finished, remove_stale_tmp
 
@@ -44,7 +45,21 @@ class RunSpec:
 
 def make_spec(experiment: str | None, overrides: Iterable[str], config: dict[str, Any]) -> RunSpec:
     digest = config_hash(config)
-    return RunSpec(make_run_id(config, digest), config, tuple(overrides), experiment, digest, reuse_key(config))
+    run_id = make_run_id(config, digest, run_tag(experiment, config))
+    return RunSpec(run_id, config, tuple(overrides), experiment, digest, reuse_key(config))
+
+
+def run_tag(experiment: str | None, config: dict[str, Any]) -> str:
+    """The settings that tell this run apart from its experiment's preset (icelab.store.naming)."""
+    from icelab.cli.compose import ConfigError, preset
+
+    controller = (config.get("controller") or {}).get("name")
+    if not isinstance(controller, str):
+        return ""
+    try:
+        return settings_tag(config, preset(experiment, controller))
+    except (ConfigError, KeyError, TypeError):
+        return ""
 
 
 @dataclass
@@ -86,7 +101,7 @@ def store_outcome(root: Path, spec: RunSpec, out: Outcome) -> Path:
         **environment(),
         "run_id": spec.run_id,
         "experiment": spec.experiment,
-        "label": getattr(result, "label", "") or spec.run_id,
+        "label": run_name(spec.run_id),
         "seed": spec.config.get("sim", {}).get("seed"),
         "config_hash": spec.config_hash,
         "reuse_key": spec.reuse_key,

@@ -223,6 +223,21 @@ def compose_config(experiment: str | None, overrides: Sequence[str] = ()) -> Dic
     return cfg
 
 
+_PRESETS: dict[tuple[str, str | None, str], dict[str, Any] | None] = {}
+
+
+def preset(experiment: str | None, controller: str) -> dict[str, Any] | None:
+    """The resolved config of an experiment with a controller option and no other override (cached), or None
+    when that does not compose (a controller without an option file). Run names are relative to it."""
+    key = (str(conf_dir()), experiment, controller)
+    if key not in _PRESETS:
+        try:
+            _PRESETS[key] = to_plain(compose_config(experiment, [f"controller={controller}"]))
+        except ConfigError:
+            _PRESETS[key] = None
+    return _PRESETS[key]
+
+
 def to_plain(cfg: DictConfig | dict[str, Any]) -> dict[str, Any]:
     """A resolved plain dict (what tasks take)."""
     if isinstance(cfg, dict):

@@ -89,7 +89,8 @@ def render_run_page(run: RunResult, meta: Mapping[str, Any] | None, out_path: st
     """One run: status banner, the paper's plots, metrics, resolved config and provenance."""
     meta = dict(meta or {})
     label = run_label(run)
-    title = kw.pop("title", None) or f"Run {meta.get('run_id', label)}: {label}"
+    run_id = str(meta.get("run_id", label))
+    title = kw.pop("title", None) or (f"Run {run_id}" if run_id.startswith(label) else f"Run {run_id}: {label}")
     page_meta = {
         "kind": "run",
         "title": title,

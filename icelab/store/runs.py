@@ -12,9 +12,9 @@ Layout of ``<root>/<run_id>/`` (root is ``runs/`` unless ``--out`` says otherwis
     run.log             what the run logged, and the traceback of a failure
 
 A run is written into ``<root>/.tmp-<run_id>-<pid>/`` and renamed into place when every file is there,
-so a directory named like a run is always complete. The run id is ``<experiment>-<controller>-<hash10>``,
-where the hash is :func:`config_hash` of the resolved config: asking for the same config finds the same
-directory (dedup).
+so a directory named like a run is always complete. The run id is
+``<experiment>-<controller>[-<settings>]-<hash10>`` (icelab.store.naming), where the hash is :func:`config_hash`
+of the resolved config: asking for the same config finds the same run (dedup).
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from typing import Any
 import yaml
 
 from icelab.result import RunResult
+from icelab.store.naming import HASH_LEN, run_name
 
 FINISHED = ("completed", "diverged")  # deterministic outcomes: reused unless --force
 HASH_EXCLUDE = ("hydra", "out", "output_dir")  # top-level keys that are paths, not physics
@@ -65,11 +66,12 @@ def config_hash(config: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def make_run_id(config: dict[str, Any], digest: str | None = None) -> str:
+def make_run_id(config: dict[str, Any], digest: str | None = None, tag: str = "") -> str:
+    """``<experiment>-<controller>[-<tag>]-<hash10>``; ``tag`` is naming.settings_tag (the distinguishing settings)."""
     digest = digest or config_hash(config)
     exp = str(config.get("experiment", "custom"))
     ctrl = str(config.get("controller", {}).get("name", "run"))
-    return f"{exp}-{ctrl}-{digest[:10]}"
+    return "-".join(p for p in (exp, ctrl, tag, digest[:HASH_LEN]) if p)
 
 
 def _json_default(obj: Any) -> Any:
@@ -218,6 +220,9 @@ def find_finished(root: Path, run_id: str, digest: str, reuse_key: str | None = 
     """A completed or diverged run with exactly this config hash (and, if given, made by the same code on the
     same aero file: the reuse key), if stored. A run made by other code is stale and is run again."""
     run = read_run(Path(root) / run_id)
+    if run is None:  # stored under another name (names made by an older icelab): the hash decides
+        named = sorted(p for p in Path(root).glob(f"*-{digest[:HASH_LEN]}") if not p.name.startswith("."))
+        run = next((r for p in named if (r := read_run(p)) and r.meta.get("config_hash") == digest), None)
     if run is None or not run.finished or run.meta.get("config_hash") != digest:
         return None
     if reuse_key is not None and run.meta.get("reuse_key") != reuse_key:
@@ -235,18 +240,23 @@ def list_runs(root: Path) -> list[StoredRun]:
 
 
 def resolve_run(ref: str | Path, root: Path = Path("runs")) -> Path:
-    """A run directory from a path, an id, or a unique id prefix under root. Raises StoreError."""
+    """A run directory from a path, an exact run id, an exact name (the id without its hash), or a unique
+    id prefix under root. Raises StoreError, listing the candidates when several match."""
     path = Path(ref)
     if (path / "status.json").is_file():
         return path
     if (Path(root) / str(ref) / "status.json").is_file():
         return Path(root) / str(ref)
-    matches = [r.path for r in list_runs(root) if r.run_id.startswith(str(ref))]
-    if len(matches) == 1:
-        return matches[0]
-    if matches:
-        raise StoreError(f"run {ref!r} is ambiguous in {root}: {', '.join(m.name for m in matches[:5])}")
-    raise StoreError(f"no run {ref!r} in {root}")
+    runs = list_runs(root)
+    named = [r for r in runs if run_name(r.run_id) == str(ref)]
+    for matches in (named, [r for r in runs if r.run_id.startswith(str(ref))]):
+        if len(matches) == 1:
+            return matches[0].path
+        if matches:
+            more = f" and {len(matches) - 8} more" if len(matches) > 8 else ""
+            shown = ", ".join(m.run_id for m in matches[:8]) + more
+            raise StoreError(f"run {ref!r} matches {len(matches)} runs in {root}: {shown}")
+    raise StoreError(f"no run {ref!r} in {root} (icelab list shows the stored runs)")
 
 
 def load_run(path: str | Path) -> RunResult:
@@ -267,5 +277,5 @@ def load_run(path: str | Path) -> RunResult:
         reason=run.status.get("reason", ""),
         metrics=run.metrics,
         config=config,
-        label=run.meta.get("label", run.run_id),
+        label=run_name(run.run_id),
     )
