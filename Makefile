@@ -17,7 +17,7 @@ help:
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e ".[test,distributed,fast]"
+	$(BIN)/pip install -q -e ".[test,distributed]"
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -62,13 +62,29 @@ def run_paper(
     force: bool = False,
     extra: Sequence[str] = (),
     executor: Any = None,
+    say: Callable[[str], None] | None = None,
 ) -> PaperResult:
-    """Run (or reuse) the paper's runs, check the claims, and render the paper report and its pages."""
+    """Run (or reuse) the paper's runs, check the claims, and render the paper report and its pages.
+    ``say`` receives one line per finished run and per step (the CLI prints them on stderr)."""
+    from icelab.batch.experiment import compile_notice
     from icelab.batch.runner import run_batch
     from icelab.report import report_paper
 
+    say = say or (lambda line: None)
     specs = paper_specs(extra)
-    report = run_batch(list(specs.values()), Path(runs_dir), jobs=jobs, force=force, executor=executor)
+    todo = list(specs.values())
+    say(f"{len(todo)} runs (stored ones are reused) into {runs_dir}/")
+    notice = compile_notice([s.config for s in todo])
+    if notice:
+        say(notice)
+    done: list[Any] = []
+
+    def on_record(rec: Any) -> None:
+        done.append(rec)
+        how = "reused" if rec.reused else f"{rec.wall_s:.1f} s"
+        say(f"  [{len(done)}/{len(todo)}] {rec.spec.run_id}: {rec.status} ({how})")
+
+    report = run_batch(todo, Path(runs_dir), jobs=jobs, force=force, executor=executor, on_record=on_record)
     if report.interrupted:
         raise KeyboardInterrupt
     by_id = {r.spec.run_id: r for r in report.records}
@@ -76,5 +92,6 @@ def run_paper(
     metrics = {key: rec.metrics for key, rec in records.items() if rec.status != "failed"}
     claims = check_claims(metrics)
     run_dirs = {key: records[key].path for key in PAPER_JOBS if records[key].path is not None}
+    say(f"writing the paper report, its run and comparison pages into {reports_dir}/ ...")
     pages = report_paper(run_dirs, claims, reports_dir)
     return PaperResult(claims=claims, pages=pages, records=records)

@@ -141,11 +141,9 @@ def test_outside_envelope_clips_to_edge(models, kind):
 
 
 def test_python_fallback_matches_jitted(models):
-    """The un-jitted Python kernel (used when numba is missing) gives the same numbers."""
+    """The un-jitted Python kernel (py_func, the readable cross-check) gives the same numbers."""
     from icelab.aero import kernels
 
-    if not kernels.HAVE_NUMBA:
-        pytest.skip("numba not installed: the Python path is the only path")
     m = models["cubic"]
     d = np.linspace(-5.0, 20.0, schema.N_EFF)
     C, J = np.empty(6), np.empty((6, schema.N_EFF))

@@ -54,6 +54,7 @@ def test_readme_commands_run_in_order_after_the_demo(tmp_path, monkeypatch, shor
     assert {c[0] for c, _ in cmds} >= {"run", "list", "show", "report", "reports", "serve"}
     demo = runner.invoke(app, ["paper"])  # what `make demo` runs
     assert demo.exit_code == 0, demo.output
+    assert "[9/9]" in demo.output and "writing the paper report" in demo.output  # progress before the claims
     shown = runner.invoke(app, ["show", "sim1-adp", "--json"])  # the paper's run, not its printed-W0 variant
     assert shown.exit_code == 0 and json.loads(shown.output)["overrides"]["overrides"] == [], shown.output
     for argv, comment in cmds:

@@ -2,7 +2,7 @@
 
 Both interpolators are B-splines: degree 1 with the grid values as coefficients is exactly multilinear
 interpolation; degree 3 uses not-a-knot interpolating coefficients precomputed in `model.py`.
-The kernels are ``numba.njit(cache=True)``; without numba the same Python functions run un-jitted.
+The kernels are ``numba.njit(cache=True)`` (numba is a core dependency).
 No fastmath: with it, results depended on which array-layout specialisation a process happened to
 compile first, so the same run differed in the last bits between a fresh worker and a long-lived process.
 
@@ -17,19 +17,7 @@ Packed layout (built by `model.pack`), axes: 0 alpha, 1 beta, 2+i delta of effec
 from __future__ import annotations
 
 import numpy as np
-
-try:  # numba is in the `fast` extra; without it the kernels run as plain (slow) Python.
-    from numba import njit
-
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - exercised only without numba
-    HAVE_NUMBA = False
-
-    def njit(*args, **kwargs):
-        if args and callable(args[0]):
-            return args[0]
-        return lambda f: f
-
+from numba import njit  # a core dependency: the kernels are never run as plain Python
 
 N_AX_FIXED = 2  # alpha, beta
 

@@ -21,6 +21,20 @@ def headline(metrics: dict[str, Any], n: int = 3) -> str:
     return " ".join(f"{k}={metrics[k]:.4g}" for k in keys[:n])
 
 
+COMPILE_NOTICE = (
+    "compiling the fast engine (numba, about 30 s of CPU): this happens once, later runs load it from the cache"
+)
+
+
+def compile_notice(configs: list[dict[str, Any]]) -> str:
+    """COMPILE_NOTICE when a run of these configs will compile the fast engine first, else ''."""
+    if not any((c.get("sim") or {}).get("engine") == "fast" for c in configs):
+        return ""
+    from icelab.fast.loop_nb import compile_pending
+
+    return COMPILE_NOTICE if compile_pending() else ""
+
+
 def _step_bar(label: str) -> Callable[[int, int], None]:
     """A tqdm bar for a long single run; it only appears after 1 s."""
     from tqdm import tqdm

@@ -109,7 +109,8 @@ def store_outcome(root: Path, spec: RunSpec, out: Outcome) -> Path:
         "pid": out.pid,
         "started_at": out.started_at,
         "ended_at": out.ended_at,
-        "wall_s": round(out.wall_s, 6),
+        "wall_s": round(out.wall_s, 6),  # the run itself: without compile_s
+        "compile_s": round(out.compile_s, 6),  # numba compiling kernels (the first run only; cache loads are in wall_s)
     }
     status = {
         "status": out.status,

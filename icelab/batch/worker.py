@@ -13,7 +13,8 @@ import os
 import socket
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from typing import Any
@@ -46,6 +47,7 @@ class Outcome:
     host: str
     pid: int
     log: str
+    compile_s: float = 0.0  # numba compiling kernels during the task (not cache loads), not counted in wall_s
     path: str | None = None  # set when the worker stored the run itself (execute_and_store)
     metrics: dict[str, Any] | None = None
 
@@ -79,7 +81,8 @@ def execute(task: Callable[..., Any], config: dict[str, Any], progress: Any = No
     started, t0 = _utc(), time.perf_counter()
     result, status, reason, t_fail = None, "failed", "", None
     try:
-        result = task(config) if progress is None else task(config, progress=progress)
+        with compile_clock() as compile_s:
+            result = task(config) if progress is None else task(config, progress=progress)
         status, reason, t_fail = result.status, result.reason, result.t_fail_s
     except Exception as exc:  # a failing run is a result, not a crash of the batch
         lines = str(exc).strip().splitlines()
@@ -87,7 +90,8 @@ def execute(task: Callable[..., Any], config: dict[str, Any], progress: Any = No
         buf.write(traceback.format_exc())
     finally:
         root.removeHandler(handler)
-    wall = time.perf_counter() - t0
+    compiled = min(compile_s[0], time.perf_counter() - t0)
+    wall = time.perf_counter() - t0 - compiled
     return Outcome(
         status,
         reason,
@@ -99,4 +103,22 @@ def execute(task: Callable[..., Any], config: dict[str, Any], progress: Any = No
         socket.gethostname(),
         os.getpid(),
         buf.getvalue(),
+        compile_s=compiled,
     )
+
+
+@contextmanager
+def compile_clock() -> Iterator[list[float]]:
+    """[seconds] numba spent compiling kernels inside the block (loading them from its cache is not counted)."""
+    spent = [0.0]
+    try:
+        from numba.core.event import install_timer
+    except ImportError:  # pragma: no cover - numba is a dependency
+        yield spent
+        return
+
+    def add(seconds: float) -> None:
+        spent[0] += seconds
+
+    with install_timer("numba:compile", add):
+        yield spent

@@ -48,6 +48,11 @@ def _err(msg: str) -> None:
     typer.echo(f"error: {msg}", err=True)
 
 
+def _say(msg: str) -> None:
+    """Progress on stderr (stdout keeps the command's result)."""
+    typer.echo(msg, err=True)
+
+
 @contextmanager
 def _bad_input() -> Iterator[None]:
     """Turn user errors into one line on stderr and exit code 2."""
@@ -102,12 +107,21 @@ def run(
             compose.check_aero(cfg)
         ensure_writable(out)
         plain = [(job, compose.to_plain(cfg)) for job, cfg in composed]
+    _notice_compile([cfg for _, cfg in plain])
     code = (
         _sweep(experiment, overrides, plain, out, jobs, executor, address, resume, force)
         if multirun
         else (_single(experiment, overrides, plain[0][1], out, force))
     )
     raise typer.Exit(code)
+
+
+def _notice_compile(configs: list[dict]) -> None:
+    from icelab.batch.experiment import compile_notice
+
+    notice = compile_notice(configs)
+    if notice:
+        _say(notice)
 
 
 def _single(experiment: str, overrides: list[str], config: dict, out: Path, force: bool) -> int:
@@ -274,7 +288,9 @@ def paper(
         ensure_writable(out)
         ensure_writable(reports_dir, "--reports")
         try:
-            res = run_paper(out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []))
+            res = run_paper(
+                out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []), say=lambda m: _say(m)
+            )
         except KeyboardInterrupt:
             _err("interrupted: finished runs are stored; run `icelab paper` again to continue")
             raise typer.Exit(EXIT_INTERRUPTED) from None

@@ -11,6 +11,7 @@ it covers the controller section only (NDI, moment model, control law, critic up
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numpy as np
@@ -174,6 +175,16 @@ def disturbance_table(dist_cfg: Any, d_fn, t_grid: np.ndarray, dt: float) -> np.
         fns = {"sin": np.sin, "cos": np.cos}
         return np.stack([amp[i] * fns[ph](dist_cfg.omega_rps * times) for i, ph in enumerate(dist_cfg.phase)], axis=-1)
     return np.array([[d_fn(t) for t in row] for row in times])  # any other kind: the closure itself
+
+
+def compile_pending() -> bool:
+    """True when the loop kernel is neither compiled in this process nor in numba's cache: the next fast run
+    compiles it (about 30 s CPU, once)."""
+    if run_loop_nb.signatures:
+        return False
+    cache = getattr(run_loop_nb, "_cache", None)
+    index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
+    return index is None or not os.path.exists(index)
 
 
 def fast_loop(s) -> tuple[np.ndarray, int, int, np.ndarray]:

@@ -10,7 +10,6 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from icelab import schema
-from icelab.aero.kernels import HAVE_NUMBA
 from icelab.aircraft.actuators import actuator_derivative
 from icelab.control.base import Measurement, Reference
 from icelab.result import RunResult
@@ -129,16 +128,21 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
     s = setup_run(cfg)
     cfg = s.cfg
     engine = getattr(cfg.sim, "engine", "reference")
-    if engine == "fast" and not HAVE_NUMBA:  # the fast engine needs the `fast` extra (numba)
-        logging.getLogger(__name__).warning("sim.engine=fast needs numba; using the reference engine")
-        engine = "reference"
     if engine == "fast":
+        from numba.core.errors import NumbaError
+
         from icelab.fast.loop_nb import fast_loop
 
         try:
             rows, k_end, code, x_fail = fast_loop(s)
         except NotImplementedError as exc:  # the fast engine covers the paper's controllers only
             logging.getLogger(__name__).warning("%s; using the reference engine", exc)
+            engine = "reference"
+        except NumbaError as exc:  # a kernel that does not compile here: the numpy reference engine instead
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            logging.getLogger(__name__).warning(
+                "the fast engine did not compile (%s); using the reference engine", first
+            )
             engine = "reference"
     if engine == "fast":
         status, reason, t_fail = "completed", "", None
