@@ -36,6 +36,17 @@ class RunResult:
         if len(lengths) > 1:
             raise ValueError(f"time-series columns differ in length: {sorted(lengths)}")
 
+    def __repr__(self) -> str:
+        """One line: label, status, length, columns, metrics (the arrays are in .data / .to_frame())."""
+        n = len(self.t) if "t_s" in self.data else 0
+        span = f", t {self.t[0]:g}-{self.t[-1]:g} s" if n else ""
+        status = self.status
+        if self.status != "completed":
+            at = f" at {self.t_fail_s:g} s" if self.t_fail_s is not None else ""
+            status += at + (f" ({self.reason})" if self.reason else "")
+        label = f"{self.label!r}, " if self.label else ""
+        return f"RunResult({label}{status}, {n} steps{span}, {len(self.data)} columns, {len(self.metrics)} metrics)"
+
     @property
     def t(self) -> np.ndarray:
         return self.data["t_s"]

@@ -1,0 +1,130 @@
+"""Every stored run as one table row: id, name, experiment, status, overrides, the config values that vary
+across the runs (dotted keys), scalar metrics, dates and times. Behind `icelab list`, `icelab.load_runs` and
+the runs page."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+
+from icelab.store.naming import flatten, run_name
+from icelab.store.runs import StoredRun, StoreError, list_runs
+
+FIXED = ("run_id", "name", "experiment", "status", "reason", "overrides")
+TAIL = ("started_at", "wall_s", "compile_s", "path")
+_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def _config(run: StoredRun) -> dict[str, Any]:
+    try:
+        return flatten(yaml.load((run.path / "config.yaml").read_text(), Loader=_Loader) or {})
+    except (OSError, yaml.YAMLError):
+        return {}
+
+
+def _cell(value: Any) -> Any:
+    return value if isinstance(value, str | int | float | bool) or value is None else str(value)
+
+
+def _scalar(value: Any) -> bool:
+    return isinstance(value, int | float | bool | str) or value is None
+
+
+def runs_frame(root: str | Path, config: str = "varying") -> pd.DataFrame:
+    """One row per stored run under root, oldest first. ``config``: "varying" adds the config keys whose values
+    differ between runs, "all" every key, "none" none."""
+    runs = list_runs(Path(root))
+    configs = [_config(r) for r in runs] if config != "none" else [{} for _ in runs]
+    keys = list(dict.fromkeys(k for c in configs for k in c))
+    if config == "varying":
+        keys = [k for k in keys if len({repr(c.get(k)) for c in configs}) > 1]
+    metric_keys = list(dict.fromkeys(k for r in runs for k, v in r.metrics.items() if _scalar(v)))
+    rows = []
+    for run, cfg in zip(runs, configs, strict=True):
+        row = {
+            "run_id": run.run_id,
+            "name": run_name(run.run_id),
+            "experiment": run.overrides.get("experiment") or run.meta.get("experiment") or "",
+            "status": run.status.get("status", "?"),
+            "reason": run.status.get("reason", "") or "",
+            "overrides": " ".join(run.overrides.get("overrides") or []),
+        }
+        row.update({k: _cell(cfg.get(k)) for k in keys})
+        row.update({k: run.metrics.get(k) for k in metric_keys})
+        row.update({k: run.meta.get(k) for k in TAIL[:-1]})
+        row["path"] = str(run.path)
+        rows.append(row)
+    columns = [*FIXED, *keys, *metric_keys, *TAIL]
+    return pd.DataFrame(rows, columns=list(dict.fromkeys(columns)))
+
+
+def _parse(text: str) -> Any:
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _matches(cell: Any, want: Any) -> bool:
+    if isinstance(want, bool) or isinstance(cell, bool):
+        return str(cell).lower() == str(want).lower()
+    if isinstance(want, float):
+        try:
+            return math.isclose(float(cell), want, rel_tol=1e-12, abs_tol=0.0)
+        except (TypeError, ValueError):
+            return False
+    return str(cell) == want
+
+
+def filter_runs(
+    frame: pd.DataFrame, root: str | Path, where: Sequence[str] = (), status: Sequence[str] = ()
+) -> pd.DataFrame:
+    """Rows whose config values equal every ``key=value`` of ``where`` (dotted keys, or the short names of the
+    overrides: delta_bar, seed) and whose status is one of ``status``. Raises StoreError on an unknown key."""
+    from icelab.cli.compose import ALIASES
+
+    keep = pd.Series(True, index=frame.index)
+    full: pd.DataFrame | None = None
+    for cond in where:
+        key, sep, value = cond.partition("=")
+        key = ALIASES.get(key.strip(), key.strip())
+        if not sep or not key:
+            raise StoreError(f"--where needs KEY=VALUE (got {cond!r})")
+        if key not in frame.columns:
+            full = runs_frame(root, config="all") if full is None else full
+            if key not in full.columns:
+                raise StoreError(f"--where {key}: no such config key or metric{_did_you_mean(key, full.columns)}")
+            column = full[key]
+        else:
+            column = frame[key]
+        want = _parse(value.strip())
+        keep &= column.map(lambda c, w=want: _matches(c, w))
+    if status:
+        keep &= frame["status"].isin(list(status))
+    return frame[keep]
+
+
+def sort_runs(frame: pd.DataFrame, by: str | None) -> pd.DataFrame:
+    """Sorted by a column (a metric, a config key, ...), ascending; ``-name`` sorts descending. NaN last."""
+    if not by:
+        return frame
+    descending = by.startswith("-")
+    key = by.lstrip("-")
+    if key not in frame.columns:
+        raise StoreError(f"--sort {key}: no such column{_did_you_mean(key, frame.columns)}")
+    return frame.sort_values(key, ascending=not descending, na_position="last", kind="stable")
+
+
+def _did_you_mean(key: str, options: Sequence[str]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(key, [str(o) for o in options], n=3, cutoff=0.6)
+    return f" (did you mean {', '.join(close)}?)" if close else ""
