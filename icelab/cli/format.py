@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import json
+import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from icelab.batch.experiment import HEADLINE
 from icelab.store import StoredRun, list_runs
-
-KEY_OVERRIDES_WIDTH = 40
+from icelab.text_table import table
 
 
 def _fmt(v: Any) -> str:
@@ -20,43 +21,68 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def table(header: list[str], rows: list[list[str]]) -> str:
-    widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h) for i, h in enumerate(header)]
-    lines = ["  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True)).rstrip()]
-    lines.append("  ".join("-" * w for w in widths))
-    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows]
-    return "\n".join(lines)
-
-
-def _key_overrides(run: StoredRun) -> str:
-    text = " ".join(run.overrides.get("overrides", []) or []) or "-"
-    return text if len(text) <= KEY_OVERRIDES_WIDTH else text[: KEY_OVERRIDES_WIDTH - 3] + "..."
-
-
-def runs_table(root: Path, all_metrics: bool = False) -> str:
-    """id, experiment, key overrides, status, headline metrics, date; one row per stored run."""
-    runs = list_runs(root)
-    if not runs:
-        return f"no runs in {root}"
-    metric_cols = list(HEADLINE)
+def runs_table(
+    root: Path,
+    all_metrics: bool = False,
+    where: Sequence[str] = (),
+    status: Sequence[str] = (),
+    sort: str | None = None,
+    width: int | None = None,
+) -> str:
+    """id, experiment, overrides, status, headline metrics (and the --sort column), date; one row per run."""
+    frame = select_runs(root, where, status, sort)
+    if frame.empty:
+        what = " matching" if where or status else ""
+        return f"no{what} runs in {root}"
+    metric_cols = [k for k in HEADLINE if k in frame.columns]
+    skip = {
+        "run_id",
+        "name",
+        "experiment",
+        "status",
+        "reason",
+        "overrides",
+        "started_at",
+        "wall_s",
+        "compile_s",
+        "path",
+    }
     if all_metrics:
-        for r in runs:
-            metric_cols += [k for k, v in r.metrics.items() if isinstance(v, int | float) and k not in metric_cols]
+        metric_cols += [k for k in frame.columns if k not in skip and k not in metric_cols and "." not in k]
+    sort_col = (sort or "").lstrip("-")
+    if sort_col and sort_col not in metric_cols:
+        metric_cols.append(sort_col)
     header = ["id", "experiment", "overrides", "status", *metric_cols, "date"]
-    rows = []
-    for r in runs:
-        status = r.status.get("status", "?")
-        rows.append(
-            [
-                r.run_id,
-                str(r.overrides.get("experiment") or r.meta.get("experiment") or "-"),
-                _key_overrides(r),
-                status,
-                *(_fmt(r.metrics.get(k, "")) for k in metric_cols),
-                str(r.meta.get("started_at", ""))[:19].replace("T", " "),
-            ]
-        )
-    return table(header, rows) + f"\n{len(runs)} runs in {root}" + _sweeps_note(root)
+    rows = [
+        [
+            r["run_id"],
+            str(r["experiment"] or "-"),
+            r["overrides"] or "-",
+            r["status"],
+            *(_fmt(_nan_none(r[k])) if _nan_none(r[k]) is not None else "" for k in metric_cols),
+            str(r["started_at"] or "")[:19].replace("T", " "),
+        ]
+        for r in frame.to_dict("records")
+    ]
+    optional = (*(k for k in metric_cols if k != sort_col), "experiment", "date")
+    text = table(header, rows, width, wrap=("overrides",), optional=optional, hint="--json has every column")
+    n_all = len(list_runs(root))
+    count = f"{len(rows)} of {n_all} runs" if len(rows) != n_all else f"{len(rows)} runs"
+    return text + f"\n{count} in {root}" + _sweeps_note(root)
+
+
+def select_runs(root: Path, where: Sequence[str] = (), status: Sequence[str] = (), sort: str | None = None):
+    """The runs table (icelab.store.table) filtered and sorted; raises StoreError on an unknown key."""
+    from icelab.store.table import filter_runs, runs_frame, sort_runs
+
+    frame = runs_frame(root)
+    if frame.empty:
+        return frame
+    return sort_runs(filter_runs(frame, root, where, status), sort)
+
+
+def _nan_none(v: Any) -> Any:
+    return None if isinstance(v, float) and math.isnan(v) else v
 
 
 def _sweeps_note(root: Path) -> str:

@@ -184,15 +184,35 @@ def show_config(
         typer.echo(OmegaConf.to_yaml(cfg, resolve=True), nl=False)
 
 
-@app.command("list", epilog=_examples("icelab list", "icelab list runs/", "icelab list my_runs --all"))
+@app.command(
+    "list",
+    epilog=_examples(
+        "icelab list",
+        "icelab list --where controller.name=adp --status completed --sort rms_alpha_err_deg",
+        "icelab list --where delta_bar=17.8 --sort -effector_cost_integral   # '-': largest first",
+        "icelab list my_runs --csv > runs.csv",
+    ),
+)
 def list_(
     directory: Path = typer.Argument(RUNS_DIR, metavar="DIR", help="Run store directory."),
     all_metrics: bool = typer.Option(False, "--all", help="Show all scalar metrics as extra columns."),
+    where: list[str] | None = typer.Option(None, "--where", "-w", help="KEY=VALUE on a config key or metric; repeat."),
+    status: list[str] | None = typer.Option(None, "--status", "-s", help="completed | diverged | failed; repeat."),
+    sort: str | None = typer.Option(None, "--sort", help="Sort by a metric or config key; -KEY sorts descending."),
+    as_json: bool = typer.Option(False, "--json", help="JSON records: config values that vary, all metrics."),
+    as_csv: bool = typer.Option(False, "--csv", help="CSV: the same columns as --json."),
 ) -> None:
-    """A table of the stored runs: id, experiment, key overrides, status, headline metrics, date."""
-    from icelab.cli.format import runs_table
+    """A table of the stored runs: id, experiment, overrides, status, headline metrics, date."""
+    from icelab.cli.format import runs_table, select_runs
+    from icelab.text_table import terminal_width
 
-    typer.echo(runs_table(directory, all_metrics=all_metrics))
+    with _bad_input():
+        if as_json or as_csv:
+            frame = select_runs(directory, where or [], status or [], sort)
+            text = frame.to_csv(index=False) if as_csv else frame.to_json(orient="records", indent=1)
+            typer.echo(text.rstrip("\n"))
+            return
+        typer.echo(runs_table(directory, all_metrics, where or [], status or [], sort, terminal_width()))
 
 
 @app.command(
@@ -333,8 +353,9 @@ def report(
 def reports(directory: Path = typer.Option(REPORTS_DIR, "--dir", "-d", help="Report directory.")) -> None:
     """List the reports in reports/: date, kind, experiment, status summary, file."""
     from icelab.report import format_reports_table, list_reports
+    from icelab.text_table import terminal_width
 
-    typer.echo(format_reports_table(list_reports(directory)))
+    typer.echo(format_reports_table(list_reports(directory), terminal_width()))
 
 
 @app.command(epilog=_examples("icelab serve", "icelab serve --port 8080"))

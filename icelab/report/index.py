@@ -82,13 +82,15 @@ def list_reports(reports_dir: str | Path = "reports") -> list[dict[str, Any]]:
     return scan_reports(root) if root.is_dir() else []
 
 
-def format_reports_table(entries: list[dict[str, Any]]) -> str:
-    """Plain-text table for ``icelab reports``."""
+def format_reports_table(entries: list[dict[str, Any]], width: int | None = None) -> str:
+    """Plain-text table for ``icelab reports``; with ``width`` it wraps the title and status at spaces."""
+    from icelab.text_table import table
+
     if not entries:
         return "no reports"
-    cols = [("date", 19), ("kind", 10), ("experiment", 12), ("status", 34), ("path", 0)]
-    lines = ["  ".join(f"{c:<{w}}" if w else c for c, w in cols)]
-    for e in entries:
-        vals = {**e, "date": str(e.get("generated", ""))[:19].replace("T", " ")}
-        lines.append("  ".join(f"{str(vals.get(c, ''))[: w or None]:<{w}}" for c, w in cols))
-    return "\n".join(lines)
+    header = ["date", "kind", "experiment", "status", "path"]
+    rows = [
+        [str(e.get("generated", ""))[:19].replace("T", " "), *(str(e.get(c, "") or "") for c in header[1:])]
+        for e in entries
+    ]
+    return table(header, rows, width, wrap=("status",), optional=("experiment", "date"))

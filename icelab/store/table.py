@@ -14,6 +14,7 @@ import yaml
 
 from icelab.store.naming import flatten, run_name
 from icelab.store.runs import StoredRun, StoreError, list_runs
+from icelab.suggest import did_you_mean
 
 FIXED = ("run_id", "name", "experiment", "status", "reason", "overrides")
 TAIL = ("started_at", "wall_s", "compile_s", "path")
@@ -101,7 +102,8 @@ def filter_runs(
         if key not in frame.columns:
             full = runs_frame(root, config="all") if full is None else full
             if key not in full.columns:
-                raise StoreError(f"--where {key}: no such config key or metric{_did_you_mean(key, full.columns)}")
+                hint = did_you_mean(key, [*full.columns, *ALIASES])
+                raise StoreError(f"--where {key}: no such config key or metric{hint}")
             column = full[key]
         else:
             column = frame[key]
@@ -119,12 +121,5 @@ def sort_runs(frame: pd.DataFrame, by: str | None) -> pd.DataFrame:
     descending = by.startswith("-")
     key = by.lstrip("-")
     if key not in frame.columns:
-        raise StoreError(f"--sort {key}: no such column{_did_you_mean(key, frame.columns)}")
+        raise StoreError(f"--sort {key}: no such column{did_you_mean(key, frame.columns)}")
     return frame.sort_values(key, ascending=not descending, na_position="last", kind="stable")
-
-
-def _did_you_mean(key: str, options: Sequence[str]) -> str:
-    import difflib
-
-    close = difflib.get_close_matches(key, [str(o) for o in options], n=3, cutoff=0.6)
-    return f" (did you mean {', '.join(close)}?)" if close else ""
