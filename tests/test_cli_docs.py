@@ -25,6 +25,8 @@ def doc_commands() -> list[list[str]]:
         argv = shlex.split(m.group(1), comments=True)
         if "--executor" in argv:
             continue
+        if ">" in argv:  # a shell redirection: the command is what comes before it
+            argv = argv[: argv.index(">")]
         cmds.append(argv)
     return cmds
 
