@@ -27,6 +27,7 @@ from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig, OmegaConf
 
 from icelab import config as schemas
+from icelab.suggest import did_you_mean
 
 CONFIG_NAME = "config"
 # Short top-level names, rewritten before composing. They stay as typed in overrides.yaml and sweep tables.
@@ -197,7 +198,8 @@ def _translate(exc: Exception, experiment: str | None, overrides: Sequence[str])
     key = re.search(r"Could not override '([^']+)'", msg)
     cause = exc.__cause__ or exc.__context__
     if key and cause is not None and "not in" in str(cause):
-        return ConfigError(f"unknown config key {key.group(1)!r} ({str(cause).splitlines()[0]})")
+        hint = did_you_mean(key.group(1), config_keys())
+        return ConfigError(f"unknown config key {key.group(1)!r} ({str(cause).splitlines()[0]}){hint}")
     if key and cause is not None:
         return ConfigError(f"bad value for {key.group(1)!r}: {str(cause).splitlines()[0]}")
     return ConfigError(_one_line(exc))
@@ -210,6 +212,7 @@ def compose_config(experiment: str | None, overrides: Sequence[str] = ()) -> Dic
 
     if experiment is not None and experiment not in experiments():
         raise ConfigError(f"unknown experiment {experiment!r} (available: {', '.join(experiments())})")
+    refuse_hydra_keys(overrides)
     full = ([f"experiment={experiment}"] if experiment else []) + expand_aliases(overrides)
     try:
         if _ACTIVE:
@@ -238,6 +241,34 @@ def preset(experiment: str | None, controller: str) -> dict[str, Any] | None:
     return _PRESETS[key]
 
 
+def refuse_hydra_keys(overrides: Sequence[str]) -> None:
+    """Hydra's own settings (hydra.run.dir, hydra.sweep.dir, ...) do nothing in icelab: say so instead of
+    ignoring them."""
+    for ov in overrides:
+        key = re.split(r"[=@]", ov.lstrip("+~"), maxsplit=1)[0]
+        if key == "hydra" or key.startswith(("hydra.", "hydra/")):
+            raise ConfigError(
+                f"{ov}: icelab does not use Hydra's output directories or settings; "
+                "runs go to --out DIR (default runs/), reports to --reports / --out"
+            )
+
+
+_KEYS: dict[str, list[str]] = {}
+
+
+def config_keys() -> list[str]:
+    """Every dotted key of the base config, and the short names (for 'did you mean')."""
+    path = str(conf_dir())
+    if path not in _KEYS:
+        from icelab.store.naming import flatten
+
+        try:
+            _KEYS[path] = [*flatten(to_plain(compose_config(None))), *ALIASES]
+        except ConfigError:
+            _KEYS[path] = list(ALIASES)
+    return _KEYS[path]
+
+
 def to_plain(cfg: DictConfig | dict[str, Any]) -> dict[str, Any]:
     """A resolved plain dict (what tasks take)."""
     if isinstance(cfg, dict):
@@ -260,7 +291,9 @@ def validate(cfg: DictConfig | dict[str, Any]) -> None:
     try:  # keys added with '+' and their types are checked against the schema here
         to_config(plain)
     except Exception as exc:
-        raise ConfigError(_one_line(exc)) from None
+        unknown = re.search(r"Key '([^']+)' not in '([^']+)'", str(exc))
+        hint = did_you_mean(unknown.group(1), config_keys()) if unknown else ""
+        raise ConfigError(_one_line(exc) + hint) from None
     for key in POSITIVE:
         value = _get(plain, key)
         if not (math.isfinite(value) and value > 0):
@@ -334,6 +367,7 @@ def expand_sweep(experiment: str | None, overrides: Sequence[str]) -> list[list[
 def compose_sweep(experiment: str | None, overrides: Sequence[str]) -> list[tuple[list[str], DictConfig]]:
     """Expand a sweep and compose + validate every job before anything runs."""
     out = []
+    refuse_hydra_keys(overrides)
     jobs = expand_sweep(experiment, overrides)
     with hydra_context():
         for job in jobs:

@@ -27,7 +27,8 @@ app = typer.Typer(
     name="icelab",
     help="icelab: the ICE tailless aircraft, NDI + critic-only ADP (He et al., Drones 2023), sweeps, runs.",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,  # --install-completion / --show-completion (bash, zsh, fish, PowerShell)
+    context_settings={"help_option_names": ["-h", "--help"]},
     rich_markup_mode=None,
     pretty_exceptions_enable=False,
     epilog=_examples(
@@ -37,6 +38,35 @@ app = typer.Typer(
         "icelab trim --json",
     ),
 )
+
+
+def _version(value: bool) -> None:
+    if value:
+        from icelab import __version__
+
+        typer.echo(f"icelab {__version__}")
+        raise typer.Exit(EXIT_OK)
+
+
+@app.callback()
+def _main(
+    version: bool = typer.Option(
+        False, "--version", "-V", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """icelab: the ICE tailless aircraft, NDI + critic-only ADP (He et al., Drones 2023), sweeps, runs."""
+
+
+def _need_experiment(experiment: str | None, command: str) -> str:
+    """The experiment argument, or a one-line error that lists the experiments."""
+    if experiment:
+        return experiment
+    from icelab.cli.compose import experiments
+
+    names = experiments()
+    _err(f"missing EXPERIMENT: one of {', '.join(names)} (e.g. icelab {command} {names[0] if names else 'sim1'})")
+    raise typer.Exit(EXIT_BAD_INPUT)
+
 
 OVERRIDES_HELP = (
     "Hydra overrides: key=value (controller.adp.K=200), group=option (controller=indipi), "
@@ -78,8 +108,8 @@ def _bad_input() -> Iterator[None]:
     )
 )
 def run(
-    experiment: str = typer.Argument(
-        ..., metavar="EXPERIMENT", help="Experiment preset in conf/experiment/: sim1, sim2."
+    experiment: str | None = typer.Argument(
+        None, metavar="EXPERIMENT", help="Experiment preset in conf/experiment/: sim1, sim2.", show_default=False
     ),
     overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help=OVERRIDES_HELP),
     multirun: bool = typer.Option(False, "--multirun", "-m", help="Sweep: comma lists, range(), choice(), glob()."),
@@ -94,6 +124,7 @@ def run(
     from icelab.cli import compose
     from icelab.store import ensure_writable
 
+    experiment = _need_experiment(experiment, "run")
     overrides = list(overrides or [])
     if resume and not multirun:
         _err("--resume continues a sweep: add -m")
@@ -167,7 +198,9 @@ def _sweep(experiment, overrides, plain, out, jobs, executor, address, resume, f
     ),
 )
 def show_config(
-    experiment: str = typer.Argument(..., metavar="EXPERIMENT", help="Experiment preset: sim1, sim2."),
+    experiment: str | None = typer.Argument(
+        None, metavar="EXPERIMENT", help="Experiment preset: sim1, sim2.", show_default=False
+    ),
     overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help=OVERRIDES_HELP),
     as_json: bool = typer.Option(False, "--json", help="JSON instead of YAML."),
 ) -> None:
@@ -175,6 +208,8 @@ def show_config(
     from omegaconf import OmegaConf
 
     from icelab.cli import compose
+
+    experiment = _need_experiment(experiment, "show-config")
 
     with _bad_input():
         cfg = compose.compose_config(experiment, list(overrides or []))

@@ -1,0 +1,60 @@
+"""Hydra and Typer habits: hydra.* keys refused, -h, --version, completion, 'did you mean', the experiments
+listed when the experiment is missing."""
+
+import pytest
+from typer.testing import CliRunner
+
+from icelab import __version__
+from icelab.cli.main import app
+
+
+def _invoke(*argv):
+    return CliRunner().invoke(app, list(argv))
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", "sim1", "hydra.run.dir=elsewhere"],
+        ["run", "sim2", "-m", "hydra.sweep.dir=elsewhere", "seed=1,2"],
+        ["show-config", "sim1", "+hydra.job.chdir=true"],
+        ["paper", "hydra.run.dir=x"],
+    ],
+)
+def test_hydra_keys_are_refused_in_one_line_pointing_to_out(argv, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    res = _invoke(*argv)
+    assert res.exit_code == 2 and "--out" in res.output and "Traceback" not in res.output, res.output
+    assert len(res.output.strip().splitlines()) == 1
+    assert not (tmp_path / "runs").exists() and not (tmp_path / "elsewhere").exists()
+
+
+def test_short_help_version_and_completion():
+    assert _invoke("-h").exit_code == 0 and "Usage: icelab" in _invoke("-h").output
+    assert _invoke("run", "-h").exit_code == 0 and "--multirun" in _invoke("run", "-h").output
+    assert _invoke("--version").output.strip() == f"icelab {__version__}"
+    assert "--show-completion" in _invoke("--help").output
+
+
+@pytest.mark.parametrize(
+    ("override", "suggestion"),
+    [
+        ("delta_bbar=17.8", "did you mean delta_bar"),
+        ("sim.duration=10", "did you mean sim.duration_s"),
+        ("+controller.adp.delta_barr=1", "controller.adp.delta_bar?"),
+    ],
+)
+def test_unknown_keys_get_a_did_you_mean(override, suggestion):
+    res = _invoke("show-config", "sim1", override)
+    assert res.exit_code == 2 and suggestion in res.output, res.output
+
+
+def test_unknown_options_get_a_suggestion():
+    res = _invoke("run", "sim1", "--jbos", "2")
+    assert res.exit_code == 2 and "--jobs" in res.output
+
+
+@pytest.mark.parametrize("command", ["run", "show-config"])
+def test_a_missing_experiment_lists_the_experiments(command):
+    res = _invoke(command)
+    assert res.exit_code == 2 and "sim1, sim2" in res.output and "Traceback" not in res.output, res.output
