@@ -77,7 +77,7 @@ def test_rate_commands_differ_per_run_so_each_is_drawn(trio):
 
 
 def test_effectors_have_all_eleven_panels_with_limit_lines(trio):
-    fig = plots.plot_effectors(trio[:2])
+    fig = plots.plot_effectors(trio[:2], zoom=False)
     panels = [ax for ax in fig.axes if ax.axison]
     assert len(panels) == schema.N_EFF == 11
     for k, ax in enumerate(panels):
@@ -87,8 +87,21 @@ def test_effectors_have_all_eleven_panels_with_limit_lines(trio):
         assert {lo, hi} <= flat, f"limit lines of {schema.EFFECTORS[k]}"
         bottom, top = ax.get_ylim()
         assert bottom < lo and top > hi, "limits in view"
-    zoomed = plots.plot_effectors(trio[0], zoom=True)
+    zoomed = plots.plot_effectors(trio[0])  # the default: each panel scaled to its data
     assert zoomed.axes[6].get_ylim()[1] < 60.0  # amt_l moves +-2 deg: zoomed in, limit off-scale
+
+
+def test_zoomed_effector_panels_show_a_limit_the_data_come_near(trio):
+    from dataclasses import replace
+
+    k = 6
+    hi = schema.EFFECTOR_MAX_DEG[k]
+    data = dict(trio[0].data)
+    col = schema.TS_DELTA[k]
+    data[col] = np.linspace(hi - 10.0, hi - 1.5, len(data[col]))  # up to 1.5 deg under its limit: near
+    ax = plots.plot_effectors(replace(trio[0], data=data)).axes[k]
+    bottom, top = ax.get_ylim()
+    assert top > hi and bottom > schema.EFFECTOR_MIN_DEG[k] and top - bottom < 0.5 * hi
 
 
 def test_critic_weights_skip_runs_without_a_critic(trio):

@@ -187,11 +187,12 @@ def _effector_ylim(lo: float, hi: float, data: list[np.ndarray], zoom: bool) -> 
 
 
 @styled
-def plot_effectors(runs: Runs, commands: bool = False, zoom: bool = False) -> Figure:
+def plot_effectors(runs: Runs, commands: bool = False, zoom: bool = True) -> Figure:
     """All 11 effector deflections, deg, with position-limit lines (Figs. 15, 16, 24).
 
-    Each panel spans its effector's limits, so saturation and amplitudes compare across runs and
-    pages; ``zoom=True`` zooms to the data instead. ``commands=True`` adds the commands (dashed).
+    Each panel is scaled to its data (deflections of a degree stay visible next to limits of tens), widened to
+    show a position limit the data come near; every title gives the limits. ``zoom=False`` spans the limits
+    instead. ``commands=True`` adds the commands (dashed).
     """
     runs = as_runs(runs)
     fig = new_figure(10.0, 8.5)
@@ -223,7 +224,9 @@ def plot_effectors(runs: Runs, commands: bool = False, zoom: bool = False) -> Fi
             seen.setdefault(label, handle)
     legend_ax.legend(list(seen.values()), list(seen), loc="center", fontsize=9)
     fit(fig, top_in=0.45, hspace=0.55, wspace=0.3)
-    fig.suptitle("Effector deflections with position limits", y=1 - 0.06 / 8.5, va="top", fontsize=11)
+    title = "Effector deflections, each axis scaled to its data" if zoom else "Effector deflections"
+    title += " (limits in [ ] and drawn when in view)" if zoom else " with position limits"
+    fig.suptitle(title, y=1 - 0.06 / 8.5, va="top", fontsize=11)
     return fig
 
 
