@@ -208,3 +208,30 @@ def test_swept_params_are_the_varying_ones():
     params, metrics = sweep.split_columns(frame)
     assert params == ["delta_bar", "sim.duration_s"] and metrics == ["m.t_fail_s"]  # m.status is not a metric
     assert sweep.swept(frame, params) == ["delta_bar"]
+
+
+def _grid_summary():
+    import pandas as pd
+
+    rows = [
+        {"run_id": f"r{d}-{s}", "status": "completed", "controller.adp.delta_bar": d, "sim.seed": s, "m.cost": d + s}
+        for s in (3, 1, 2)  # row order is not x order
+        for d in (17.8, 5.6)
+    ]
+    return pd.DataFrame(rows)
+
+
+def test_a_2d_sweep_averages_seeds_and_colours_groups():
+    summary = _grid_summary()
+    varied = ["controller.adp.delta_bar", "sim.seed"]
+    fig = sweep.plot_metrics_vs_param(summary, "controller.adp.delta_bar", ["m.cost"], others=varied)
+    (mean,) = [line for line in fig.axes[0].get_lines() if line.get_label() == "mean"]
+    assert list(mean.get_xdata()) == [5.6, 17.8]
+    np.testing.assert_allclose(mean.get_ydata(), [7.6, 19.8], rtol=1e-12)  # mean over seeds 1, 2, 3
+    assert fig.axes[0].collections, "the min-max band over seeds"
+    by_seed = sweep.plot_metrics_vs_param(summary, "sim.seed", ["m.cost"], others=varied)
+    lines = {line.get_label(): line for line in by_seed.axes[0].get_lines() if not line.get_label().startswith("_")}
+    assert set(lines) == {"delta_bar=5.6", "delta_bar=17.8"}
+    assert lines["delta_bar=5.6"].get_color() != lines["delta_bar=17.8"].get_color()
+    for line in lines.values():  # joined in x order: no zigzag
+        assert list(line.get_xdata()) == [1, 2, 3]

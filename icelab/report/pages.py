@@ -243,8 +243,9 @@ def _sweep_figures(summary, varied, metrics, rows, runs) -> list[dict[str, Any]]
         figure_item(
             f"metric-{_short(p)}",
             f"Metrics vs {_short(p)}",
-            lambda p=p: sweep.plot_metrics_vs_param(summary, p, head),
-            f"Each headline metric against {p}; red crosses: diverged or failed runs.",
+            lambda p=p: sweep.plot_metrics_vs_param(summary, p, head, others=varied),
+            f"Each headline metric against {p}, a colour per value of the other swept parameters, seeds "
+            "averaged (line: mean, band: min-max); red crosses: diverged or failed runs.",
         )
         for p in varied
         if head

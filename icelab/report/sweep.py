@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from icelab.report.figures import fit, mpl_text, new_figure, styled, title_and_legend
+from icelab.report.figures import CYCLE, fit, mpl_text, new_figure, styled, title_and_legend
 
 ID_COLUMNS = ("run_id", "run_dir", "path", "label", "status", "reason", "error", "hash", "config_hash")
 METRIC_PREFIX = "m."  # the store's summary prefixes metric columns: m.W_converged, m.t_fail_s, ...
@@ -108,12 +108,36 @@ def _is_bool(values: pd.Series) -> bool:
     )
 
 
+def is_seed(param: str) -> bool:
+    """A seed parameter (sim.seed, seed): averaged over, not a group."""
+    return param.rsplit(".", 1)[-1] == "seed"
+
+
+def _groups(summary: pd.DataFrame, params: Sequence[str]) -> list[tuple[str, np.ndarray]]:
+    """(label, row mask) per combination of ``params`` ('' and every row when there are none)."""
+    if not params:
+        return [("", np.ones(len(summary), bool))]
+    keys = summary[list(params)].astype(str).agg(", ".join, axis=1).to_numpy()
+    out = []
+    for key in dict.fromkeys(keys):
+        row = summary[keys == key].iloc[0]
+        label = ", ".join(f"{p.rsplit('.', 1)[-1]}={row[p]}" for p in params)
+        out.append((label, keys == key))
+    return out
+
+
 @styled
 def plot_metrics_vs_param(
-    summary: pd.DataFrame, param: str, metrics: Sequence[str], status_column: str = "status"
+    summary: pd.DataFrame,
+    param: str,
+    metrics: Sequence[str],
+    status_column: str = "status",
+    others: Sequence[str] = (),
 ) -> Figure:
     """Each metric against the swept parameter, one panel each; diverged/failed runs as red crosses.
 
+    ``others``: the sweep's other varied parameters. Seeds among them are averaged over (the line is the mean,
+    the band the min-max spread, the dots the runs); the rest split the runs into groups, one colour each.
     A positive numeric parameter spanning a decade or more gets a log axis; a non-numeric one is
     shown by category.
     """
@@ -128,11 +152,13 @@ def plot_metrics_vs_param(
         if status_column in summary
         else np.ones(len(summary), bool)
     )
-    order = np.argsort(x, kind="stable")
+    seeds = [q for q in others if q != param and is_seed(q)]
+    groups = _groups(summary, [q for q in others if q != param and not is_seed(q)])
     for ax, metric in zip(axes, metrics, strict=False):
         y = _numeric(summary[metric]).to_numpy(dtype=float)
-        ax.plot(x[order], y[order], color="#1f77b4", linewidth=0.8, alpha=0.6)
-        ax.plot(x[ok], y[ok], "o", color="#1f77b4", label="completed")
+        for g, (label, mask) in enumerate(groups):
+            color = CYCLE[g % len(CYCLE)]
+            _group_line(ax, x[mask], y[mask], color, label, bool(seeds))
         if (~ok).any():
             ax.plot(x[~ok], y[~ok], "x", color="#b00020", markersize=9, mew=2, label="diverged / failed")
         ax.set_title(mpl_text(metric_name(metric)), y=1.0)
@@ -143,9 +169,27 @@ def plot_metrics_vs_param(
             ax.set_ylim(-0.2, 1.2)
     for ax in axes[len(metrics) :]:
         ax.axis("off")
-    fit(fig, top_in=0.95, hspace=0.7, wspace=0.3)
-    title_and_legend(fig, f"Metrics vs {mpl_text(param)}", axes[:1] if ok.all() else axes)
+    fit(fig, top_in=0.95 + 0.2 * (len(groups) > 3), hspace=0.7, wspace=0.3)
+    over = f", mean and min-max over {', '.join(mpl_text(q) for q in seeds)}" if seeds else ""
+    title_and_legend(fig, f"Metrics vs {mpl_text(param)}{over}", axes)
     return fig
+
+
+def _group_line(ax, x: np.ndarray, y: np.ndarray, color: str, label: str, spread: bool) -> None:
+    """One group: its runs joined in x order; with ``spread`` the mean per x, the min-max band and the runs."""
+    xs = np.array(sorted(set(x[np.isfinite(x)])))
+    if not spread:
+        order = np.argsort(x, kind="stable")
+        ax.plot(x[order], y[order], "-o", color=color, linewidth=0.8, label=mpl_text(label or "runs"))
+        return
+    at = [y[(x == v) & np.isfinite(y)] for v in xs]
+    mean = np.array([a.mean() if a.size else np.nan for a in at])
+    lo = np.array([a.min() if a.size else np.nan for a in at])
+    hi = np.array([a.max() if a.size else np.nan for a in at])
+    ax.fill_between(xs, lo, hi, color=color, alpha=0.18, linewidth=0)
+    ax.plot(x, y, ".", color=color, alpha=0.5, markersize=4)
+    name = f"{label} (mean)" if label else "mean"
+    ax.plot(xs, mean, "-o", color=color, linewidth=1.2, markersize=4, label=mpl_text(name))
 
 
 def _x_axis(ax, x: np.ndarray, ticks: list[str] | None, label: str) -> None:
