@@ -225,3 +225,24 @@ def test_ids_are_unique_in_a_page_with_many_figures(tmp_path):
     assert len(ids) == len(set(ids)), sorted({i for i in ids if ids.count(i) > 1})[:10]
     for ref in set(re.findall(r'url\(#([^)]+)\)|href="#([^"]+)"', html)):
         assert (ref[0] or ref[1]) in ids  # every internal reference resolves
+
+
+def _local_hrefs(page):
+    hrefs = re.findall(r'href="([^"#]+)"', page.read_text())
+    return [h for h in hrefs if not h.startswith(("data:", "http"))]
+
+
+def test_run_and_sweep_pages_link_their_data_files_and_runs(tmp_path):
+    out = tmp_path / "reports"
+    sweep = write_sweep_dir(tmp_path, n=100, failed=True)
+    [run_page] = report_runs([tmp_path / "store" / "sim2-adp-0000000000"], out)
+    [sweep_page] = report([sweep], out)
+    for page, needed in ((run_page, {"config.yaml", "timeseries.parquet", "meta.json"}), (sweep_page, {"summary.csv"})):
+        hrefs = _local_hrefs(page)
+        assert needed <= {h.rstrip("/").rsplit("/", 1)[-1] for h in hrefs}, hrefs
+        for href in hrefs:  # every link resolves from the page's directory
+            assert (page.parent / href).exists(), href
+    html = sweep_page.read_text()
+    assert f'<a href="{run_page.name}">sim2-adp-0000000000</a>' in html  # its run page exists: linked
+    assert '<a href="../store/sim2-adp-0000000001/">sim2-adp-0000000001</a>' in html  # else its directory
+    assert ">sim2-adp-failed</td>" in html  # not stored: no link

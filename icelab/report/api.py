@@ -57,6 +57,7 @@ def load_run_dir(path: str | Path) -> tuple[RunResult, dict[str, Any]]:
         run = load_run(path)
     meta = _read_json(path / "meta.json")
     meta.setdefault("run_id", path.name)
+    meta["run_dir"] = str(path)  # the run page links its data files
     ov = path / "overrides.yaml"
     if "overrides" not in meta and ov.is_file():
         meta["overrides"] = yaml.safe_load(ov.read_text(encoding="utf-8")) or []
@@ -109,6 +110,18 @@ def _run_dir_candidates(sweep_dir: Path, run_id: str) -> list[Path]:
     return [sweep_dir / run_id, sweep_dir / "runs" / run_id, sweep_dir.parent.parent / run_id]
 
 
+def sweep_run_dirs(sweep_dir: str | Path, summary: pd.DataFrame) -> dict[str, Path]:
+    """The directories of a sweep's runs that are stored, keyed by run_id."""
+    if "run_id" not in summary:
+        return {}
+    found = {}
+    for rid in summary["run_id"]:
+        hit = next((c for c in _run_dir_candidates(Path(sweep_dir), str(rid)) if (c / "status.json").is_file()), None)
+        if hit is not None:
+            found[str(rid)] = hit
+    return found
+
+
 def sweep_runs(sweep_dir: str | Path, summary: pd.DataFrame) -> dict[str, RunResult]:
     """Runs of a sweep keyed by run_id (missing or data-less runs are left out)."""
     sweep_dir = Path(sweep_dir)
@@ -150,6 +163,8 @@ def report_sweep(sweep_dir: str | Path, out_dir: str | Path = "reports") -> Path
         Path(out_dir) / f"sweep-{safe_name(sweep_dir.name)}.html",
         params=list(params) if params else None,
         meta=meta,
+        data_dir=sweep_dir,
+        run_dirs=sweep_run_dirs(sweep_dir, summary),
     )
     build_index(out_dir)
     return page

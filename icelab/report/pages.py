@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -70,6 +71,41 @@ def time_series_figures(runs: Sequence[RunResult], ids: Sequence[str] | None = N
     return items
 
 
+RUN_FILES = (
+    "config.yaml",
+    "overrides.yaml",
+    "meta.json",
+    "metrics.json",
+    "status.json",
+    "timeseries.parquet",
+    "run.log",
+)
+SWEEP_FILES = ("summary.csv", "summary.parquet", "sweep.yaml")
+
+
+def data_links(directory: str | Path | None, out_path: str | Path, names: Sequence[str]) -> list[dict[str, str]]:
+    """{name, href} of the files of a run or sweep directory that exist, relative to the page."""
+    if not directory:
+        return []
+    d = Path(directory)
+    base = Path(out_path).resolve().parent
+    return [
+        {"name": n, "href": Path(os.path.relpath((d / n).resolve(), base)).as_posix()}
+        for n in names
+        if (d / n).is_file()
+    ]
+
+
+def run_href(run_id: str, run_dir: str | Path | None, out_path: str | Path) -> str:
+    """A run's own page beside this one when it exists, else its directory in the store, else ''."""
+    page = Path(out_path).parent / f"run-{run_id}.html"
+    if page.is_file():
+        return page.name
+    if run_dir and Path(run_dir).is_dir():
+        return Path(os.path.relpath(Path(run_dir).resolve(), Path(out_path).resolve().parent)).as_posix() + "/"
+    return ""
+
+
 def distinct_labels(runs: list[RunResult], metas: Sequence[Mapping[str, Any] | None]) -> list[RunResult]:
     """Runs whose labels collide get the config values that tell them apart (else their run id)."""
     labels = [run_label(r, i) for i, r in enumerate(runs)]
@@ -109,6 +145,7 @@ def render_run_page(run: RunResult, meta: Mapping[str, Any] | None, out_path: st
         config_yaml=tables.config_yaml(run.config),
         overrides=overrides_text(meta),
         provenance=tables.provenance_rows(meta),
+        data_files=data_links(meta.get("run_dir"), out_path, RUN_FILES),
         **kw,
     )
 
@@ -193,6 +230,8 @@ def render_sweep_page(
         "runs": [str(r.get("run_id", "")) for r in rows],
     }
     header = (["run_id"] if "run_id" in summary else []) + params + ["status"] + metrics
+    data_dir = kw.pop("data_dir", None)
+    run_dirs = kw.pop("run_dirs", None) or {}
     return write_page(
         "sweep.html",
         out_path,
@@ -203,16 +242,19 @@ def render_sweep_page(
         fixed=[f"{p}={tables.format_value(summary[p].iloc[0])}" for p in params if p not in varied],
         summary={
             "header": [sweep.metric_name(c) for c in header],
+            "linked": "run_id" in summary,
             "rows": [
                 {
                     "cells": [tables.format_value(r.get(c, s if c == "status" else None)) for c in header],
                     "bad": s != "completed",
+                    "href": run_href(str(r.get("run_id", "")), run_dirs.get(str(r.get("run_id"))), out_path),
                 }
                 for r, s in zip(rows, status, strict=True)
             ],
         },  # fmt: skip
         figures=_sweep_figures(summary, varied, metrics, rows, runs),
         provenance=tables.provenance_rows({k: v for k, v in meta.items() if k != "jobs"}),
+        data_files=data_links(data_dir, out_path, SWEEP_FILES),
         **kw,
     )
 
