@@ -68,7 +68,7 @@ def run_paper(
     ``say`` receives one line per finished run and per step (the CLI prints them on stderr)."""
     from icelab.batch.experiment import compile_notice
     from icelab.batch.runner import run_batch
-    from icelab.report import report_paper
+    from icelab.report import report_paper, write_runs_page
 
     say = say or (lambda line: None)
     specs = paper_specs(extra)
@@ -94,4 +94,5 @@ def run_paper(
     run_dirs = {key: records[key].path for key in PAPER_JOBS if records[key].path is not None}
     say(f"writing the paper report, its run and comparison pages into {reports_dir}/ ...")
     pages = report_paper(run_dirs, claims, reports_dir)
+    pages.insert(-1, write_runs_page(runs_dir, reports_dir))  # every stored run, linked from the index
     return PaperResult(claims=claims, pages=pages, records=records)

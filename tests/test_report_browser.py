@@ -197,3 +197,63 @@ def test_the_checks_catch_a_page_that_reaches_out(driver, tmp_path, csp):
     )
     with pytest.raises(AssertionError):
         _check_page(driver, page, min_figures=0)
+
+
+def _runs_site(tmp_path):
+    from icelab.report import write_runs_page
+
+    store = tmp_path / "runs"
+    for i, (ctrl, div) in enumerate([("adp", None), ("indipi", None), ("proportional", 9.0)]):
+        write_run_dir(store, synth_run(ctrl, n=300, seed=i, diverge_at=div), f"r{i}")
+    out = tmp_path / "reports"
+    report_runs([store / "r0"], out)
+    return write_runs_page(store, out)
+
+
+def _column(driver, name: str) -> list[str]:
+    return driver.execute_script(
+        """const ths = [...document.querySelectorAll('table.sortable th')];
+           const i = ths.findIndex(th => th.textContent === arguments[0]);
+           return [...document.querySelectorAll('table.sortable tbody tr')].map(r => r.cells[i].textContent);""",
+        name,
+    )
+
+
+def _click(driver, name: str) -> None:
+    driver.execute_script(
+        "[...document.querySelectorAll('table.sortable th')].find(th => th.textContent === arguments[0]).click()", name
+    )
+
+
+def test_runs_page_lists_every_run_and_sorts_in_browser(driver, tmp_path):
+    page = _runs_site(tmp_path)
+    got = _check_page(driver, page, min_figures=0)  # a blocked script would be a console error
+    assert "r0" in got["text"] and "r1" in got["text"] and "r2" in got["text"]
+    before = _column(driver, "rms_alpha_err_deg")
+    _click(driver, "rms_alpha_err_deg")
+    assert _column(driver, "rms_alpha_err_deg") == sorted(before, key=float)
+    _click(driver, "rms_alpha_err_deg")
+    assert _column(driver, "rms_alpha_err_deg") == sorted(before, key=float, reverse=True)
+    _click(driver, "run")
+    assert _column(driver, "run") == ["r0", "r1", "r2"]
+    assert driver.execute_script("return document.querySelector('table.sortable a').getAttribute('href')") == (
+        "run-r0.html"
+    )
+    _screenshot(driver, "runs_page")
+    index = build_index(page.parent)
+    _open(driver, index)
+    assert page.name in driver.execute_script("return [...document.links].map(a => a.href).join(' ')")
+
+
+def test_runs_page_script_is_blocked_without_its_hash(driver, tmp_path, monkeypatch):
+    """The harness sees a script the CSP does not allow: the hash in the policy is what lets it run."""
+    from icelab.report import runs_page
+
+    monkeypatch.setattr(runs_page, "script_hash", lambda script: "'sha256-AAAA'")
+    page = _runs_site(tmp_path)
+    got = _open(driver, page)
+    assert got["console"], "a CSP violation is reported"
+    before = _column(driver, "run")
+    _click(driver, "run")
+    _click(driver, "run")
+    assert _column(driver, "run") == before

@@ -246,3 +246,23 @@ def test_run_and_sweep_pages_link_their_data_files_and_runs(tmp_path):
     assert f'<a href="{run_page.name}">sim2-adp-0000000000</a>' in html  # its run page exists: linked
     assert '<a href="../store/sim2-adp-0000000001/">sim2-adp-0000000001</a>' in html  # else its directory
     assert ">sim2-adp-failed</td>" in html  # not stored: no link
+
+
+def test_runs_page_has_every_stored_run_and_pins_its_script(tmp_path):
+    import base64
+    import hashlib
+
+    from icelab.report import write_runs_page
+
+    store = tmp_path / "runs"
+    for i, ctrl in enumerate(("adp", "indipi", "proportional")):
+        write_run_dir(store, synth_run(ctrl, n=100, seed=i), f"r{i}")
+    page = write_runs_page(store, tmp_path / "reports")
+    html = page.read_text()
+    assert all(f">r{i}<" in html for i in range(3))
+    (script,) = re.findall(r"<script>(.*?)</script>", html, re.S)
+    digest = base64.b64encode(hashlib.sha256(script.encode()).digest()).decode()
+    assert f"script-src &#39;sha256-{digest}&#39;" in html
+    assert 'href="runs.html"' in (tmp_path / "reports" / "index.html").read_text()
+    for href in _local_hrefs(page):
+        assert (page.parent / href).exists(), href

@@ -371,6 +371,7 @@ def report(
 ) -> None:
     """Write an HTML page: one run, runs overlaid for comparison, or a sweep; then update the index."""
     from icelab.report import report as write_report
+    from icelab.report import write_runs_page
     from icelab.store import StoreError, ensure_writable, resolve_run
 
     with _bad_input():
@@ -380,6 +381,7 @@ def report(
             raise StoreError("a sweep directory is reported on its own: icelab report SWEEP_DIR")
         ensure_writable(out)
         pages = write_report(paths, out)
+        pages.append(write_runs_page(directory, out))  # every stored run, linked from the index
     for page in pages:
         typer.echo(str(page))
 

@@ -22,11 +22,13 @@ from icelab.report.plots import (
     plot_rates,
     plot_signal,
 )
+from icelab.report.runs_page import write_runs_page
 from icelab.report.serve import serve
 from icelab.report.sweep import plot_metrics_vs_param
 from icelab.report.tables import config_diff, metrics_table, status_info, status_summary
 
 __all__ = [
+    "write_runs_page",
     "build_index",
     "config_diff",
     "format_reports_table",

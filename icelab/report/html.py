@@ -91,6 +91,7 @@ def write_page(template: str, out_path: str | Path, page_meta: dict[str, Any], *
             title=meta.get("title", ""),
             experiment=meta.get("experiment", ""),
             index_href=context.pop("index_href", "index.html"),
+            csp_script=context.pop("csp_script", ""),
             n_figures=sum(1 for f in figures if f.get("html")),
             version=icelab.__version__,
             **context,
