@@ -93,6 +93,7 @@ def run_paper(
     claims = check_claims(metrics)
     run_dirs = {key: records[key].path for key in PAPER_JOBS if records[key].path is not None}
     say(f"writing the paper report, its run and comparison pages into {reports_dir}/ ...")
-    pages = report_paper(run_dirs, claims, reports_dir)
+    supplement = {key: records[key].path for key in SUPPLEMENTARY if records[key].path is not None}
+    pages = report_paper(run_dirs, claims, reports_dir, supplementary=supplement)
     pages.insert(-1, write_runs_page(runs_dir, reports_dir))  # every stored run, linked from the index
     return PaperResult(claims=claims, pages=pages, records=records)

@@ -266,3 +266,20 @@ def test_runs_page_has_every_stored_run_and_pins_its_script(tmp_path):
     assert 'href="runs.html"' in (tmp_path / "reports" / "index.html").read_text()
     for href in _local_hrefs(page):
         assert (page.parent / href).exists(), href
+
+
+def test_paper_report_puts_figures_first_and_links_its_other_pages(tmp_path):
+    runs = _paper_runs(n=120)
+    dirs = {k: write_run_dir(tmp_path / "runs", r, k.replace(".", "_")) for k, r in runs.items()}
+    extra = {"sim1_adp_printed_W0": write_run_dir(tmp_path / "runs", synth_run("adp", n=120), "printed", ["x=1"])}
+    pages = report_paper(dirs, [], tmp_path / "reports", supplementary=extra)
+    html = pages[-1].read_text()
+    order = re.findall(r'<h2 id="([^"]+)"', html)
+    assert order.index("sim1") < order.index("figmap") < order.index("metrics") < order.index("provenance")
+    assert order.index("claims") < order.index("sim1")  # the claims block stays as it is, before the figures
+    assert '<a href="compare-paper-sim1.html">' in html and '<a href="compare-paper-sim2-delta_bar.html">' in html
+    assert '<a href="run-printed.html">Supplementary sim1_adp_printed_W0: printed</a>' in html
+    assert (tmp_path / "reports" / "run-printed.html").is_file()
+    assert html.count('id="provenance"') == 1 and html.count("<h3>") == 0  # one table, not one per run
+    header = re.search(r'id="provenance".*?<thead><tr>(.*?)</tr>', html, re.S).group(1)
+    assert re.findall(r"<th>([^<]*)</th>", header) == ["key", *dirs]

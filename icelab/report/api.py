@@ -177,15 +177,28 @@ def report(paths: Sequence[str | Path], out_dir: str | Path = "reports") -> list
     return report_runs(paths, out_dir)
 
 
-def report_paper(run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir: str | Path = "reports") -> list[Path]:
+def report_paper(
+    run_dirs: Mapping[str, str | Path],
+    claims: list[dict],
+    out_dir: str | Path = "reports",
+    supplementary: Mapping[str, str | Path] | None = None,
+) -> list[Path]:
     """``icelab paper``'s pages from its run directories (keyed like ``icelab.claims.RUNS``).
 
-    Writes a run page per run, the sim1 comparison (ADP, INDIPI, proportional), the sim2 delta_bar
-    comparison, ``paper.html`` (linking the run pages) and the index. Returns the pages, paper last.
+    Writes a run page per run (and per ``supplementary`` run), the sim1 comparison (ADP, INDIPI,
+    proportional), the sim2 delta_bar comparison, ``paper.html`` (linking the run pages, the comparisons and
+    the supplementary runs) and the index. Returns the pages, paper last.
     """
     out_dir = Path(out_dir)
     loaded = {key: load_run_dir(path) for key, path in run_dirs.items()}
-    pages, links = [], {}
+    pages, links, listed = [], {}, []
+    for key, path in (supplementary or {}).items():
+        run, meta = load_run_dir(path)
+        page = render_run_page(run, meta, out_dir / f"run-{safe_name(meta['run_id'])}.html")
+        pages.append(page)
+        typed = meta.get("overrides")
+        over = " ".join(typed.get("overrides") or []) if isinstance(typed, dict) else ""
+        listed.append({"title": f"Supplementary {key}: {meta['run_id']}", "href": page.name, "note": over})
     for key, (run, meta) in loaded.items():
         page = render_run_page(
             replace(run, label=run.label or key), meta, out_dir / f"run-{safe_name(meta['run_id'])}.html"
@@ -202,8 +215,15 @@ def report_paper(run_dirs: Mapping[str, str | Path], claims: list[dict], out_dir
                     runs, [loaded[k][1] for k in present], out_dir / f"compare-paper-{name}.html", title=title
                 )
             )
+            listed.insert(0, {"title": title, "href": pages[-1].name, "note": ""})
     runs = {key: run for key, (run, _) in loaded.items()}
     metas = {key: meta for key, (_, meta) in loaded.items()}
-    pages.append(paper.render_paper_report(runs, claims, out_dir / "paper.html", metas=metas, links=links))
+    comparisons = [p for p in listed if not p["title"].startswith("Supplementary")]
+    supplements = [p for p in listed if p["title"].startswith("Supplementary")]
+    pages.append(
+        paper.render_paper_report(
+            runs, claims, out_dir / "paper.html", metas=metas, links=links, pages=comparisons[::-1] + supplements
+        )
+    )
     build_index(out_dir)
     return pages

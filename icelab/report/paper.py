@@ -185,7 +185,7 @@ def render_paper_report(
         "bad": any(c.get("reproduced") is False for c in claims),
         "runs": keys,
     }
-    provenance = [{"label": k, "rows": tables.provenance_rows(m)} for k, m in (metas or {}).items()]
+    pages = kw.pop("pages", None) or []  # [{"title", "href"}]: comparison pages and supplementary run pages
     return write_page(
         "paper.html",
         out_path,
@@ -196,9 +196,19 @@ def render_paper_report(
         figmap=figmap,
         metrics=tables.table_rows(tables.metrics_table(ordered)) if ordered else {"header": [], "rows": []},
         sections=sections,
-        provenance=provenance,
+        provenance=provenance_table(metas or {}),
+        pages=pages,
         **kw,
     )
+
+
+def provenance_table(metas: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+    """One table, a column per run: every provenance key (flattened meta.json) in the order first seen."""
+    if not metas:
+        return {"header": [], "rows": []}
+    flat = {k: dict(tables.provenance_rows(m)) for k, m in metas.items()}
+    keys = list(dict.fromkeys(key for rows in flat.values() for key in rows))
+    return {"header": ["key", *flat], "rows": [[key, *(rows.get(key, "") for rows in flat.values())] for key in keys]}
 
 
 def _figmap_row(fig: int, caption: str, ours: dict[str, Any], panel: str) -> dict[str, Any]:
