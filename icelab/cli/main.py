@@ -380,6 +380,8 @@ def report(
         if len(paths) > 1 and any(Path(p, "sweep.yaml").exists() for p in paths):
             raise StoreError("a sweep directory is reported on its own: icelab report SWEEP_DIR")
         ensure_writable(out)
+        what = "a sweep page" if Path(paths[0], "sweep.yaml").exists() else f"a page of {len(paths)} run(s)"
+        _say(f"writing {what} into {out}/ ...")
         pages = write_report(paths, out)
         pages.append(write_runs_page(directory, out))  # every stored run, linked from the index
     for page in pages:
