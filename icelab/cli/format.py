@@ -121,6 +121,7 @@ def describe_run(run: StoredRun) -> str:
         "started_at",
         "ended_at",
         "wall_s",
+        "compile_s",
     ):
         lines.append(f"  {key:15s} {_fmt(m.get(key))}")
     lines.append(f"  {'packages':15s} " + " ".join(f"{k}={v}" for k, v in (m.get("packages") or {}).items()))
