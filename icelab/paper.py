@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -65,16 +65,30 @@ def run_paper(
     executor: Any = None,
     study: bool = False,
     seeds: Sequence[int] | None = None,
-    echo: Any = None,
+    say: Callable[[str], None] | None = None,
 ) -> PaperResult:
     """Run (or reuse) the paper's runs, check the claims, and render the paper report and its pages.
-
+    ``say`` receives one line per finished run and per step (the CLI prints them on stderr).
     ``study``: also run the robustness study and the frontier (icelab.study.run) over ``seeds``."""
+    from icelab.batch.experiment import compile_notice
     from icelab.batch.runner import run_batch
-    from icelab.report import report_paper
+    from icelab.report import report_paper, write_runs_page
 
+    say = say or (lambda line: None)
     specs = paper_specs(extra)
-    report = run_batch(list(specs.values()), Path(runs_dir), jobs=jobs, force=force, executor=executor)
+    todo = list(specs.values())
+    say(f"{len(todo)} runs (stored ones are reused) into {runs_dir}/")
+    notice = compile_notice([s.config for s in todo])
+    if notice:
+        say(notice)
+    done: list[Any] = []
+
+    def on_record(rec: Any) -> None:
+        done.append(rec)
+        how = "reused" if rec.reused else f"{rec.wall_s:.1f} s"
+        say(f"  [{len(done)}/{len(todo)}] {rec.spec.run_id}: {rec.status} ({how})")
+
+    report = run_batch(todo, Path(runs_dir), jobs=jobs, force=force, executor=executor, on_record=on_record)
     if report.interrupted:
         raise KeyboardInterrupt
     by_id = {r.spec.run_id: r for r in report.records}
@@ -89,7 +103,10 @@ def run_paper(
         seeds = tuple(seeds or DEFAULT_SEEDS)
         result = run_study(
             runs_dir, reports_dir, seeds=seeds, frontier_seeds=seeds[:3], jobs=jobs, force=False,
-            extra=extra, executor=executor, echo=echo,
+            extra=extra, executor=executor, echo=say,
         )  # fmt: skip
-    pages = report_paper(run_dirs, claims, reports_dir, study=result.data if result else None)
+    say(f"writing the paper report, its run and comparison pages into {reports_dir}/ ...")
+    supplement = {key: records[key].path for key in SUPPLEMENTARY if records[key].path is not None}
+    pages = report_paper(run_dirs, claims, reports_dir, supplementary=supplement, study=result.data if result else None)
+    pages.insert(-1, write_runs_page(runs_dir, reports_dir))  # every stored run, linked from the index
     return PaperResult(claims=claims, pages=pages, records=records, study=result)

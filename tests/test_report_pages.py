@@ -225,3 +225,61 @@ def test_ids_are_unique_in_a_page_with_many_figures(tmp_path):
     assert len(ids) == len(set(ids)), sorted({i for i in ids if ids.count(i) > 1})[:10]
     for ref in set(re.findall(r'url\(#([^)]+)\)|href="#([^"]+)"', html)):
         assert (ref[0] or ref[1]) in ids  # every internal reference resolves
+
+
+def _local_hrefs(page):
+    hrefs = re.findall(r'href="([^"#]+)"', page.read_text())
+    return [h for h in hrefs if not h.startswith(("data:", "http"))]
+
+
+def test_run_and_sweep_pages_link_their_data_files_and_runs(tmp_path):
+    out = tmp_path / "reports"
+    sweep = write_sweep_dir(tmp_path, n=100, failed=True)
+    [run_page] = report_runs([tmp_path / "store" / "sim2-adp-0000000000"], out)
+    [sweep_page] = report([sweep], out)
+    for page, needed in ((run_page, {"config.yaml", "timeseries.parquet", "meta.json"}), (sweep_page, {"summary.csv"})):
+        hrefs = _local_hrefs(page)
+        assert needed <= {h.rstrip("/").rsplit("/", 1)[-1] for h in hrefs}, hrefs
+        for href in hrefs:  # every link resolves from the page's directory
+            assert (page.parent / href).exists(), href
+    html = sweep_page.read_text()
+    assert f'<a href="{run_page.name}">sim2-adp-0000000000</a>' in html  # its run page exists: linked
+    assert '<a href="../store/sim2-adp-0000000001/">sim2-adp-0000000001</a>' in html  # else its directory
+    assert ">sim2-adp-failed</td>" in html  # not stored: no link
+
+
+def test_runs_page_has_every_stored_run_and_pins_its_script(tmp_path):
+    import base64
+    import hashlib
+
+    from icelab.report import write_runs_page
+
+    store = tmp_path / "runs"
+    for i, ctrl in enumerate(("adp", "indipi", "proportional")):
+        write_run_dir(store, synth_run(ctrl, n=100, seed=i), f"r{i}")
+    page = write_runs_page(store, tmp_path / "reports")
+    html = page.read_text()
+    assert all(f">r{i}<" in html for i in range(3))
+    (script,) = re.findall(r"<script>(.*?)</script>", html, re.S)
+    digest = base64.b64encode(hashlib.sha256(script.encode()).digest()).decode()
+    assert f"script-src &#39;sha256-{digest}&#39;" in html
+    assert 'href="runs.html"' in (tmp_path / "reports" / "index.html").read_text()
+    for href in _local_hrefs(page):
+        assert (page.parent / href).exists(), href
+
+
+def test_paper_report_puts_figures_first_and_links_its_other_pages(tmp_path):
+    runs = _paper_runs(n=120)
+    dirs = {k: write_run_dir(tmp_path / "runs", r, k.replace(".", "_")) for k, r in runs.items()}
+    extra = {"sim1_adp_printed_W0": write_run_dir(tmp_path / "runs", synth_run("adp", n=120), "printed", ["x=1"])}
+    pages = report_paper(dirs, [], tmp_path / "reports", supplementary=extra)
+    html = pages[-1].read_text()
+    order = re.findall(r'<h2 id="([^"]+)"', html)
+    assert order.index("sim1") < order.index("figmap") < order.index("metrics") < order.index("provenance")
+    assert order.index("claims") < order.index("sim1")  # the claims block stays as it is, before the figures
+    assert '<a href="compare-paper-sim1.html">' in html and '<a href="compare-paper-sim2-delta_bar.html">' in html
+    assert '<a href="run-printed.html">Supplementary sim1_adp_printed_W0: printed</a>' in html
+    assert (tmp_path / "reports" / "run-printed.html").is_file()
+    assert html.count('id="provenance"') == 1 and html.count("<h3>") == 0  # one table, not one per run
+    header = re.search(r'id="provenance".*?<thead><tr>(.*?)</tr>', html, re.S).group(1)
+    assert re.findall(r"<th>([^<]*)</th>", header) == ["key", *dirs]

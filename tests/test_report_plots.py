@@ -77,7 +77,7 @@ def test_rate_commands_differ_per_run_so_each_is_drawn(trio):
 
 
 def test_effectors_have_all_eleven_panels_with_limit_lines(trio):
-    fig = plots.plot_effectors(trio[:2])
+    fig = plots.plot_effectors(trio[:2], zoom=False)
     panels = [ax for ax in fig.axes if ax.axison]
     assert len(panels) == schema.N_EFF == 11
     for k, ax in enumerate(panels):
@@ -87,8 +87,21 @@ def test_effectors_have_all_eleven_panels_with_limit_lines(trio):
         assert {lo, hi} <= flat, f"limit lines of {schema.EFFECTORS[k]}"
         bottom, top = ax.get_ylim()
         assert bottom < lo and top > hi, "limits in view"
-    zoomed = plots.plot_effectors(trio[0], zoom=True)
+    zoomed = plots.plot_effectors(trio[0])  # the default: each panel scaled to its data
     assert zoomed.axes[6].get_ylim()[1] < 60.0  # amt_l moves +-2 deg: zoomed in, limit off-scale
+
+
+def test_zoomed_effector_panels_show_a_limit_the_data_come_near(trio):
+    from dataclasses import replace
+
+    k = 6
+    hi = schema.EFFECTOR_MAX_DEG[k]
+    data = dict(trio[0].data)
+    col = schema.TS_DELTA[k]
+    data[col] = np.linspace(hi - 10.0, hi - 1.5, len(data[col]))  # up to 1.5 deg under its limit: near
+    ax = plots.plot_effectors(replace(trio[0], data=data)).axes[k]
+    bottom, top = ax.get_ylim()
+    assert top > hi and bottom > schema.EFFECTOR_MIN_DEG[k] and top - bottom < 0.5 * hi
 
 
 def test_critic_weights_skip_runs_without_a_critic(trio):
@@ -195,3 +208,30 @@ def test_swept_params_are_the_varying_ones():
     params, metrics = sweep.split_columns(frame)
     assert params == ["delta_bar", "sim.duration_s"] and metrics == ["m.t_fail_s"]  # m.status is not a metric
     assert sweep.swept(frame, params) == ["delta_bar"]
+
+
+def _grid_summary():
+    import pandas as pd
+
+    rows = [
+        {"run_id": f"r{d}-{s}", "status": "completed", "controller.adp.delta_bar": d, "sim.seed": s, "m.cost": d + s}
+        for s in (3, 1, 2)  # row order is not x order
+        for d in (17.8, 5.6)
+    ]
+    return pd.DataFrame(rows)
+
+
+def test_a_2d_sweep_averages_seeds_and_colours_groups():
+    summary = _grid_summary()
+    varied = ["controller.adp.delta_bar", "sim.seed"]
+    fig = sweep.plot_metrics_vs_param(summary, "controller.adp.delta_bar", ["m.cost"], others=varied)
+    (mean,) = [line for line in fig.axes[0].get_lines() if line.get_label() == "mean"]
+    assert list(mean.get_xdata()) == [5.6, 17.8]
+    np.testing.assert_allclose(mean.get_ydata(), [7.6, 19.8], rtol=1e-12)  # mean over seeds 1, 2, 3
+    assert fig.axes[0].collections, "the min-max band over seeds"
+    by_seed = sweep.plot_metrics_vs_param(summary, "sim.seed", ["m.cost"], others=varied)
+    lines = {line.get_label(): line for line in by_seed.axes[0].get_lines() if not line.get_label().startswith("_")}
+    assert set(lines) == {"delta_bar=5.6", "delta_bar=17.8"}
+    assert lines["delta_bar=5.6"].get_color() != lines["delta_bar=17.8"].get_color()
+    for line in lines.values():  # joined in x order: no zigzag
+        assert list(line.get_xdata()) == [1, 2, 3]

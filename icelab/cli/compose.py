@@ -27,6 +27,7 @@ from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig, OmegaConf
 
 from icelab import config as schemas
+from icelab.suggest import did_you_mean
 
 CONFIG_NAME = "config"
 # Short top-level names, rewritten before composing. They stay as typed in overrides.yaml and sweep tables.
@@ -203,7 +204,8 @@ def _translate(exc: Exception, experiment: str | None, overrides: Sequence[str])
     key = re.search(r"Could not override '([^']+)'", msg)
     cause = exc.__cause__ or exc.__context__
     if key and cause is not None and "not in" in str(cause):
-        return ConfigError(f"unknown config key {key.group(1)!r} ({str(cause).splitlines()[0]})")
+        hint = did_you_mean(key.group(1), config_keys())
+        return ConfigError(f"unknown config key {key.group(1)!r} ({str(cause).splitlines()[0]}){hint}")
     if key and cause is not None:
         return ConfigError(f"bad value for {key.group(1)!r}: {str(cause).splitlines()[0]}")
     return ConfigError(_one_line(exc))
@@ -216,6 +218,7 @@ def compose_config(experiment: str | None, overrides: Sequence[str] = ()) -> Dic
 
     if experiment is not None and experiment not in experiments():
         raise ConfigError(f"unknown experiment {experiment!r} (available: {', '.join(experiments())})")
+    refuse_hydra_keys(overrides)
     full = ([f"experiment={experiment}"] if experiment else []) + expand_aliases(overrides)
     try:
         if _ACTIVE:
@@ -246,6 +249,49 @@ def check_numbers(node: Any, where: str = "") -> None:
         raise ConfigError(f"{where} must be a finite number of magnitude at most {MAX_ABS:g} (got {node})")
 
 
+_PRESETS: dict[tuple[str, str | None, str], dict[str, Any] | None] = {}
+
+
+def preset(experiment: str | None, controller: str) -> dict[str, Any] | None:
+    """The resolved config of an experiment with a controller option and no other override (cached), or None
+    when that does not compose (a controller without an option file). Run names are relative to it."""
+    key = (str(conf_dir()), experiment, controller)
+    if key not in _PRESETS:
+        try:
+            _PRESETS[key] = to_plain(compose_config(experiment, [f"controller={controller}"]))
+        except ConfigError:
+            _PRESETS[key] = None
+    return _PRESETS[key]
+
+
+def refuse_hydra_keys(overrides: Sequence[str]) -> None:
+    """Hydra's own settings (hydra.run.dir, hydra.sweep.dir, ...) do nothing in icelab: say so instead of
+    ignoring them."""
+    for ov in overrides:
+        key = re.split(r"[=@]", ov.lstrip("+~"), maxsplit=1)[0]
+        if key == "hydra" or key.startswith(("hydra.", "hydra/")):
+            raise ConfigError(
+                f"{ov}: icelab does not use Hydra's output directories or settings; "
+                "runs go to --out DIR (default runs/), reports to --reports / --out"
+            )
+
+
+_KEYS: dict[str, list[str]] = {}
+
+
+def config_keys() -> list[str]:
+    """Every dotted key of the base config, and the short names (for 'did you mean')."""
+    path = str(conf_dir())
+    if path not in _KEYS:
+        from icelab.store.naming import flatten
+
+        try:
+            _KEYS[path] = [*flatten(to_plain(compose_config(None))), *ALIASES]
+        except ConfigError:
+            _KEYS[path] = list(ALIASES)
+    return _KEYS[path]
+
+
 def to_plain(cfg: DictConfig | dict[str, Any]) -> dict[str, Any]:
     """A resolved plain dict (what tasks take)."""
     if isinstance(cfg, dict):
@@ -271,7 +317,9 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
         if schema:
             to_config(plain)
     except Exception as exc:
-        raise ConfigError(_one_line(exc)) from None
+        unknown = re.search(r"Key '([^']+)' not in '([^']+)'", str(exc))
+        hint = did_you_mean(unknown.group(1), config_keys()) if unknown else ""
+        raise ConfigError(_one_line(exc) + hint) from None
     check_numbers(plain)
     for key in POSITIVE:
         value = _get(plain, key)
@@ -393,6 +441,7 @@ def check_sweep_size(overrides: Sequence[str], max_jobs: int = MAX_JOBS) -> int:
 def compose_sweep(experiment: str | None, overrides: Sequence[str]) -> list[tuple[list[str], DictConfig]]:
     """Expand a sweep and compose + validate every job before anything runs."""
     out = []
+    refuse_hydra_keys(overrides)
     jobs = expand_sweep(experiment, overrides)
     with hydra_context():
         for job in jobs:

@@ -27,7 +27,8 @@ app = typer.Typer(
     name="icelab",
     help="icelab: the ICE tailless aircraft, NDI + critic-only ADP (He et al., Drones 2023), sweeps, runs.",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,  # --install-completion / --show-completion (bash, zsh, fish, PowerShell)
+    context_settings={"help_option_names": ["-h", "--help"]},
     rich_markup_mode=None,
     pretty_exceptions_enable=False,
     epilog=_examples(
@@ -38,6 +39,35 @@ app = typer.Typer(
     ),
 )
 
+
+def _version(value: bool) -> None:
+    if value:
+        from icelab import __version__
+
+        typer.echo(f"icelab {__version__}")
+        raise typer.Exit(EXIT_OK)
+
+
+@app.callback()
+def _main(
+    version: bool = typer.Option(
+        False, "--version", "-V", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """icelab: the ICE tailless aircraft, NDI + critic-only ADP (He et al., Drones 2023), sweeps, runs."""
+
+
+def _need_experiment(experiment: str | None, command: str) -> str:
+    """The experiment argument, or a one-line error that lists the experiments."""
+    if experiment:
+        return experiment
+    from icelab.cli.compose import experiments
+
+    names = experiments()
+    _err(f"missing EXPERIMENT: one of {', '.join(names)} (e.g. icelab {command} {names[0] if names else 'sim1'})")
+    raise typer.Exit(EXIT_BAD_INPUT)
+
+
 OVERRIDES_HELP = (
     "Hydra overrides: key=value (controller.adp.K=200), group=option (controller=indipi), "
     "and the short names delta_bar=... and seed=..."
@@ -46,6 +76,11 @@ OVERRIDES_HELP = (
 
 def _err(msg: str) -> None:
     typer.echo(f"error: {msg}", err=True)
+
+
+def _say(msg: str) -> None:
+    """Progress on stderr (stdout keeps the command's result)."""
+    typer.echo(msg, err=True)
 
 
 @contextmanager
@@ -73,8 +108,8 @@ def _bad_input() -> Iterator[None]:
     )
 )
 def run(
-    experiment: str = typer.Argument(
-        ..., metavar="EXPERIMENT", help="Experiment preset in conf/experiment/: sim1, sim2."
+    experiment: str | None = typer.Argument(
+        None, metavar="EXPERIMENT", help="Experiment preset in conf/experiment/: sim1, sim2.", show_default=False
     ),
     overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help=OVERRIDES_HELP),
     multirun: bool = typer.Option(False, "--multirun", "-m", help="Sweep: comma lists, range(), choice(), glob()."),
@@ -90,6 +125,7 @@ def run(
     from icelab.cli import compose
     from icelab.store import ensure_writable
 
+    experiment = _need_experiment(experiment, "run")
     overrides = list(overrides or [])
     if resume and not multirun:
         _err("--resume continues a sweep: add -m")
@@ -107,12 +143,21 @@ def run(
             compose.check_aero(cfg)
         ensure_writable(out)
         plain = [(job, compose.to_plain(cfg)) for job, cfg in composed]
+    _notice_compile([cfg for _, cfg in plain])
     code = (
         _sweep(experiment, overrides, plain, out, jobs, executor, address, resume, force)
         if multirun
         else (_single(experiment, overrides, plain[0][1], out, force))
     )
     raise typer.Exit(code)
+
+
+def _notice_compile(configs: list[dict]) -> None:
+    from icelab.batch.experiment import compile_notice
+
+    notice = compile_notice(configs)
+    if notice:
+        _say(notice)
 
 
 def _single(experiment: str, overrides: list[str], config: dict, out: Path, force: bool) -> int:
@@ -165,7 +210,9 @@ def _sweep(experiment, overrides, plain, out, jobs, executor, address, resume, f
     ),
 )
 def show_config(
-    experiment: str = typer.Argument(..., metavar="EXPERIMENT", help="Experiment preset: sim1, sim2."),
+    experiment: str | None = typer.Argument(
+        None, metavar="EXPERIMENT", help="Experiment preset: sim1, sim2.", show_default=False
+    ),
     overrides: list[str] | None = typer.Argument(None, metavar="OVERRIDES", help=OVERRIDES_HELP),
     as_json: bool = typer.Option(False, "--json", help="JSON instead of YAML."),
 ) -> None:
@@ -173,6 +220,8 @@ def show_config(
     from omegaconf import OmegaConf
 
     from icelab.cli import compose
+
+    experiment = _need_experiment(experiment, "show-config")
 
     with _bad_input():
         cfg = compose.compose_config(experiment, list(overrides or []))
@@ -182,18 +231,38 @@ def show_config(
         typer.echo(OmegaConf.to_yaml(cfg, resolve=True), nl=False)
 
 
-@app.command("list", epilog=_examples("icelab list", "icelab list runs/", "icelab list my_runs --all"))
+@app.command(
+    "list",
+    epilog=_examples(
+        "icelab list",
+        "icelab list --where controller.name=adp --status completed --sort rms_alpha_err_deg",
+        "icelab list --where delta_bar=17.8 --sort -effector_cost_integral   # '-': largest first",
+        "icelab list my_runs --csv > runs.csv",
+    ),
+)
 def list_(
     directory: Path = typer.Argument(RUNS_DIR, metavar="DIR", help="Run store directory."),
     all_metrics: bool = typer.Option(False, "--all", help="Show all scalar metrics as extra columns."),
+    where: list[str] | None = typer.Option(None, "--where", "-w", help="KEY=VALUE on a config key or metric; repeat."),
+    status: list[str] | None = typer.Option(None, "--status", "-s", help="completed | diverged | failed; repeat."),
+    sort: str | None = typer.Option(None, "--sort", help="Sort by a metric or config key; -KEY sorts descending."),
+    as_json: bool = typer.Option(False, "--json", help="JSON records: config values that vary, all metrics."),
+    as_csv: bool = typer.Option(False, "--csv", help="CSV: the same columns as --json."),
 ) -> None:
-    """A table of the stored runs: id, experiment, key overrides, status, headline metrics, date."""
-    from icelab.cli.format import runs_table
+    """A table of the stored runs: id, experiment, overrides, status, headline metrics, date."""
+    from icelab.cli.format import runs_table, select_runs
+    from icelab.text_table import terminal_width
 
     if directory.exists() and not directory.is_dir() or not directory.exists() and directory != RUNS_DIR:
         _err(f"no run store {directory}" + (" (it is a file)" if directory.exists() else ""))
         raise typer.Exit(EXIT_BAD_INPUT)
-    typer.echo(runs_table(directory, all_metrics=all_metrics))
+    with _bad_input():
+        if as_json or as_csv:
+            frame = select_runs(directory, where or [], status or [], sort)
+            text = frame.to_csv(index=False) if as_csv else frame.to_json(orient="records", indent=1)
+            typer.echo(text.rstrip("\n"))
+            return
+        typer.echo(runs_table(directory, all_metrics, where or [], status or [], sort, terminal_width()))
 
 
 @app.command(
@@ -299,7 +368,7 @@ def paper(
         try:
             res = run_paper(
                 out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []),
-                study=study, seeds=range(seeds), echo=typer.echo,
+                study=study, seeds=range(seeds), say=lambda m: _say(m),
             )  # fmt: skip
         except KeyboardInterrupt:
             again = "icelab paper --study" if study else "icelab paper"
@@ -334,6 +403,7 @@ def report(
 ) -> None:
     """Write an HTML page: one run, runs overlaid for comparison, or a sweep; then update the index."""
     from icelab.report import report as write_report
+    from icelab.report import write_runs_page
     from icelab.store import StoreError, ensure_writable, resolve_run
 
     with _bad_input(), _unreadable("cannot report"):
@@ -342,7 +412,10 @@ def report(
         if len(paths) > 1 and any(Path(p, "sweep.yaml").exists() for p in paths):
             raise StoreError("a sweep directory is reported on its own: icelab report SWEEP_DIR")
         ensure_writable(out)
+        what = "a sweep page" if Path(paths[0], "sweep.yaml").exists() else f"a page of {len(paths)} run(s)"
+        _say(f"writing {what} into {out}/ ...")
         pages = write_report(paths, out)
+        pages.append(write_runs_page(directory, out))  # every stored run, linked from the index
     for page in pages:
         typer.echo(str(page))
 
@@ -382,8 +455,9 @@ def check(
 def reports(directory: Path = typer.Option(REPORTS_DIR, "--dir", "-d", help="Report directory.")) -> None:
     """List the reports in reports/: date, kind, experiment, status summary, file."""
     from icelab.report import format_reports_table, list_reports
+    from icelab.text_table import terminal_width
 
-    typer.echo(format_reports_table(list_reports(directory)))
+    typer.echo(format_reports_table(list_reports(directory), terminal_width()))
 
 
 @app.command(epilog=_examples("icelab serve", "icelab serve --port 8080"))

@@ -60,6 +60,7 @@ def load_run_dir(path: str | Path) -> tuple[RunResult, dict[str, Any]]:
         run = load_run(path)
     meta = _read_json(path / "meta.json")
     meta.setdefault("run_id", path.name)
+    meta["run_dir"] = str(path)  # the run page links its data files
     ov = path / "overrides.yaml"
     if "overrides" not in meta and ov.is_file():
         meta["overrides"] = yaml.safe_load(ov.read_text(encoding="utf-8")) or []
@@ -112,6 +113,18 @@ def _run_dir_candidates(sweep_dir: Path, run_id: str) -> list[Path]:
     return [sweep_dir / run_id, sweep_dir / "runs" / run_id, sweep_dir.parent.parent / run_id]
 
 
+def sweep_run_dirs(sweep_dir: str | Path, summary: pd.DataFrame) -> dict[str, Path]:
+    """The directories of a sweep's runs that are stored, keyed by run_id."""
+    if "run_id" not in summary:
+        return {}
+    found = {}
+    for rid in summary["run_id"]:
+        hit = next((c for c in _run_dir_candidates(Path(sweep_dir), str(rid)) if (c / "status.json").is_file()), None)
+        if hit is not None:
+            found[str(rid)] = hit
+    return found
+
+
 def sweep_runs(sweep_dir: str | Path, summary: pd.DataFrame) -> dict[str, RunResult]:
     """Runs of a sweep keyed by run_id (missing or data-less runs are left out)."""
     sweep_dir = Path(sweep_dir)
@@ -157,6 +170,8 @@ def report_sweep(sweep_dir: str | Path, out_dir: str | Path = "reports") -> Path
         Path(out_dir) / f"sweep-{safe_name(sweep_dir.name)}.html",
         params=list(params) if params else None,
         meta=meta,
+        data_dir=sweep_dir,
+        run_dirs=sweep_run_dirs(sweep_dir, summary),
     )
     build_index(out_dir)
     return page
@@ -173,16 +188,25 @@ def report_paper(
     run_dirs: Mapping[str, str | Path],
     claims: Sequence[Verdict],
     out_dir: str | Path = "reports",
+    supplementary: Mapping[str, str | Path] | None = None,
     study: Mapping[str, Any] | None = None,
 ) -> list[Path]:
     """``icelab paper``'s pages from its run directories (keyed like ``icelab.claims.RUNS``).
 
-    Writes a run page per run, the sim1 comparison (ADP, INDIPI, proportional), the sim2 delta_bar
-    comparison, ``paper.html`` (linking the run pages) and the index. Returns the pages, paper last.
+    Writes a run page per run (and per ``supplementary`` run), the sim1 comparison (ADP, INDIPI,
+    proportional), the sim2 delta_bar comparison, ``paper.html`` (linking the run pages, the comparisons and
+    the supplementary runs) and the index. Returns the pages, paper last.
     """
     out_dir = Path(out_dir)
     loaded = {key: load_run_dir(path) for key, path in run_dirs.items()}
-    pages, links = [], {}
+    pages, links, listed = [], {}, []
+    for key, path in (supplementary or {}).items():
+        run, meta = load_run_dir(path)
+        page = render_run_page(run, meta, out_dir / f"run-{safe_name(meta['run_id'])}.html")
+        pages.append(page)
+        typed = meta.get("overrides")
+        over = " ".join(typed.get("overrides") or []) if isinstance(typed, dict) else ""
+        listed.append({"title": f"Supplementary {key}: {meta['run_id']}", "href": page.name, "note": over})
     for key, (run, meta) in loaded.items():
         page = render_run_page(
             replace(run, label=run.label or key), meta, out_dir / f"run-{safe_name(meta['run_id'])}.html"
@@ -199,8 +223,21 @@ def report_paper(
                     runs, [loaded[k][1] for k in present], out_dir / f"compare-paper-{name}.html", title=title
                 )
             )
+            listed.insert(0, {"title": title, "href": pages[-1].name, "note": ""})
     runs = {key: run for key, (run, _) in loaded.items()}
     metas = {key: meta for key, (_, meta) in loaded.items()}
-    pages.append(paper.render_paper_report(runs, claims, out_dir / "paper.html", metas=metas, links=links, study=study))
+    comparisons = [p for p in listed if not p["title"].startswith("Supplementary")]
+    supplements = [p for p in listed if p["title"].startswith("Supplementary")]
+    pages.append(
+        paper.render_paper_report(
+            runs,
+            claims,
+            out_dir / "paper.html",
+            metas=metas,
+            links=links,
+            pages=comparisons[::-1] + supplements,
+            study=study,
+        )  # fmt: skip
+    )
     build_index(out_dir)
     return pages

@@ -27,8 +27,8 @@ Writing (commit_run), from any process on any host that sees the store:
 Reading: a run directory that cannot be trusted (unparsable files, a file that does not match the
 manifest, a finished run without its time series) reads back with status 'damaged'; it is listed as such,
 refused by load_run, and never reused. A run without a manifest (older icelab) is read but never reused.
-The run id is ``<experiment>-<controller>-<hash10>``, where the hash is :func:`config_hash` of the
-resolved config: asking for the same config finds the same directory (dedup).
+The run id is ``<experiment>-<controller>[-<settings>]-<hash10>`` (icelab.store.naming), where the hash is
+:func:`config_hash` of the resolved config: asking for the same config finds the same run (dedup).
 """
 
 from __future__ import annotations
@@ -57,6 +57,7 @@ from icelab.store.atomic import (
     verify_manifest,
     write_manifest,
 )
+from icelab.store.naming import HASH_LEN, run_name
 
 FINISHED = ("completed", "diverged")  # deterministic outcomes: reused unless --force
 DAMAGED = "damaged"  # what read_run calls a run directory that cannot be trusted
@@ -103,11 +104,12 @@ def config_hash(config: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def make_run_id(config: dict[str, Any], digest: str | None = None) -> str:
+def make_run_id(config: dict[str, Any], digest: str | None = None, tag: str = "") -> str:
+    """``<experiment>-<controller>[-<tag>]-<hash10>``; ``tag`` is naming.settings_tag (the distinguishing settings)."""
     digest = digest or config_hash(config)
     exp = str(config.get("experiment", "custom"))
     ctrl = str(config.get("controller", {}).get("name", "run"))
-    return _one_component(f"{exp}-{ctrl}-{digest[:10]}")
+    return _one_component("-".join(p for p in (exp, ctrl, tag, digest[:HASH_LEN]) if p))
 
 
 def _one_component(name: str) -> str:
@@ -351,10 +353,13 @@ def find_finished(root: Path, run_id: str, digest: str, reuse_key: str | None = 
     same aero file: the reuse key), if stored intact: every file matches its manifest. A run made by other
     code is stale and is run again; a damaged one or one without a manifest is never reused."""
     path = Path(root) / run_id
-    if not path.exists():
-        return None
+    if not path.exists():  # stored under another name (names made by an older icelab): the hash decides
+        named = sorted(p for p in Path(root).glob(f"*-{digest[:HASH_LEN]}") if not p.name.startswith("."))
+        path = next((p for p in named if (r := read_run(p)) and r.meta.get("config_hash") == digest), None)
+        if path is None:
+            return None
     try:
-        with id_lock(root, run_id, shared=True):  # not in the middle of a swap
+        with id_lock(root, path.name, shared=True):  # not in the middle of a swap
             run = read_run(path, hashes=True)
     except OSError:  # a store where no lock can be made: read without one
         run = read_run(path, hashes=True)
@@ -377,18 +382,23 @@ def list_runs(root: Path) -> list[StoredRun]:
 
 
 def resolve_run(ref: str | Path, root: Path = Path("runs")) -> Path:
-    """A run directory from a path, an id, or a unique id prefix under root. Raises StoreError."""
+    """A run directory from a path, an exact run id, an exact name (the id without its hash), or a unique
+    id prefix under root. Raises StoreError, listing the candidates when several match."""
     path = Path(ref)
     if is_run_dir(path):
         return path
     if str(ref) and is_run_dir(Path(root) / str(ref)):
         return Path(root) / str(ref)
-    matches = [r.path for r in list_runs(root) if r.run_id.startswith(str(ref))]
-    if len(matches) == 1:
-        return matches[0]
-    if matches:
-        raise StoreError(f"run {ref!r} is ambiguous in {root}: {', '.join(m.name for m in matches[:5])}")
-    raise StoreError(f"no run {ref!r} in {root}")
+    runs = list_runs(root)
+    named = [r for r in runs if run_name(r.run_id) == str(ref)]
+    for matches in (named, [r for r in runs if r.run_id.startswith(str(ref))]):
+        if len(matches) == 1:
+            return matches[0].path
+        if matches:
+            more = f" and {len(matches) - 8} more" if len(matches) > 8 else ""
+            shown = ", ".join(m.run_id for m in matches[:8]) + more
+            raise StoreError(f"run {ref!r} matches {len(matches)} runs in {root}: {shown}")
+    raise StoreError(f"no run {ref!r} in {root} (icelab list shows the stored runs)")
 
 
 def load_run(path: str | Path) -> RunResult:
@@ -416,5 +426,5 @@ def load_run(path: str | Path) -> RunResult:
         reason=run.status.get("reason", ""),
         metrics=run.metrics,
         config=config,
-        label=run.meta.get("label", run.run_id),
+        label=run_name(run.run_id),
     )
