@@ -66,7 +66,7 @@ def test_a_fast_kernel_that_does_not_compile_falls_back_to_the_reference_engine(
     def broken(_setup):
         raise TypingError("no implementation for this platform")
 
-    monkeypatch.setattr(loop_nb, "fast_loop", broken)
+    monkeypatch.setattr(loop_nb, "fast_run", broken)
     cfg = make_cfg("adp", 0.3, **{"sim.engine": "fast"})
     with caplog.at_level(logging.WARNING):
         res = simulate(cfg)

@@ -404,7 +404,7 @@ def report(
     """Write an HTML page: one run, runs overlaid for comparison, or a sweep; then update the index."""
     from icelab.report import report as write_report
     from icelab.report import write_runs_page
-    from icelab.store import StoreError, ensure_writable, resolve_run
+    from icelab.store import StoreError, ensure_writable, load_run, resolve_run
 
     with _bad_input(), _unreadable("cannot report"):
         paths = [Path(r) if Path(r, "sweep.yaml").exists() else resolve_run(r, directory) for r in refs]
@@ -412,8 +412,11 @@ def report(
         if len(paths) > 1 and any(Path(p, "sweep.yaml").exists() for p in paths):
             raise StoreError("a sweep directory is reported on its own: icelab report SWEEP_DIR")
         ensure_writable(out)
-        what = "a sweep page" if Path(paths[0], "sweep.yaml").exists() else f"a page of {len(paths)} run(s)"
-        _say(f"writing {what} into {out}/ ...")
+        sweep = Path(paths[0], "sweep.yaml").exists()
+        if not sweep:  # a damaged run is one error line, before any progress line
+            for p in paths:
+                load_run(p)
+        _say(f"writing {'a sweep page' if sweep else f'a page of {len(paths)} run(s)'} into {out}/ ...")
         pages = write_report(paths, out)
         pages.append(write_runs_page(directory, out))  # every stored run, linked from the index
     for page in pages:
