@@ -34,10 +34,11 @@ def test_compare_and_verdict_below_and_above_the_baseline():
     comp = F.compare(base + adp, "adp", "indipi-pinv")
     assert len(comp) == 1 and comp[0].ratio == pytest.approx(0.5)
     v = F.verdict(base + adp)["indipi-pinv"]
-    assert v["below_everywhere"] is True and v["n_compared"] == 1 and v["ratio_max"] == pytest.approx(0.5)
+    assert v["below_everywhere"] is True and v["above_everywhere"] is False and v["ratio_max"] == pytest.approx(0.5)
+    assert v["n_compared"] == 1
     above = [P("adp", 3, math.sqrt(0.1), 2.0 / math.sqrt(0.1))]  # twice the baseline's cost
     v = F.verdict(base + above)["indipi-pinv"]
-    assert v["below_everywhere"] is False and v["ratio_min"] == pytest.approx(2.0)
+    assert v["below_everywhere"] is False and v["above_everywhere"] is True and v["ratio_min"] == pytest.approx(2.0)
     outside = [P("adp", 3, 5.0, 0.01)]  # tracks worse than any baseline point: not comparable
     v = F.verdict(base + outside)["indipi-pinv"]
     assert v["n_compared"] == 0 and v["below_everywhere"] is False and v["ratio_min"] is None

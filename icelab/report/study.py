@@ -186,7 +186,12 @@ def frontier_verdict(data: Mapping[str, Any]) -> list[str]:
         if not d["n_compared"]:
             out.append(f"{fam}: no ADP point falls inside its tracking range; no comparison at equal tracking.")
             continue
-        where = "below it at every comparable point" if d["below_everywhere"] else "not below it everywhere"
+        if d["below_everywhere"]:
+            where = "below it (cheaper) at every comparable point"
+        elif d.get("above_everywhere"):
+            where = "above it (costlier) at every comparable point"
+        else:
+            where = "crossing it"
         out.append(
             f"ADP against {fam}: {d['n_compared']} of {d['n_adp_points']} ADP points inside its tracking range, "
             f"{where}; ADP cost / {fam} cost at equal combined tracking {format_value(d['ratio_min'], 3)}"

@@ -134,6 +134,7 @@ def verdict(points: Sequence[Point]) -> dict[str, Any]:
             "n_compared": len(comps),
             "n_adp_points": sum(1 for p in points if p.family == "adp" and p.ok),
             "below_everywhere": bool(ratios) and all(r < 1.0 for r in ratios),
+            "above_everywhere": bool(ratios) and all(r > 1.0 for r in ratios),
             "ratio_min": min(ratios) if ratios else None,
             "ratio_max": max(ratios) if ratios else None,
         }
