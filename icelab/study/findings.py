@@ -129,6 +129,13 @@ def ablation_bias(data: Mapping[str, Any]) -> str:
     return _table([f"run (seed {data['seeds'][0]})", "paper basis", "with a bias neuron"], rows)
 
 
+def critic_table(data: Mapping[str, Any]) -> str:
+    """Issue 10's evidence table (scripts/critic_study.py's runs, kept in the data as critic_study)."""
+    from icelab.study.critic_table import table
+
+    return table(data["critic_study"]) + "\n"
+
+
 RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "headline": headline,
     "seeds": seeds,
@@ -139,6 +146,7 @@ RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "paper-runs": paper_runs,
     "participation": participation,
     "ablation-bias": ablation_bias,
+    "critic-table": critic_table,
 }
 
 
