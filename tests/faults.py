@@ -52,3 +52,18 @@ def python(script: str, *args, env=None, **kw) -> subprocess.Popen:
         env=env,
         **kw,
     )
+
+
+@pytest.fixture(name="cli")
+def fake_cli(tmp_path, monkeypatch):
+    """invoke(*args) -> Result: icelab in an empty working directory, runs done by the fake simulation."""
+    import sweep_fakes
+    from typer.testing import CliRunner
+
+    import icelab.batch.runner as runner
+    from icelab.cli.main import app
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(runner, "default_task", lambda: sweep_fakes.fake_task)
+    runner_ = CliRunner()
+    return lambda *args: runner_.invoke(app, [str(a) for a in args])

@@ -2,26 +2,12 @@
 a full disk during `icelab run` is one line too, and leaves no temp file."""
 
 import pytest
-from faults import fill, small_tmpfs
-from typer.testing import CliRunner
+from faults import fake_cli, fill, small_tmpfs  # noqa: F401 (fake_cli is the cli fixture)
 
 from icelab.cli.compose import ConfigError, compose_config, hydra_context, to_plain
-from icelab.cli.main import app
 
 pytestmark = pytest.mark.reliability
 SHORT = "sim.duration_s=0.2"
-
-
-@pytest.fixture
-def cli(tmp_path, monkeypatch):
-    import sweep_fakes
-
-    import icelab.batch.runner as runner
-
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(runner, "default_task", lambda: sweep_fakes.fake_task)
-    runner_ = CliRunner()
-    return lambda *args: runner_.invoke(app, [str(a) for a in args])
 
 
 ISSUE_PROBES = [

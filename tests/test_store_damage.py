@@ -1,26 +1,13 @@
 """Issue 12, item 7: damaged runs are damaged everywhere (one line, never reused); icelab check [--repair]."""
 
 import pytest
-from typer.testing import CliRunner
+from faults import fake_cli  # noqa: F401 (fake_cli is the cli fixture)
 
-from icelab.cli.main import app
 from icelab.store import list_runs, read_run
 from icelab.store.check import check_store
 
 pytestmark = pytest.mark.reliability
 SHORT = "sim.duration_s=0.2"
-
-
-@pytest.fixture
-def cli(tmp_path, monkeypatch):
-    import sweep_fakes
-
-    import icelab.batch.runner as runner
-
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(runner, "default_task", lambda: sweep_fakes.fake_task)
-    runner_ = CliRunner()
-    return lambda *args: runner_.invoke(app, [str(a) for a in args])
 
 
 def _one_run(cli, tmp_path, *extra):
