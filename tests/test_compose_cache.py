@@ -40,6 +40,7 @@ def test_composer_reuses_its_base_and_never_leaks_values_between_calls():
         (["controller.adp.K=abc"], "controller.adp.K"),
         (["controller.adp.K=-1"], "must be > 0"),
         (["seed=1,2"], "sweep"),
+        (["aircraft.name=${nope}"], "cannot resolve"),
     ],
 )
 def test_composer_bad_input_is_the_same_one_line_error(overrides, match):

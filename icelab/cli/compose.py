@@ -438,15 +438,17 @@ def check_sweep_size(overrides: Sequence[str], max_jobs: int = MAX_JOBS) -> int:
     return n
 
 
-def compose_sweep(experiment: str | None, overrides: Sequence[str]) -> list[tuple[list[str], DictConfig]]:
-    """Expand a sweep and compose + validate every job before anything runs."""
+def compose_sweep(experiment: str | None, overrides: Sequence[str]) -> list[tuple[list[str], dict[str, Any]]]:
+    """Expand a sweep and compose + validate every job (Composer: Hydra once per group choice) before anything
+    runs; the configs come back as plain dicts."""
     out = []
     refuse_hydra_keys(overrides)
     jobs = expand_sweep(experiment, overrides)
     with hydra_context():
+        composer = Composer()
         for job in jobs:
             try:
-                out.append((job, compose_config(experiment, job)))
+                out.append((job, composer(experiment, job)))
             except ConfigError as exc:
                 raise ConfigError(f"{' '.join(job)}: {exc}") from None
     return out
@@ -476,7 +478,8 @@ class Composer:
             parsed = self._parser.parse_overrides(expand_aliases(overrides))
         except HydraException as exc:
             raise ConfigError(f"cannot parse the overrides: {_one_line(exc)}") from None
-        if any(o.is_sweep_override() or o.type.name != "CHANGE" or o.package is not None for o in parsed):
+        simple = all(not o.is_sweep_override() and o.type.name == "CHANGE" and o.package is None for o in parsed)
+        if not simple or any("${" in str(o.value()) for o in parsed):  # interpolations: compose_config checks them
             return to_plain(compose_config(experiment, overrides))
         groups = tuple(o.input_line for o in parsed if "." not in o.key_or_group)
         values = [o for o in parsed if "." in o.key_or_group]
