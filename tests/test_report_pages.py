@@ -208,10 +208,10 @@ def test_report_paper_writes_the_site_and_maps_every_figure(tmp_path):
     assert len(list_reports(tmp_path / "reports")) == 9
     html = pages[-1].read_text()
     assert '<a href="run-sim1_adp.html">sim1_adp</a>' in html  # banners link the run pages
-    assert [n for n, *_ in FIGURE_MAP] == list(range(6, 28))
-    for n in range(6, 28):
+    assert [n for n, *_ in FIGURE_MAP] == list(range(4, 28))  # Figs. 4-5 (method) need no run
+    for n in range(4, 28):
         assert f"<td>Fig. {n}</td>" in html
-    assert "not run:" not in html and html.count("<svg ") == 15
+    assert "not run:" not in html and html.count("<svg ") == 17
     assert 'class="yes">reproduced' in html and 'class="no">not reproduced' in html
     assert "1 of 2 reproduced (1 vacuous), 1 not reproduced, 0 not testable" in html
     assert '<span class="vacuous">(vacuous)</span>' in html and ">+0.5</td>" in html and ">-2</td>" in html

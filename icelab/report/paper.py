@@ -1,4 +1,5 @@
-"""The paper reproduction report: every figure of section 5 (Figs. 6-27) mapped to ours, and the claims.
+"""The paper reproduction report: Figs. 4-5 (method) and every figure of section 5 (Figs. 6-27) mapped to ours,
+and the claims.
 
 ``runs`` is keyed by the names below (``icelab paper`` fills them); a missing run leaves its figures
 marked "not run" in the figure map instead of failing the page.
@@ -14,7 +15,7 @@ from typing import Any, NamedTuple
 from matplotlib.figure import Figure
 
 from icelab.claims import Verdict, format_margin, headline
-from icelab.report import plots, tables
+from icelab.report import method_figs, plots, tables
 from icelab.report.html import figure_item, write_page
 from icelab.report.pages import NO_CRITIC, NO_DATA, banner
 from icelab.report.study import study_context
@@ -51,7 +52,30 @@ def _p_proportional(run: RunResult) -> Figure:
 _W, _EFF = plots.plot_critic_weights, plots.plot_effectors
 SIM1_PAIR, SIM2_ALL = (SIM1_ADP, SIM1_INDIPI), (SIM2_LOW, SIM2_MID, SIM2_HIGH)
 SIM1_KEYS = (SIM1_ADP, SIM1_INDIPI, SIM1_PROP)
+
+
+def _amt(runs: Mapping[str, RunResult]) -> Figure:
+    """Fig. 5 on the tables and at the trim alpha of sim1's ADP run (the surrogate at the paper's trim without it)."""
+    from icelab.aero import load_tables
+
+    run = runs.get(SIM1_ADP)
+    source = ((run.config.get("aircraft") or {}).get("aero_db") if run is not None else None) or "surrogate"
+    alpha = (run.metrics.get("trim_alpha_deg") if run is not None else None) or 3.759
+    return method_figs.plot_amt_sweep(load_tables(source), float(alpha))
+
+
 SECTIONS: tuple[tuple[str, str, tuple[Spec, ...]], ...] = (
+    (
+        "method",
+        "Method: the filter of eq. (34) and the interpolation mismatch (Remark 9)",
+        (
+            Spec("method-filter", "The filter of eq. (34) on the toy system of eq. (40)", (),
+                 lambda _runs: method_figs.plot_filter_demo(),
+                 "Disturbance d = 0.5 sin 20t and x(0) = (0, 1, 0): the paper gives neither (docs/interpretation.md)."),
+            Spec("method-amt", "Moment coefficients vs. left all-moving tip deflection", (), _amt,
+                 "The plant's cubic spline and the controller's linear interpolation of the same table."),
+        ),
+    ),
     (
         "sim1",
         "Simulation 1: ADP vs INDIPI vs proportional (model uncertainty, no disturbance)",
@@ -93,6 +117,8 @@ SECTIONS: tuple[tuple[str, str, tuple[Spec, ...]], ...] = (
 
 # Paper figure -> (caption in the paper, our figure id, panel)
 FIGURE_MAP = (
+    (4, "Effectiveness of the filter", "method-filter", ""),
+    (5, "Moment coefficients vs. left all-moving tips deflection", "method-amt", ""),
     (6, "Angle of attack", "sim1-attitude", "alpha panel"),
     (7, "Sideslip angle", "sim1-attitude", "beta panel"),
     (8, "Bank angle", "sim1-attitude", "mu panel"),
@@ -130,6 +156,8 @@ def _figure(runs: Mapping[str, RunResult], spec: Spec) -> dict[str, Any]:
     if missing:
         item = {"id": spec.id, "title": spec.title, "caption": spec.caption, "paper": papers, "html": None}
         return {**item, "note": "Not run: " + ", ".join(missing), "missing": missing}
+    if not spec.keys:  # a method figure: no run needed
+        return {**figure_item(spec.id, spec.title, lambda: spec.plot(runs), spec.caption, papers), "missing": []}
     sel = [r for r in _labelled(runs, spec.keys) if tables.has_data(r)]
     if not sel:
         item = {"id": spec.id, "title": spec.title, "caption": spec.caption, "paper": papers, "html": None}
