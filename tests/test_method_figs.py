@@ -39,3 +39,10 @@ def test_both_interpolations_pass_through_the_table_at_a_tabulated_alpha(tables)
 def test_the_figures_draw(tables):
     assert len(plot_filter_demo().axes) == 2
     assert len(plot_amt_sweep(tables, 3.76).axes) == 3
+
+
+def test_the_filtered_signal_obeys_the_papers_first_order_filter():
+    d = filter_demo()
+    t, y, yf = d["t_s"], d["real"], d["real_f"]
+    dyf = np.gradient(yf, t)
+    np.testing.assert_allclose(0.8 * dyf[1:-1], (y - yf)[1:-1], atol=2e-4)  # 0.8 y_f' = y - y_f: 1/(0.8 s + 1)
