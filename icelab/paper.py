@@ -102,7 +102,7 @@ def run_paper(
 
         seeds = tuple(seeds or DEFAULT_SEEDS)
         result = run_study(
-            runs_dir, reports_dir, seeds=seeds, frontier_seeds=seeds[:3], jobs=jobs, force=False,
+            runs_dir, reports_dir, seeds=seeds, frontier_seeds=seeds[:3], jobs=jobs, force=force,
             extra=extra, executor=executor, echo=say,
         )  # fmt: skip
     say(f"writing the paper report, its run and comparison pages into {reports_dir}/ ...")
