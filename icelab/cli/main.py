@@ -342,7 +342,7 @@ def trim(
     epilog=_examples(
         "icelab paper                  # the paper's runs (reused when stored) + reports/paper.html",
         "icelab paper --force          # rerun them all",
-        "icelab paper --study          # and the robustness study + frontier (about 600 runs)",
+        "icelab paper --study          # and the robustness study + frontier (resumable)",
         "icelab paper sim.duration_s=10   # a quick look (claims judged on 10 s runs)",
     )
 )
