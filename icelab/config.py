@@ -93,6 +93,8 @@ class ADPConfig:
     learn: bool = True  # False: proportional control (frozen W0)
     converge_band: float = 0.05  # "converged": every weight settles within this fraction of its final value
     bias_neuron: bool = False  # ablation: add a constant activation Psi_8 = 1 (the paper's basis has none)
+    # lambda_min(P), a recorded diagnostic only, is computed every this many steps and held in between
+    lambda_min_every_steps: int = 10
 
 
 @dataclass

@@ -141,6 +141,7 @@ ADP_FIELDS = NDI_FIELDS + [
     ("K_scaling", 1),  # icelab.control.adp.K_SCALINGS index
     ("regressor_input", 1),  # REGRESSOR_INPUTS index
     ("W0_convention", 1),  # W0_CONVENTIONS index
+    ("lambda_min_every_steps", 1),
     ("lo_deg", NE),
     ("hi_deg", NE),
 ]
@@ -172,7 +173,8 @@ CTRL_STATE = Layout(
         ("prev_cmd_deg", NE),
         ("prev_x2_c_rps", 3),
         ("K", NW),  # the learning gain in use (eq. 39)
-        ("lambda_min_P", 1),  # kept while P does not change (no learning)
+        ("lambda_min_P", 1),  # held between evaluations (every ADP.lambda_min_every_steps; once without learning)
+        ("step", 1),  # steps taken by the controller
     ],
 )
 

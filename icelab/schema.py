@@ -118,3 +118,5 @@ TIMESERIES_COLUMNS = (
 # effector_cost_abs is the same sum on the absolute deflections.
 # W1..W7 and lambda_min_P are NaN for controllers without a critic; at row k they hold the weights after the
 # update over [t_k, t_k + dt] (so row 0 shows W0 only while the first update is zero, as from a trimmed start).
+# lambda_min_P, a diagnostic that feeds nothing back, is computed at rows 0, N, 2N, ... and held in between
+# (N = controller.adp.lambda_min_every_steps, 10 by default; 1 computes it every step).

@@ -169,7 +169,7 @@ def kernel_split(controller: str = "adp", duration_s: float = 50.0, repeats: int
         cs = fast_run(s)[4]
         nw = ctrl.E.shape[0]
         S, qm, c1, sk, Y = np.zeros((nw, nw)), np.zeros(nw), np.zeros(nw), np.zeros(nw), np.full(nw, 0.1)
-        lam = best(lambda n: _lambda_loop(n, cs.copy(), nw))
+        lam = best(lambda n: _lambda_loop(n, cs.copy(), nw)) / s.ctrl.prm.lambda_min_every_steps  # amortised
         if ctrl.kind == control_nb.KIND_ADP and s.ctrl.prm.learn:
             critic = best(lambda n: _critic_loop(n, cs, Y, ctrl.cp, S, qm, c1, sk))
         else:

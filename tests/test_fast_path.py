@@ -178,3 +178,24 @@ def test_disturbance_table_matches_the_closure_at_rk4_stage_times():
 def test_unknown_engine_is_an_error():
     with pytest.raises(ValueError, match="sim.engine"):
         simulate(_cfg("adp", "warp", **{"sim.duration_s": 0.05}))
+
+
+@pytest.mark.parametrize("engine", ["fast", "reference"])
+def test_lambda_min_is_computed_every_n_steps_and_held_in_between(engine):
+    """controller.adp.lambda_min_every_steps = N: row k holds lambda_min(P) of row N floor(k / N); the diagnostic
+    does not feed back, so those rows equal a run that computes it every step, and nothing else moves."""
+    every = {n: simulate(make_cfg("adp", 0.5, **{"sim.engine": engine, "controller.adp.lambda_min_every_steps": n}))
+             for n in (1, 7)}  # fmt: skip
+    lam1, lam7 = every[1]["lambda_min_P"], every[7]["lambda_min_P"]
+    k = np.arange(len(lam1))
+    assert np.array_equal(lam7, lam1[k - k % 7])
+    assert not np.array_equal(lam7, lam1)  # P changes every step: holding shows
+    for c in schema.TIMESERIES_COLUMNS:
+        if c not in ("lambda_min_P", "ctrl_time_us"):
+            assert np.array_equal(every[1][c], every[7][c], equal_nan=True), c
+
+
+@pytest.mark.parametrize("bad", [0, -3, 2.5, True])
+def test_lambda_min_every_steps_must_be_a_positive_integer(bad):
+    with pytest.raises(ValueError, match="controller.adp.lambda_min_every_steps must be an integer >= 1"):
+        setup_run(make_cfg("adp", 0.1, **{"controller.adp.lambda_min_every_steps": bad}))

@@ -23,3 +23,4 @@ adp:
   learn: true
   converge_band: 0.05
   bias_neuron: false  # ablation: a constant activation (docs/interpretation.md, Claims)
+  lambda_min_every_steps: 10  # the recorded diagnostic lambda_min(P): computed every N steps, held in between

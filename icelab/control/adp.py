@@ -49,6 +49,7 @@ class ADPParams:
     W0_convention: str  # else the unit of W0[0:3] (convention_scale)
     K_scaling: str  # roll | per_weight | none: how K follows the bandwidth rule's W0 (gain_scale)
     regressor_input: str  # policy | applied | position: the delta of Y and Lambda
+    lambda_min_every_steps: int  # the diagnostic lambda_min(P) at steps 0, N, 2N, ..., held in between
     lo_deg: np.ndarray
     hi_deg: np.ndarray
     aero: Any  # the controller's aero model
@@ -59,6 +60,8 @@ class ADPState(NamedTuple):
     x2_d: np.ndarray | None  # None until the first step (then x2_d = x2 - e0)
     critic: C.CriticState
     K_diag: np.ndarray  # the learning gain in use (eq. 39), set with W0 at the first step
+    step: int = 0  # steps taken
+    lambda_min_P: float = float("nan")  # the diagnostic, held between evaluations (lambda_min_every_steps)
 
 
 def _f2(x2: np.ndarray, plant) -> np.ndarray:
@@ -175,11 +178,12 @@ class ADPController:
         x2_d = state.x2_d + prm.critic.h_s * prm.lam_per_s * (x2_c - x2)  # eq. (16), as h lam (x2_c - x2)
         info = {"p_c_dps": x2_c[0] * RAD2DEG, "q_c_dps": x2_c[1] * RAD2DEG, "r_c_dps": x2_c[2] * RAD2DEG}
         info.update({f"W{i + 1}": float(w) for i, w in enumerate(crit.W)})
-        info["lambda_min_P"] = C.lambda_min(crit.P)
+        lam_min = C.lambda_min(crit.P) if state.step % prm.lambda_min_every_steps == 0 else state.lambda_min_P
+        info["lambda_min_P"] = lam_min
         info.update(_diagnostics(e, e_dot, Lam))
         info["W_dot_norm"] = float(np.linalg.norm(W_dot))
         info["K_eff"] = float(state.K_diag[0])
-        return cmd, ADPState(x2_d=x2_d, critic=crit, K_diag=state.K_diag), info
+        return cmd, ADPState(x2_d, crit, state.K_diag, state.step + 1, lam_min), info
 
 
 def _diagnostics(e: np.ndarray, e_dot_model: np.ndarray, Lam: float) -> dict[str, float]:

@@ -121,6 +121,9 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim_delta, dt_s,
     if a.W0_convention not in W0_CONVENTIONS:
         allowed = ", ".join(W0_CONVENTIONS)
         raise ValueError(f"controller.adp.W0_convention must be one of {allowed}, not {a.W0_convention!r}")
+    every = a.lambda_min_every_steps
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ValueError(f"controller.adp.lambda_min_every_steps must be an integer >= 1, not {every!r}")
     n = schema.N_EFF
     origin = trim_delta if a.delta_origin == "trim" else np.zeros(n)
     basis = C.PAPER_BASIS
@@ -147,6 +150,7 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim_delta, dt_s,
         W0_convention=a.W0_convention,
         K_scaling=a.K_scaling,
         regressor_input=a.regressor_input,
+        lambda_min_every_steps=every,
         lo_deg=limits.lo_deg,
         hi_deg=limits.hi_deg,
         aero=ctrl_aero,

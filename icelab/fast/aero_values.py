@@ -7,9 +7,10 @@ in another order than in `evaluate`, so C agrees to rounding (tests/test_fast_ke
 faster for the cubic plant model.
 
 `evaluate_values8` is the same sums on a copy of the coefficients with the channels padded to 8
-(`padded_coefficients`), so that each coefficient's 6 channels are one vector multiply-add
-(icelab.fast.simd.madd8): every channel is summed in the same order with the same operations, so it is
-bit-identical to `evaluate_values` and about 20 % faster.
+(`padded_coefficients`, 64-byte aligned), so that each coefficient's 6 channels are one vector multiply-add
+(icelab.fast.simd.vmadd) on one cache line, and four 3-D tables are summed in one pass (four independent
+accumulators the CPU overlaps). Every channel of every table is summed in the same order with the same
+operations and the tables are added in the same order, so it is bit-identical to `evaluate_values`.
 
 No fastmath here, on purpose: numba links a callee into a cached caller by name, so with fastmath the
 numbers of the loop kernel depended on whether this function had been called from Python first in the
@@ -21,9 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from icelab.aero.kernels import N_AX_FIXED, add_damping, find_span, njit, raise_degree
-from icelab.fast.simd import LANES, madd8
-
-ZERO8 = (0.0,) * LANES
+from icelab.fast.simd import LANES, vlane, vmadd, vzero
 
 
 @njit(cache=True, error_model="numpy")
@@ -107,7 +106,8 @@ def evaluate_values(
 
 
 def padded_coefficients(kernel_args) -> tuple[np.ndarray, np.ndarray]:
-    """(c8, off8): every table's coefficients with the 6 channels padded to 8 lanes, and each table's offset."""
+    """(c8, off8): every table's coefficients with the 6 channels padded to 8 lanes, and each table's offset.
+    c8 starts on a 64-byte boundary, so that each coefficient's 8 lanes are one cache line."""
     k, knots, koff, ncoef, coefs, tabs, damp_off = kernel_args[:7]
     parts, offsets, at = [], [], 0
     for nd, a0, a1, a2, off in (tuple(int(v) for v in t[:5]) for t in tabs):
@@ -116,52 +116,99 @@ def padded_coefficients(kernel_args) -> tuple[np.ndarray, np.ndarray]:
         parts.append(np.concatenate([block, np.zeros((block.shape[0], LANES - 6))], axis=1).ravel())
         offsets.append(at)
         at += parts[-1].size
-    return np.ascontiguousarray(np.concatenate(parts)), np.array(offsets, dtype=np.int64)
+    return _aligned(np.concatenate(parts)), np.array(offsets, dtype=np.int64)
+
+
+def _aligned(a: np.ndarray, align_bytes: int = 64) -> np.ndarray:
+    """A copy of the float64 array a whose data starts on an align_bytes boundary."""
+    buf = np.empty(a.size + align_bytes // 8, dtype=np.float64)
+    skip = (-buf.ctypes.data % align_bytes) // 8
+    out = buf[skip : skip + a.size]
+    out[:] = a
+    return out
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _table2_8(a0, a1, off8, B, st, ncoef, c8):
+def _base3(t, i, j, tabs, off8, st, ncoef):
+    """Index in c8 of the 3-D table t's coefficient (st0 + i, st1 + j, st2)."""
+    a0, a1, a2 = tabs[t, 1], tabs[t, 2], tabs[t, 3]
+    return off8[t] + (((st[a0] + i) * ncoef[a1] + st[a1] + j) * ncoef[a2] + st[a2]) * LANES
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _table2_8(t, tabs, off8, B, st, ncoef, c8):
+    a0, a1 = tabs[t, 1], tabs[t, 2]
     s0, s1, n1 = st[a0], st[a1], ncoef[a1]
-    acc = ZERO8
+    acc = vzero()
     for i in range(4):
         for j in range(4):
-            acc = madd8(acc, B[a0, i] * B[a1, j], c8, off8 + ((s0 + i) * n1 + s1 + j) * LANES)
+            acc = vmadd(acc, B[a0, i] * B[a1, j], c8, off8[t] + ((s0 + i) * n1 + s1 + j) * LANES)
     return acc
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _table3_8(a0, a1, a2, off8, B, st, ncoef, c8):
-    s0, s1, s2, n1, n2 = st[a0], st[a1], st[a2], ncoef[a1], ncoef[a2]
-    acc = ZERO8
+def _table3_8(t, tabs, off8, B, st, ncoef, c8):
+    a0, a1, a2 = tabs[t, 1], tabs[t, 2], tabs[t, 3]
+    acc = vzero()
     for i in range(4):
         for j in range(4):
-            wij = B[a0, i] * B[a1, j]
-            base = off8 + (((s0 + i) * n1 + s1 + j) * n2 + s2) * LANES
+            wij, base = B[a0, i] * B[a1, j], _base3(t, i, j, tabs, off8, st, ncoef)
             for l in range(4):
-                acc = madd8(acc, wij * B[a2, l], c8, base + LANES * l)
+                acc = vmadd(acc, wij * B[a2, l], c8, base + LANES * l)
     return acc
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _tables3_8x4(t, tabs, off8, B, st, ncoef, c8):
+    """_table3_8 of the tables t..t+3 in one pass: four independent accumulators, each with the same operations
+    in the same order as _table3_8 (so the same bits), which the CPU overlaps."""
+    r0, r1, r2, r3 = tabs[t], tabs[t + 1], tabs[t + 2], tabs[t + 3]
+    acc0, acc1, acc2, acc3 = vzero(), vzero(), vzero(), vzero()
+    for i in range(4):
+        for j in range(4):
+            w0, b0 = B[r0[1], i] * B[r0[2], j], _base3(t, i, j, tabs, off8, st, ncoef)
+            w1, b1 = B[r1[1], i] * B[r1[2], j], _base3(t + 1, i, j, tabs, off8, st, ncoef)
+            w2, b2 = B[r2[1], i] * B[r2[2], j], _base3(t + 2, i, j, tabs, off8, st, ncoef)
+            w3, b3 = B[r3[1], i] * B[r3[2], j], _base3(t + 3, i, j, tabs, off8, st, ncoef)
+            for l in range(4):
+                acc0 = vmadd(acc0, w0 * B[r0[3], l], c8, b0 + LANES * l)
+                acc1 = vmadd(acc1, w1 * B[r1[3], l], c8, b1 + LANES * l)
+                acc2 = vmadd(acc2, w2 * B[r2[3], l], c8, b2 + LANES * l)
+                acc3 = vmadd(acc3, w3 * B[r3[3], l], c8, b3 + LANES * l)
+    return acc0, acc1, acc2, acc3
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _add8(C, acc):
+    for c in range(6):
+        C[c] += vlane(acc, c)
 
 
 @njit(cache=True, error_model="numpy")
 def evaluate_values8(
     alpha, beta, delta, p_hat, q_hat, r_hat, k, knots, koff, ncoef, coefs, tabs, damp_off, B, dB, st, tmp, c8, off8, C
 ):
-    """evaluate_values for the cubic model (k = 3) on the padded coefficients (c8, off8); bit-identical to it."""
+    """evaluate_values for the cubic model (k = 3) on the padded coefficients (c8, off8); bit-identical to it:
+    each table is summed as there and added to C in table order; runs of four 3-D tables share one pass."""
     for a in range(koff.shape[0]):
         x = alpha if a == 0 else (beta if a == 1 else delta[a - N_AX_FIXED])
         st[a] = basis_values(x, knots, koff[a], k, ncoef[a], B, a)
     C[:] = 0.0
-    for it in range(tabs.shape[0]):
-        if tabs[it, 0] == 2:
-            acc = _table2_8(tabs[it, 1], tabs[it, 2], off8[it], B, st, ncoef, c8)
+    n, it = tabs.shape[0], 0
+    while it < n:
+        if it + 3 < n and tabs[it, 0] == 3 and tabs[it + 1, 0] == 3 and tabs[it + 2, 0] == 3 and tabs[it + 3, 0] == 3:
+            acc0, acc1, acc2, acc3 = _tables3_8x4(it, tabs, off8, B, st, ncoef, c8)
+            _add8(C, acc0)
+            _add8(C, acc1)
+            _add8(C, acc2)
+            _add8(C, acc3)
+            it += 4
         else:
-            acc = _table3_8(tabs[it, 1], tabs[it, 2], tabs[it, 3], off8[it], B, st, ncoef, c8)
-        C[0] += acc[0]
-        C[1] += acc[1]
-        C[2] += acc[2]
-        C[3] += acc[3]
-        C[4] += acc[4]
-        C[5] += acc[5]
+            if tabs[it, 0] == 2:
+                _add8(C, _table2_8(it, tabs, off8, B, st, ncoef, c8))
+            else:
+                _add8(C, _table3_8(it, tabs, off8, B, st, ncoef, c8))
+            it += 1
     add_damping(k, B, st, damp_off, coefs, p_hat, q_hat, r_hat, C)
 
 

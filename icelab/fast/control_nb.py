@@ -85,6 +85,7 @@ def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:
         K_scaling=K_SCALINGS.index(prm.K_scaling),
         regressor_input=REGRESSOR_INPUTS.index(prm.regressor_input),
         W0_convention=W0_CONVENTIONS.index(prm.W0_convention),
+        lambda_min_every_steps=prm.lambda_min_every_steps,
         lo_deg=prm.lo_deg,
         hi_deg=prm.hi_deg,
     )
@@ -334,8 +335,9 @@ def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, have, learn, u, sig, wk):
         sig[SIG_E + i] = e[i]
         sig[SIG_EDM + i] = e_dot[i]
         cs[CS.x2_d_rps + i] += cp[CPA.h_s] * cp[CPA.lam_per_s] * (x2c[i] - x[XP + i])
-    if learn or first:
+    if (learn or first) and cs[CS.step] % cp[CPA.lambda_min_every_steps] == 0.0:
         cs[CS.lambda_min_P] = lambda_min_nb(cs, nw)
+    cs[CS.step] += 1.0
     for i in range(7):
         sig[SIG_W + i] = cs[CS.W + i]
     sig[SIG.lambda_min_P] = cs[CS.lambda_min_P]

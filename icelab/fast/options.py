@@ -97,6 +97,7 @@ ROUTES: dict[str, Route] = {
     "controller.adp.delta_origin": packed("ADP.delta_origin_deg, SIM.cost_origin_deg", alt="zero", **_ADP),
     "controller.adp.learn": packed("ADP.learn", **_ADP),
     "controller.adp.converge_band": setup("metrics only (icelab.sim.metrics)"),
+    "controller.adp.lambda_min_every_steps": packed("ADP.lambda_min_every_steps", alt=1, **_ADP),
     "controller.adp.bias_neuron": packed("ControllerInputs.E (8 basis terms), ADP.W0 / K_diag", **_ADP),
     "controller.indipi.K_rate_per_s": packed("INDIPI.K_rate_per_s", **_INDIPI),
     "controller.indipi.allocator": packed("INDIPI.allocator", alt="rpi", **_INDIPI),

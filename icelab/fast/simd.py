@@ -1,39 +1,69 @@
-"""One SIMD primitive for compiled code: acc + w * a[i : i + 8] on 8 lanes, for the values-only aero lookup.
+"""An 8-lane vector of float64 for compiled code, for the values-only aero lookup.
 
 LLVM does not vectorise the channel sums of the spline kernels by itself (each channel's sum is a scalar chain).
-`madd8` does the 8 channels of one coefficient in one vector multiply and one vector add, lane by lane the same
-two IEEE operations as the scalar code, so each channel's result is bit-identical to the scalar sum. The
-accumulator is a tuple of 8 floats (kept in registers); ``a`` is a C-contiguous float64 array with at least
-i + 8 elements (no bounds check).
+`Vec8` is a numba type whose LLVM value is ``<8 x double>``, so an accumulator stays in one vector register
+across loop iterations (a tuple of 8 floats was taken apart and rebuilt lane by lane every iteration).
+`vmadd` does the 8 channels of one coefficient in one vector multiply and one vector add, lane by lane the same
+two IEEE operations as the scalar code (no fused rounding), so each channel's result is bit-identical to the
+scalar sum.
 """
 
 from __future__ import annotations
 
 from llvmlite import ir
-from numba.extending import intrinsic
+from numba import types
+from numba.extending import intrinsic, models, register_model
 
 LANES = 8
+_VEC = ir.VectorType(ir.DoubleType(), LANES)
+_I32 = ir.IntType(32)
+
+
+class Vec8Type(types.Type):
+    def __init__(self):
+        super().__init__(name="Vec8")
+
+
+vec8 = Vec8Type()
+
+
+@register_model(Vec8Type)
+class _Vec8Model(models.PrimitiveModel):
+    def __init__(self, dmm, fe_type):
+        super().__init__(dmm, fe_type, _VEC)
 
 
 @intrinsic
-def madd8(typingctx, acc, w, arr, idx):
-    """acc + w * arr[idx : idx + 8], lane by lane (a multiply, then an add: no fused rounding)."""
-    sig = acc(acc, w, arr, idx)
+def vzero(typingctx):
+    """The zero vector."""
+
+    def codegen(context, builder, signature, args):
+        return ir.Constant(_VEC, [0.0] * LANES)
+
+    return vec8(), codegen
+
+
+@intrinsic
+def vmadd(typingctx, acc, w, arr, idx):
+    """acc + w * arr[idx : idx + 8], lane by lane (a multiply, then an add). ``arr`` is a C-contiguous float64
+    array with at least idx + 8 elements (no bounds check)."""
 
     def codegen(context, builder, signature, args):
         acc_v, w_v, arr_v, idx_v = args
         ary = context.make_array(signature.args[2])(context, builder, arr_v)
-        vty, i32 = ir.VectorType(ir.DoubleType(), LANES), ir.IntType(32)
-        v = builder.load(builder.bitcast(builder.gep(ary.data, [idx_v]), vty.as_pointer()), align=8)
-        a = ir.Constant(vty, ir.Undefined)
-        for i in range(LANES):
-            a = builder.insert_element(a, builder.extract_value(acc_v, i), ir.Constant(i32, i))
-        ws = builder.insert_element(ir.Constant(vty, ir.Undefined), w_v, ir.Constant(i32, 0))
-        ws = builder.shuffle_vector(ws, ws, ir.Constant(ir.VectorType(i32, LANES), [0] * LANES))
-        r = builder.fadd(a, builder.fmul(ws, v))
-        out = context.get_constant_undef(signature.return_type)
-        for i in range(LANES):
-            out = builder.insert_value(out, builder.extract_element(r, ir.Constant(i32, i)), i)
-        return out
+        v = builder.load(builder.bitcast(builder.gep(ary.data, [idx_v]), _VEC.as_pointer()), align=8)
+        ws = builder.insert_element(ir.Constant(_VEC, ir.Undefined), w_v, ir.Constant(_I32, 0))
+        ws = builder.shuffle_vector(ws, ws, ir.Constant(ir.VectorType(_I32, LANES), [0] * LANES))
+        return builder.fadd(acc_v, builder.fmul(ws, v))
 
-    return sig, codegen
+    return vec8(vec8, w, arr, idx), codegen
+
+
+@intrinsic
+def vlane(typingctx, acc, i):
+    """Lane i of acc."""
+
+    def codegen(context, builder, signature, args):
+        return builder.extract_element(args[0], args[1])
+
+    return types.float64(vec8, i), codegen
