@@ -11,7 +11,7 @@ import pytest
 from icelab import schema
 from icelab.config import Config
 from icelab.dynamics.plant import plant_derivative
-from icelab.fast.aero_values import evaluate_values, evaluate_values8, fast_args, padded_coefficients
+from icelab.fast.aero_values import evaluate_jac8, evaluate_values, evaluate_values8, fast_args, padded_coefficients
 from icelab.fast.plant_nb import pack_plant, plant_deriv_nb
 from icelab.sim.setup import build_plant, trim_plant
 
@@ -56,6 +56,19 @@ def test_padded_values_lookup_is_bit_identical_to_evaluate_values(models):
         evaluate_values(alpha, beta, delta, p, q, r, *ak, C)
         evaluate_values8(alpha, beta, delta, p, q, r, *ak, c8, off8, C8)
         assert np.array_equal(C, C8), C - C8
+
+
+@pytest.mark.parametrize("kind", ["linear", "cubic"])
+def test_padded_lookup_with_the_jacobian_is_bit_identical_to_evaluate(models, kind):
+    """evaluate_jac8 (the controller's and INDIPI's lookup) sums every C and J entry as kernels.evaluate does."""
+    plant, lin, tp = models
+    model = plant.aero if kind == "cubic" else lin
+    ak = fast_args(model)
+    C, J = np.zeros(6), np.zeros((6, schema.N_EFF))
+    for alpha, beta, delta, p, q, r in _points(tp, seed=3):
+        ref_C, ref_J = model.coefficients_and_jacobian(alpha, beta, delta, p, q, r)
+        evaluate_jac8(alpha, beta, delta, p, q, r, *ak, C, J)
+        assert np.array_equal(C, ref_C) and np.array_equal(J, ref_J), (C - ref_C, J - ref_J)
 
 
 def test_compiled_plant_derivative_matches_reference(models):

@@ -67,3 +67,39 @@ def vlane(typingctx, acc, i):
         return builder.extract_element(args[0], args[1])
 
     return types.float64(vec8, i), codegen
+
+
+@intrinsic
+def vload(typingctx, arr, idx):
+    """arr[idx : idx + 8] as a vector (same conditions as vmadd)."""
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        return builder.load(builder.bitcast(builder.gep(ary.data, [args[1]]), _VEC.as_pointer()), align=8)
+
+    return vec8(arr, idx), codegen
+
+
+@intrinsic
+def vstore(typingctx, arr, idx, v):
+    """arr[idx : idx + 8] = v."""
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        builder.store(args[2], builder.bitcast(builder.gep(ary.data, [args[1]]), _VEC.as_pointer()), align=8)
+        return context.get_dummy_value()
+
+    return types.none(arr, idx, v), codegen
+
+
+@intrinsic
+def vaxpy(typingctx, acc, w, v):
+    """acc + w * v, lane by lane (a multiply, then an add)."""
+
+    def codegen(context, builder, signature, args):
+        acc_v, w_v, v_v = args
+        ws = builder.insert_element(ir.Constant(_VEC, ir.Undefined), w_v, ir.Constant(_I32, 0))
+        ws = builder.shuffle_vector(ws, ws, ir.Constant(ir.VectorType(_I32, LANES), [0] * LANES))
+        return builder.fadd(acc_v, builder.fmul(ws, v_v))
+
+    return vec8(vec8, w, vec8), codegen
