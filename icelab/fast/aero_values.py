@@ -21,9 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from icelab import schema
 from icelab.aero.kernels import N_AX_FIXED, add_damping, basis, find_span, njit, raise_degree
-from icelab.fast.simd import LANES, vaxpy, vlane, vload, vmadd, vstore, vzero
+from icelab.fast.simd import LANES, vaxpy, vlane, vmadd, vzero
 
 
 @njit(cache=True, error_model="numpy")
@@ -214,18 +213,21 @@ def evaluate_values8(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _fold_jac8(b2, d2, v, v1, jc1, jc2, J8, cv):
-    """One l of kernels._table3's fold: C += b2 v, J[:, jc2] += d2 v, J[:, jc1] += b2 v1 (if jc1 >= 0)."""
-    vstore(J8, jc2 * LANES, vaxpy(vload(J8, jc2 * LANES), d2, v))
+def _fold_jac8(b2, d2, v, v1, jc1, jc2, J, cv):
+    """One l of kernels._table3's fold: C += b2 v, J[:, jc2] += d2 v, J[:, jc1] += b2 v1 (if jc1 >= 0). J in
+    scalars: vector stores into a scratch row were slower than these six."""
+    for c in range(6):
+        J[c, jc2] += d2 * vlane(v, c)
     if jc1 >= 0:
-        vstore(J8, jc1 * LANES, vaxpy(vload(J8, jc1 * LANES), b2, v1))
+        for c in range(6):
+            J[c, jc1] += b2 * vlane(v1, c)
     return vaxpy(cv, b2, v)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _table3_jac8_k1(t, tabs, off8, B, dB, st, ncoef, c8, J8, cv):
+def _table3_jac8_k1(t, tabs, off8, B, dB, st, ncoef, c8, J, cv):
     """kernels._table3 for degree 1 on the padded coefficients: the sums over (i, j) per l (and the axis-1
-    slopes) in registers, then folded into C (the vector cv, returned) and J8 (row e: column e of J)."""
+    slopes) in registers, then folded into C (the vector cv, returned) and J."""
     a0, a1, a2, jc1, jc2 = tabs[t, 1], tabs[t, 2], tabs[t, 3], tabs[t, 5], tabs[t, 6]
     v0, v1, u0, u1 = vzero(), vzero(), vzero(), vzero()
     for i in range(2):
@@ -234,12 +236,12 @@ def _table3_jac8_k1(t, tabs, off8, B, dB, st, ncoef, c8, J8, cv):
             v0, v1 = vmadd(v0, w, c8, base), vmadd(v1, w, c8, base + LANES)
             if jc1 >= 0:
                 u0, u1 = vmadd(u0, w1, c8, base), vmadd(u1, w1, c8, base + LANES)
-    cv = _fold_jac8(B[a2, 0], dB[a2, 0], v0, u0, jc1, jc2, J8, cv)
-    return _fold_jac8(B[a2, 1], dB[a2, 1], v1, u1, jc1, jc2, J8, cv)
+    cv = _fold_jac8(B[a2, 0], dB[a2, 0], v0, u0, jc1, jc2, J, cv)
+    return _fold_jac8(B[a2, 1], dB[a2, 1], v1, u1, jc1, jc2, J, cv)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _table3_jac8_k3(t, tabs, off8, B, dB, st, ncoef, c8, J8, cv):
+def _table3_jac8_k3(t, tabs, off8, B, dB, st, ncoef, c8, J, cv):
     """_table3_jac8_k1 for degree 3 (four l)."""
     a0, a1, a2, jc1, jc2 = tabs[t, 1], tabs[t, 2], tabs[t, 3], tabs[t, 5], tabs[t, 6]
     v0, v1, v2, v3, u0, u1, u2, u3 = vzero(), vzero(), vzero(), vzero(), vzero(), vzero(), vzero(), vzero()
@@ -251,53 +253,76 @@ def _table3_jac8_k3(t, tabs, off8, B, dB, st, ncoef, c8, J8, cv):
             if jc1 >= 0:
                 u0, u1 = vmadd(u0, w1, c8, base), vmadd(u1, w1, c8, base + LANES)
                 u2, u3 = vmadd(u2, w1, c8, base + 2 * LANES), vmadd(u3, w1, c8, base + 3 * LANES)
-    cv = _fold_jac8(B[a2, 0], dB[a2, 0], v0, u0, jc1, jc2, J8, cv)
-    cv = _fold_jac8(B[a2, 1], dB[a2, 1], v1, u1, jc1, jc2, J8, cv)
-    cv = _fold_jac8(B[a2, 2], dB[a2, 2], v2, u2, jc1, jc2, J8, cv)
-    return _fold_jac8(B[a2, 3], dB[a2, 3], v3, u3, jc1, jc2, J8, cv)
+    cv = _fold_jac8(B[a2, 0], dB[a2, 0], v0, u0, jc1, jc2, J, cv)
+    cv = _fold_jac8(B[a2, 1], dB[a2, 1], v1, u1, jc1, jc2, J, cv)
+    cv = _fold_jac8(B[a2, 2], dB[a2, 2], v2, u2, jc1, jc2, J, cv)
+    return _fold_jac8(B[a2, 3], dB[a2, 3], v3, u3, jc1, jc2, J, cv)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _table2_jac8(kp, t, tabs, off8, B, st, ncoef, c8, cv):
+    """kernels._table2 on the padded coefficients, added to the vector cv (returned)."""
+    a0, a1 = tabs[t, 1], tabs[t, 2]
+    for i in range(kp):
+        for j in range(kp):
+            cv = vmadd(cv, B[a0, i] * B[a1, j], c8, off8[t] + ((st[a0] + i) * ncoef[a1] + st[a1] + j) * LANES)
+    return cv
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _bases(alpha, beta, delta, k, knots, koff, ncoef, B, dB, st):
+    for a in range(koff.shape[0]):
+        x = alpha if a == 0 else (beta if a == 1 else delta[a - N_AX_FIXED])
+        st[a] = basis(x, knots, koff[a], k, ncoef[a], B, dB, a)
 
 
 @njit(cache=True, error_model="numpy")
 def evaluate_jac8(
     alpha, beta, delta, p_hat, q_hat, r_hat, k, knots, koff, ncoef, coefs, tabs, damp_off, B, dB, st, tmp, c8, off8,
-    w8, C, J,
+    C, J,
 ):  # fmt: skip
     """icelab.aero.kernels.evaluate (C and the Jacobian J) on the padded coefficients (c8, off8), 8 channels per
-    vector operation; every output sums the same terms in the same order, so it is bit-identical to it.
-    w8: scratch (n_effectors, 8), fast_args' last array."""
-    for a in range(koff.shape[0]):
-        x = alpha if a == 0 else (beta if a == 1 else delta[a - N_AX_FIXED])
-        st[a] = basis(x, knots, koff[a], k, ncoef[a], B, dB, a)
-    ne = J.shape[1]
-    J8 = w8.reshape(-1)
-    J8[:] = 0.0
-    cv = vzero()
-    for it in range(tabs.shape[0]):
-        if tabs[it, 0] == 2:
-            a0, a1 = tabs[it, 1], tabs[it, 2]
-            for i in range(k + 1):
-                for j in range(k + 1):
-                    at = off8[it] + ((st[a0] + i) * ncoef[a1] + st[a1] + j) * LANES
-                    cv = vmadd(cv, B[a0, i] * B[a1, j], c8, at)
-        elif k == 3:
-            cv = _table3_jac8_k3(it, tabs, off8, B, dB, st, ncoef, c8, J8, cv)
-        else:
-            cv = _table3_jac8_k1(it, tabs, off8, B, dB, st, ncoef, c8, J8, cv)
+    vector operation; every output sums the same terms in the same order, so it is bit-identical to it. One
+    compiled body per degree (one body for both was twice as slow for the linear model)."""
+    _bases(alpha, beta, delta, k, knots, koff, ncoef, B, dB, st)
+    J[:, :] = 0.0
+    if k == 3:
+        cv = _tables_jac8_k3(tabs, off8, B, dB, st, ncoef, c8, J)
+    else:
+        cv = _tables_jac8_k1(tabs, off8, B, dB, st, ncoef, c8, J)
     for c in range(6):
         C[c] = vlane(cv, c)
-        for e in range(ne):
-            J[c, e] = J8[e * LANES + c]
     add_damping(k, B, st, damp_off, coefs, p_hat, q_hat, r_hat, C)
 
 
+@njit(cache=True, error_model="numpy")
+def _tables_jac8_k1(tabs, off8, B, dB, st, ncoef, c8, J):
+    cv = vzero()
+    for it in range(tabs.shape[0]):
+        if tabs[it, 0] == 2:
+            cv = _table2_jac8(2, it, tabs, off8, B, st, ncoef, c8, cv)
+        else:
+            cv = _table3_jac8_k1(it, tabs, off8, B, dB, st, ncoef, c8, J, cv)
+    return cv
+
+
+@njit(cache=True, error_model="numpy")
+def _tables_jac8_k3(tabs, off8, B, dB, st, ncoef, c8, J):
+    cv = vzero()
+    for it in range(tabs.shape[0]):
+        if tabs[it, 0] == 2:
+            cv = _table2_jac8(4, it, tabs, off8, B, st, ncoef, c8, cv)
+        else:
+            cv = _table3_jac8_k3(it, tabs, off8, B, dB, st, ncoef, c8, J, cv)
+    return cv
+
+
 def fast_args(model) -> tuple:
-    """The fast engine's arguments of an aero model: its kernel_args, padded_coefficients (c8, off8) and the
-    scratch w8 of evaluate_jac8.
+    """The fast engine's arguments of an aero model: its kernel_args, then padded_coefficients (c8, off8).
     Cached per model object (models are cached per process and frozen)."""
     hit = _FAST_ARGS.get(id(model))
     if hit is None or hit[0] is not model:
-        scratch = np.zeros((schema.N_EFF, LANES))  # evaluate_jac8's w8
-        hit = (model, tuple(model.kernel_args) + padded_coefficients(model.kernel_args) + (scratch,))
+        hit = (model, tuple(model.kernel_args) + padded_coefficients(model.kernel_args))
         _FAST_ARGS[id(model)] = hit
     return hit[1]
 

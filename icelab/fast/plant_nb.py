@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from icelab import layout, schema
-from icelab.aero.kernels import evaluate, njit
+from icelab.aero.kernels import njit
 from icelab.aircraft.atmosphere import H_TROPOPAUSE_FT, LAPSE_R_PER_FT, RHO0_SLUGFT3, T0_R
 from icelab.aircraft.params import G0_FPS2
 from icelab.fast.aero_values import evaluate_jac8, evaluate_values, evaluate_values8
@@ -54,11 +54,9 @@ def aero_nb(x, prm, ak, C, Jc, want_jac):
     """Coefficients at the state x (deflections = actuator positions), dC/ddelta into Jc if want_jac;
     returns q_bar. ak: the model's icelab.fast.aero_values.fast_args (kernel_args and padded coefficients)."""
     al, be, dl, ph, qh, rh = aero_inputs_nb(x, prm)
-    k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, w8 = ak
-    if want_jac and k == 3:
-        evaluate_jac8(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, w8, C, Jc)
-    elif want_jac:  # the linear model: kernels.evaluate is as fast (the sums are short)
-        evaluate(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, C, Jc)
+    k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8 = ak
+    if want_jac:
+        evaluate_jac8(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, C, Jc)
     elif k == 3:
         evaluate_values8(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, C)
     else:
