@@ -9,9 +9,11 @@ Tolerances, and why:
   LAPACK's rounding differ at ~1e-13, and the stable loops keep it there (docs/performance.md, "Agreement of
   the engines"), so metrics get REL = 1e-6 relative (critic weights: of the run's max |W_final|), and times
   (settling, divergence) one step, 0.01 s. Any change to the physics or the controllers moves them far more.
-- SENSITIVE runs amplify rounding to the percent level over 50 s (sim2 with delta_bar 17.8: rms alpha 0.8597
-  fast vs 0.8638 reference, and a 1e-15 change of the initial alpha moves it as much; docs/performance.md):
-  5 % on metrics and margins, 10 % of max |W_final| on the weights, 1 s on times.
+- SENSITIVE runs amplify rounding to the percent level over 50 s (sim2 with delta_bar 17.8; a 1e-15 change of
+  the initial alpha moves its rms beta error by about 7 % and its final weights by their own size;
+  docs/performance.md): 5 % on metrics and margins, 10 % of max |W_final| on the weights, 1 s on times, or,
+  where wider, the run's own rounding spread kept in the golden file (``spread``: the range over the run and
+  ENSEMBLE runs from initial alphas changed by k * 1e-15, widened by its width on each side).
 - Verdicts (verdict and vacuous flag, both convergence readings) must match exactly.
 """
 
@@ -34,6 +36,7 @@ TIMES = ("t_fail_s", "W_settle_time_s", "W_settle_time_shared_s")
 REL, TIME_S, W_REL = 1e-6, 0.01, 1e-6
 SENSITIVE = ("sim2_db17.8",)
 SENSITIVE_REL, SENSITIVE_TIME_S, SENSITIVE_W_REL = 0.05, 1.0, 0.10
+ENSEMBLE = (-2e-15, -1e-15, 1e-15, 2e-15)  # relative changes of the initial alpha: the rounding spread
 
 
 def run_record(m: Mapping[str, Any]) -> dict[str, Any]:
@@ -60,12 +63,49 @@ def record() -> dict[str, Any]:
 
     specs = paper_specs(OVERRIDES)
     metrics = {key: simulate(specs[key].config).metrics for key in PAPER_JOBS}
-    return {
-        "regenerate": COMMAND,
-        "overrides": list(OVERRIDES),
-        "runs": {key: run_record(m) for key, m in metrics.items()},
-        "verdicts": verdict_records(metrics),
-    }
+    runs = {key: run_record(m) for key, m in metrics.items()}
+    for key in SENSITIVE:
+        runs[key]["spread"] = spread([metrics[key]] + ensemble_metrics(specs[key].config))
+    return {"regenerate": COMMAND, "overrides": list(OVERRIDES), "runs": runs, "verdicts": verdict_records(metrics)}
+
+
+def ensemble_metrics(cfg: Any, rels: tuple[float, ...] = ENSEMBLE) -> list[dict[str, Any]]:
+    """The metrics of the run of cfg from initial alphas changed by each relative amount in rels."""
+    from icelab import schema
+    from icelab.sim.loop import fly, setup_run
+
+    out = []
+    for rel in rels:
+        s = setup_run(cfg)
+        x0 = s.x0.copy()
+        x0[schema.IDX["alpha_rad"]] *= 1.0 + rel
+        out.append(fly(s._replace(x0=x0)).metrics)
+    return out
+
+
+def spread_fields(m: Mapping[str, Any]) -> dict[str, Any]:
+    """The golden fields of one run's metrics, the weights one by one (W1_final, ...)."""
+    w = m.get("W_final") or []
+    return {k: m.get(k) for k in METRICS + TIMES} | {f"W{i + 1}_final": x for i, x in enumerate(w)}
+
+
+def spread(ensemble: list[Mapping[str, Any]]) -> dict[str, list[float] | None]:
+    """[min, max] of each golden field over an ensemble of runs' metrics; None where a run has no number."""
+    fields = [spread_fields(m) for m in ensemble]
+    out: dict[str, list[float] | None] = {}
+    for k in fields[0]:
+        vals = [f.get(k) for f in fields]
+        ok = all(isinstance(v, (int, float)) and math.isfinite(v) for v in vals)
+        out[k] = [min(vals), max(vals)] if ok else None
+    return out
+
+
+def in_spread(band: list[float] | None, value: Any) -> bool:
+    """value within the band widened by its width on each side."""
+    if band is None or not isinstance(value, (int, float)):
+        return False
+    lo, hi = band
+    return lo - (hi - lo) <= value <= hi + (hi - lo)
 
 
 def _differs(a: Any, b: Any, rel: float = 0.0, abs_: float = 0.0) -> bool:
@@ -90,14 +130,20 @@ def drift(golden: Mapping[str, Any], now: Mapping[str, Any]) -> list[tuple[str, 
         rel, dt, w_rel = (SENSITIVE_REL, SENSITIVE_TIME_S, SENSITIVE_W_REL) if loose else (REL, TIME_S, W_REL)
         if g["status"] != n["status"]:
             rows.append((key, "status", g["status"], n["status"], "exact"))
-        rows += [(key, k, g[k], n.get(k), f"rel {rel:g}") for k in METRICS if _differs(g[k], n.get(k), rel)]
-        rows += [(key, k, g[k], n.get(k), f"abs {dt:g} s") for k in TIMES if _differs(g[k], n.get(k), 0.0, dt)]
-        rows += _w_rows(key, g["W_final"], n.get("W_final"), w_rel)
+        field_rows = [(key, k, g[k], n.get(k), f"rel {rel:g}") for k in METRICS if _differs(g[k], n.get(k), rel)]
+        field_rows += [(key, k, g[k], n.get(k), f"abs {dt:g} s") for k in TIMES if _differs(g[k], n.get(k), 0.0, dt)]
+        field_rows += _w_rows(key, g["W_final"], n.get("W_final"), w_rel)
+        band = g.get("spread") or {}
+        rows += [_with_band(r, band.get(r[1])) for r in field_rows if not in_spread(band.get(r[1]), r[3])]
     for conv, verdicts in golden["verdicts"].items():
         new = {v["id"]: v for v in now["verdicts"].get(conv, [])}
         for v in verdicts:
             rows += _verdict_rows(conv, v, new.get(v["id"]))
     return rows
+
+
+def _with_band(row: tuple, band: list[float] | None) -> tuple:
+    return row if band is None else (*row[:4], f"{row[4]} or spread [{band[0]:.4g}, {band[1]:.4g}] widened")
 
 
 def _w_rows(key: str, g: list | None, n: list | None, w_rel: float) -> list[tuple]:

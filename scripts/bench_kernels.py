@@ -101,11 +101,11 @@ def _moment_loop(n, x0, prm, ak, C, Jc, g2, G):
 
 @njit(cache=False)
 def _critic_loop(n, cs0, Y, cp, S, qm, c1, sk):
-    cs = cs0.copy()
+    cs, y, r = cs0.copy(), np.empty_like(qm), np.empty_like(qm)
     for _ in range(n):
         cs[:] = cs0
         Y[0] += 1e-12
-        control_nb.critic_step_nb(cs, Y, 1.0, cp, S, qm, c1, sk)
+        control_nb.critic_step_nb(cs, Y, 1.0, cp, S, qm, c1, sk, y, r)
     return cs[0]
 
 

@@ -12,12 +12,12 @@ Tolerances, per quantity, and why:
   lambda_min_P is rounding noise while P is near singular and is left out (tests/test_fast_path.py).
 - metrics, times, final weights and the claims' verdicts: icelab.golden's tolerances (metrics 1e-6 relative,
   times one step, W 1e-6 of max |W_final|; verdicts exact), which are the regression's own bound on rounding.
-- sim2_db17.8 (icelab.golden.SENSITIVE) amplifies rounding over 50 s: its series are not compared, its rms
-  errors and effector cost get golden's SENSITIVE 5 %. Its final weights and settling times are chaotic in
-  rounding (a change of the initial alpha by 1e-15 relative moves the fast engine's own W7_final between -200
-  and +62 and the shared settling time between 47.6 and 49.7 s), so they are held to the run's own spread:
-  the reference's value within the range of ENSEMBLE fast runs from initial alphas changed by k * 1e-15,
-  widened by that range's width on each side.
+- sim2_db17.8 (icelab.golden.SENSITIVE) amplifies rounding over 50 s: its series are not compared. Its rms
+  errors, effector cost, final weights and settling times are chaotic in rounding (a change of the initial
+  alpha by 1e-15 relative moves the fast engine's own rms beta error by about 7 % and W7_final between -200
+  and +62), so they are held to the run's own spread: the reference's value within the range of the fast
+  run and golden.ENSEMBLE fast runs from initial alphas changed by k * 1e-15, widened by that range's width
+  on each side (golden.in_spread).
 """
 
 from __future__ import annotations
@@ -27,14 +27,12 @@ import pytest
 
 from icelab import golden, schema
 from icelab.paper import PAPER_JOBS, paper_specs
-from icelab.sim import loop
 from icelab.sim.loop import simulate
 
 SERIES_RTOL = 1e-9
 DIVERGED_RTOL = 1e-6
 SKIP_COLUMNS = ("ctrl_time_us", "lambda_min_P")
-ENSEMBLE = (-2e-15, -1e-15, 1e-15, 2e-15)  # relative changes of the initial alpha
-CHAOTIC = golden.TIMES[1:]  # the weights' settling times; W_final too
+CHAOTIC = golden.METRICS + golden.TIMES[1:]  # rms errors, cost, the weights' settling times; W_final too
 
 
 @pytest.fixture(scope="module")
@@ -53,20 +51,6 @@ def _record(results: dict) -> dict:
     for key in golden.SENSITIVE:
         runs[key].update({k: None for k in (*CHAOTIC, "W_final")})
     return {"runs": runs, "verdicts": golden.verdict_records(metrics)}
-
-
-def _fast_with_initial_alpha(cfg, rel: float, monkeypatch):
-    setup = loop.setup_run
-
-    def shifted(c):
-        s = setup(c)
-        x0 = s.x0.copy()
-        x0[schema.IDX["alpha_rad"]] *= 1.0 + rel
-        return s._replace(x0=x0)
-
-    with monkeypatch.context() as m:
-        m.setattr(loop, "setup_run", shifted)
-        return simulate(cfg)
 
 
 def series_drift(fast, ref, rtol: float) -> list[tuple[str, float]]:
@@ -110,17 +94,11 @@ def test_paper_run_metrics_and_verdicts_agree(runs):
 
 
 @pytest.mark.parametrize("key", golden.SENSITIVE)
-def test_sensitive_run_weights_and_settling_within_its_own_rounding_spread(runs, key, monkeypatch):
+def test_sensitive_run_within_its_own_rounding_spread(runs, key):
     cfg = paper_specs(("sim.duration_s=50", "sim.engine=fast"))[key].config
-    ens = [runs["fast"][key].metrics] + [_fast_with_initial_alpha(cfg, e, monkeypatch).metrics for e in ENSEMBLE]
-    ref = runs["reference"][key].metrics
-    fields = {k: [m[k] for m in ens] for k in CHAOTIC}
-    fields |= {f"W{i + 1}_final": [m["W_final"][i] for m in ens] for i in range(len(ref["W_final"]))}
-    refs = {k: ref[k] for k in CHAOTIC} | {f"W{i + 1}_final": w for i, w in enumerate(ref["W_final"])}
-    outside = []
-    for k, vals in fields.items():
-        lo, hi = min(vals), max(vals)
-        if not lo - (hi - lo) <= refs[k] <= hi + (hi - lo):
-            outside.append((k, refs[k], lo, hi))
+    band = golden.spread([runs["fast"][key].metrics] + golden.ensemble_metrics(cfg))
+    ref = golden.spread_fields(runs["reference"][key].metrics)
+    chaotic = [k for k in ref if k in CHAOTIC or k.startswith("W")]
+    outside = [(k, ref[k], band[k]) for k in chaotic if not golden.in_spread(band[k], ref[k])]
     assert not outside, f"{key}: reference values outside the fast engine's rounding spread: {outside}"
-    assert max(fields["W7_final"]) - min(fields["W7_final"]) > 0.0  # the spread is real: the ensemble differs
+    assert band["W7_final"][1] - band["W7_final"][0] > 0.0  # the spread is real: the ensemble differs

@@ -62,3 +62,20 @@ def test_drift_reports_what_moved_beyond_its_tolerance(golden):
     assert [(r[0], r[1]) for r in margin] == [("claim 2 (per_weight)", "margin")]
     text = format_drift(rows)
     assert "sim1_adp" in text and "rms_mu_err_deg" in text and "scripts/golden.py" in text
+
+
+def test_a_sensitive_value_beyond_the_loose_tolerance_passes_within_the_rounding_spread(golden):
+    """golden.in_spread: the band kept in the file, widened by its width on each side, and nothing more."""
+    g = copy.deepcopy(golden)
+    run = g["runs"]["sim2_db17.8"]
+    x = run["rms_beta_err_deg"]
+    run["spread"] = {**(run.get("spread") or {}), "rms_beta_err_deg": [x, 1.2 * x]}
+
+    def beta_rows(f):
+        now = copy.deepcopy(g)
+        now["runs"]["sim2_db17.8"]["rms_beta_err_deg"] = f * x
+        return [r for r in drift(g, now) if r[1] == "rms_beta_err_deg"]
+
+    assert beta_rows(1.3) == []  # 30 % off: beyond 5 %, inside [0.8 x, 1.4 x]
+    assert len(beta_rows(1.45)) == 1 and "spread" in beta_rows(1.45)[0][4]
+    assert len(beta_rows(0.75)) == 1

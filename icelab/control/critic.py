@@ -11,7 +11,9 @@ Integration (the update is stiff: its rate is K * lambda(P)). Over one step h, Y
   (second-order accurate in the variation of P). With K = diag(kappa), u = K^{-1/2} W satisfies
   u_dot = -K^{1/2} Q - S u, S = K^{1/2} P K^{1/2} symmetric PSD. In S's eigenbasis
   c_i(h) = c_i(0) e^{-s_i h} - b_i h phi(s_i h), phi(x) = -expm1(-x)/x (phi -> 1 as x -> 0),
-  which is exact, unconditionally stable and finite for s_i -> 0 (no excitation: W stays put).
+  which is exact, unconditionally stable and finite for s_i -> 0 (no excitation: W stays put). The fast engine
+  sums the same u(h) = e^{-S h} u(0) - h phi(S h) K^{1/2} Q as a power series where ||S h|| is small
+  (icelab.fast.control_nb.critic_series_nb): equal to rounding, without the eigen-decomposition.
 """
 
 from __future__ import annotations

@@ -170,10 +170,11 @@ def phi_nb(x):
 
 
 @njit(cache=True)
-def critic_step_nb(cs, Y, Lam, cp, S, qm, c1, sk):
+def critic_step_nb(cs, Y, Lam, cp, S, qm, c1, sk, y, r):
     """icelab.control.critic.critic_step in place on cs (P, Q, W): exact filter, exact W step; nw = len(Y).
+    The W step is the series of critic_series_nb where ||S h|| is small, else the eigen-solve of the reference.
 
-    S (nw, nw), qm, c1, sk (nw): scratch."""
+    S (nw, nw), qm, c1, sk, y, r (nw): scratch."""
     h, k, nw = cp[CPA.h_s], cp[CPA.k_filter_per_s], Y.shape[0]
     decay = math.exp(-k * h)
     gain = h * phi_nb(k * h)
@@ -194,19 +195,72 @@ def critic_step_nb(cs, Y, Lam, cp, S, qm, c1, sk):
             v = 0.5 * (S[i, j] + S[j, i])
             S[i, j] = v
             S[j, i] = v
+    for i in range(nw):
+        c1[i] = W[i] / sk[i]
+    if not critic_series_nb(S, h, c1, qm, y, r):
+        critic_eigen_nb(S, h, c1, qm, y)
+    for i in range(nw):
+        W[i] = sk[i] * c1[i]
+
+
+SERIES_MAX_NORM = 0.5  # ||S h||_inf up to which critic_series_nb sums the series (else the eigen-solve)
+SERIES_TOL = 2.0**-55  # truncation bound, relative to |c| + h |b| (below the rounding of the sum)
+
+
+@njit(cache=True)
+def critic_series_nb(S, h, c, b, y, r):
+    """u(h) = e^{-S h} c - h phi(S h) b into c, as the power series sum_k (-S h)^k d_k, d_k = c / k! - h b /
+    (k+1)! (Horner), when theta = ||S h||_inf <= SERIES_MAX_NORM; False (c untouched) otherwise. Summed to the
+    first m whose remainder bound theta^(m+1) / (m+1)! / (1 - theta) is below SERIES_TOL: the eigen-solve's u
+    to rounding, at a fraction of its cost (the paper's runs keep theta near 1e-7). y, r: scratch (nw,)."""
+    nw = c.shape[0]
+    theta = 0.0
+    for i in range(nw):
+        row = 0.0
+        for j in range(nw):
+            row += abs(S[i, j])
+        if not row * h <= SERIES_MAX_NORM:  # NaN too
+            return False
+        theta = max(theta, row * h)
+    m, bound, fact = 0, theta, 1.0  # bound = theta^(m+1) / (m+1)!, fact = (m+1)!
+    while bound > SERIES_TOL * (1.0 - theta):
+        m += 1
+        bound *= theta / (m + 1)
+        fact *= m
+    fact *= m + 1
+    f_k, f_k1 = fact / (m + 1), fact  # k!, (k+1)! for k = m: exact (m <= 17)
+    for i in range(nw):
+        y[i] = c[i] / f_k - h * b[i] / f_k1
+    for k in range(m - 1, -1, -1):
+        f_k, f_k1 = f_k / (k + 1), f_k
+        for i in range(nw):
+            acc = 0.0
+            for j in range(nw):
+                acc += S[i, j] * y[j]
+            r[i] = c[i] / f_k - h * b[i] / f_k1 - h * acc
+        y[:] = r
+    c[:] = y
+    return True
+
+
+@njit(cache=True)
+def critic_eigen_nb(S, h, c, b, ck):
+    """u(h) into c in S's eigenbasis (icelab.control.critic.critic_step): c_i e^{-s_i h} - b_i h phi(s_i h).
+    ck: scratch."""
+    nw = c.shape[0]
     s, V = np.linalg.eigh(S)
     for i in range(nw):
-        c, b = 0.0, 0.0
+        ci, bi = 0.0, 0.0
         for j in range(nw):
-            c += V[j, i] * (W[j] / sk[j])
-            b += V[j, i] * qm[j]
+            ci += V[j, i] * c[j]
+            bi += V[j, i] * b[j]
         si = max(s[i], 0.0)
-        c1[i] = c * math.exp(-si * h) - b * h * phi_nb(si * h)
+        ck[i] = ci * math.exp(-si * h) - bi * h * phi_nb(si * h)
     for i in range(nw):
         acc = 0.0
         for j in range(nw):
-            acc += V[i, j] * c1[j]
-        W[i] = sk[i] * acc
+            acc += V[i, j] * ck[j]
+        c[i] = acc
 
 
 @njit(cache=True)
@@ -288,7 +342,7 @@ def adp_work_nb(nw):
     return (
         (v3, np.empty((3, NE)), np.empty((3, NE)), np.empty(3), vw, np.empty((3, nw)), np.empty(3)),
         (ve, np.empty(NE), np.empty(NE), np.empty(3), np.empty(nw)),
-        (np.empty((nw, nw)), np.empty(nw), np.empty(nw), np.empty(nw)),
+        (np.empty((nw, nw)), np.empty(nw), np.empty(nw), np.empty(nw), np.empty(nw), np.empty(nw)),
     )
 
 

@@ -140,7 +140,12 @@ def simulate(cfg: Any, progress: Any = None) -> RunResult:
     ``progress``, if given, is called as progress(k, n_steps) every 500 steps (the fast engine calls it
     once, at the end).
     """
-    s = setup_run(cfg)
+    return fly(setup_run(cfg), progress)
+
+
+def fly(s: RunSetup, progress: Any = None) -> RunResult:
+    """simulate() from its setup: a RunSetup of setup_run, possibly changed (say, x0 by a rounding-level
+    perturbation for an ensemble, icelab.golden)."""
     cfg = s.cfg
     engine = cfg.sim.engine
     handover = ""  # why the fast engine handed the run to the reference engine (recorded in the metrics)
