@@ -94,3 +94,10 @@ def build_plain(cls: type[T], obj: Any) -> T | None:
             return None
         kwargs[key] = v
     return cls(**kwargs)
+
+
+def yaml_load(text: str) -> Any:
+    """yaml.safe_load, with libyaml's C parser when PyYAML has it (about 10x faster; the same safe subset)."""
+    import yaml
+
+    return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))

@@ -45,13 +45,14 @@ def paper_specs(extra: Sequence[str] = ()) -> dict[str, Any]:
     """Compose every paper job (plus ``extra`` overrides, e.g. a shorter duration) into run specs."""
     from icelab.batch.runner import make_spec
     from icelab.composition import compose
+    from icelab.composition.cache import composed
 
     specs = {}
     for key, (exp, over) in {**PAPER_JOBS, **SUPPLEMENTARY}.items():
         overrides = [*over, *extra]
-        cfg = compose.compose_config(exp, overrides)
-        compose.check_aero(cfg)
-        specs[key] = make_spec(exp, overrides, compose.to_plain(cfg))
+        plain = composed(exp, overrides)  # compose_config's dict, from the disk cache when it has it
+        compose.check_aero(plain)
+        specs[key] = make_spec(exp, overrides, plain)
     return specs
 
 

@@ -46,3 +46,50 @@ def test_composer_reuses_its_base_and_never_leaks_values_between_calls():
 def test_composer_bad_input_is_the_same_one_line_error(overrides, match):
     with compose.hydra_context(), pytest.raises(compose.ConfigError, match=match):
         compose.Composer()("sim1", overrides)
+
+
+def _batch(tmp_path, monkeypatch, name="t"):
+    from icelab.composition import cache
+
+    monkeypatch.setattr(cache, "CACHE_DIR", tmp_path / "composed")
+    return cache.BatchCache(name)
+
+
+BATCH = [("sim1", ["seed=3"]), ("sim2", ["delta_bar=17.8", "controller=indipi"]), ("sim1", [])]
+
+
+def test_a_batch_cache_gives_the_composed_configs_and_a_second_batch_does_not_compose(tmp_path, monkeypatch):
+    with compose.hydra_context():
+        first = compose.Composer(_batch(tmp_path, monkeypatch))
+        made = [first(e, o) for e, o in BATCH]
+        assert made == [compose.Composer()(e, o) for e, o in BATCH]
+        first.save()
+        again = compose.Composer(_batch(tmp_path, monkeypatch))
+        monkeypatch.setattr(again, "_compose", lambda *a: pytest.fail("a batch-cache hit composed again"))
+        hits = [again(e, o) for e, o in BATCH]
+    assert hits == made and [config_hash(h) for h in hits] == [config_hash(m) for m in made]
+    hits[0]["sim"]["seed"] = 99  # a hit is the caller's copy
+    assert again(*BATCH[0])["sim"]["seed"] == 3
+
+
+def test_a_batch_cache_keeps_what_the_batch_used_and_follows_the_tree(tmp_path, monkeypatch):
+    import shutil
+
+    with compose.hydra_context():
+        c = compose.Composer(_batch(tmp_path, monkeypatch))
+        for e, o in BATCH:
+            c(e, o)
+        c.save()
+        c = compose.Composer(_batch(tmp_path, monkeypatch))
+        c(*BATCH[0])
+        c.save()
+    files = list((tmp_path / "composed").glob("batch-t-*.json"))
+    assert len(files) == 1 and len(__import__("json").loads(files[0].read_text())) == 1  # only what was used
+    tree = tmp_path / "conf"
+    shutil.copytree(compose.conf_dir(), tree)
+    monkeypatch.setenv("ICELAB_CONF_DIR", str(tree))
+    sim = tree / "experiment" / "sim1.yaml"
+    sim.write_text(sim.read_text().replace("duration_s: 50.0", "duration_s: 7.0"))
+    with compose.hydra_context():
+        fresh = compose.Composer(_batch(tmp_path, monkeypatch))
+        assert fresh(*BATCH[0])["sim"]["duration_s"] == 7.0  # a changed tree: another file, composed again

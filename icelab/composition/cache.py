@@ -33,12 +33,11 @@ def _tree_digest(conf: Path) -> str | None:
     return h.hexdigest()
 
 
-def cache_key(experiment: str | None, overrides: Sequence[str]) -> str | None:
+def _context() -> list[Any] | None:
+    """What every composed config depends on besides its overrides: the tree, the code, Hydra's versions."""
     from icelab.composition.compose import conf_dir
     from icelab.fingerprint import code_fingerprint
 
-    if any("${" in o for o in overrides):
-        return None
     tree = _tree_digest(conf_dir())
     if tree is None:
         return None
@@ -48,8 +47,70 @@ def cache_key(experiment: str | None, overrides: Sequence[str]) -> str | None:
             versions.append(metadata.version(name))
         except metadata.PackageNotFoundError:
             versions.append("-")
-    body = json.dumps([tree, code_fingerprint(), versions, experiment, list(overrides)])
+    return [tree, code_fingerprint(), versions]
+
+
+def cache_key(experiment: str | None, overrides: Sequence[str]) -> str | None:
+    if any("${" in o for o in overrides):
+        return None
+    context = _context()
+    if context is None:
+        return None
+    body = json.dumps([*context, experiment, list(overrides)])
     return hashlib.sha256(body.encode()).hexdigest()[:32]
+
+
+def _write_json(path: Path, obj: Any) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(obj))
+        os.replace(tmp, path)
+    except OSError:  # a read-only install: compose every time
+        pass
+
+
+class BatchCache:
+    """The composed configs of one named batch (the study's runs, say) in one file, keyed as cache_key is
+    without the overrides: reading one file beats composing hundreds (Composer, ~10 ms each). ``save`` keeps
+    the entries used since loading (a batch that changes drops the rest). Entries are validated on use."""
+
+    def __init__(self, name: str) -> None:
+        try:
+            context = _context()
+        except OSError:
+            context = None
+        key = hashlib.sha256(json.dumps(context).encode()).hexdigest()[:32] if context else None
+        self.path = CACHE_DIR / f"batch-{name}-{key}.json" if key else None
+        self.entries: dict[str, Any] = {}
+        self.used: dict[str, Any] = {}
+        if self.path is not None and self.path.is_file():
+            try:
+                loaded = json.loads(self.path.read_text())
+            except (OSError, ValueError):
+                loaded = None
+            self.entries = loaded if isinstance(loaded, dict) else {}
+
+    @staticmethod
+    def key(experiment: str | None, overrides: Sequence[str]) -> str | None:
+        return None if any("${" in o for o in overrides) else json.dumps([experiment, list(overrides)])
+
+    def get(self, experiment: str | None, overrides: Sequence[str]) -> dict[str, Any] | None:
+        k = self.key(experiment, overrides)
+        plain = self.entries.get(k) if k is not None and self.path is not None else None
+        if not isinstance(plain, dict):
+            return None
+        self.used[k] = plain
+        return json.loads(json.dumps(plain))  # a copy the caller may change
+
+    def put(self, experiment: str | None, overrides: Sequence[str], plain: dict[str, Any]) -> None:
+        k = self.key(experiment, overrides)
+        if k is not None and self.path is not None:
+            self.used[k] = json.loads(json.dumps(plain))
+
+    def save(self) -> None:
+        if self.path is not None and self.used != self.entries:
+            _write_json(self.path, self.used)
 
 
 def composed(experiment: str | None, overrides: Sequence[str] = ()) -> dict[str, Any]:
@@ -73,13 +134,7 @@ def composed(experiment: str | None, overrides: Sequence[str] = ()) -> dict[str,
             return plain
     plain = compose.to_plain(compose.compose_config(experiment, overrides))
     if path is not None:
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(json.dumps(plain))
-            os.replace(tmp, path)
-        except OSError:  # a read-only install: compose every time
-            pass
+        _write_json(path, plain)
     return plain
 
 

@@ -382,11 +382,28 @@ class Composer:
     through compose_config. Use inside ``hydra_context()``. Returns validated plain dicts.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, cache: Any = None) -> None:
+        """cache: where composed configs are kept across processes (a composition.cache.BatchCache; ``save``)."""
         self._parser = OverridesParser.create()
         self._bases: dict[tuple[str | None, tuple[str, ...]], DictConfig] = {}
+        self._cache = cache
+
+    def save(self) -> None:
+        """Write the batch cache (the configs used since it was loaded)."""
+        if self._cache is not None:
+            self._cache.save()
 
     def __call__(self, experiment: str | None, overrides: Sequence[str] = ()) -> dict[str, Any]:
+        hit = self._cache.get(experiment, overrides) if self._cache is not None else None
+        if hit is not None:
+            validate(hit)  # what a composed config passes last; the aero file may have gone
+            return hit
+        plain = self._compose(experiment, overrides)
+        if self._cache is not None:
+            self._cache.put(experiment, overrides, plain)
+        return plain
+
+    def _compose(self, experiment: str | None, overrides: Sequence[str]) -> dict[str, Any]:
         import copy
 
         try:

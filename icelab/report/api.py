@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-import yaml
 
+from icelab.cfgutil import yaml_load
 from icelab.claims import Verdict
 from icelab.report import paper
 from icelab.report.index import build_index
@@ -35,9 +35,7 @@ def _read_json(path: Path) -> dict[str, Any]:
 def _read_run_dir(path: Path) -> RunResult:
     """Minimal reader of the store's run-directory layout, used only when icelab.store is absent."""
     status = _read_json(path / "status.json")
-    config = (
-        yaml.safe_load((path / "config.yaml").read_text(encoding="utf-8")) if (path / "config.yaml").is_file() else {}
-    )
+    config = yaml_load((path / "config.yaml").read_text(encoding="utf-8")) if (path / "config.yaml").is_file() else {}
     return RunResult.from_frame(
         pd.read_parquet(path / "timeseries.parquet"),
         status=status.get("status", "completed"),
@@ -63,7 +61,7 @@ def load_run_dir(path: str | Path) -> tuple[RunResult, dict[str, Any]]:
     meta["run_dir"] = str(path)  # the run page links its data files
     ov = path / "overrides.yaml"
     if "overrides" not in meta and ov.is_file():
-        meta["overrides"] = yaml.safe_load(ov.read_text(encoding="utf-8")) or []
+        meta["overrides"] = yaml_load(ov.read_text(encoding="utf-8")) or []
     return run, meta
 
 
@@ -153,7 +151,7 @@ def read_sweep_meta(sweep_dir: str | Path) -> dict[str, Any]:
     """The sweep's definition: sweep.yaml (the store), else meta.json / sweep.json."""
     sweep_dir = Path(sweep_dir)
     if (sweep_dir / "sweep.yaml").is_file():
-        return yaml.safe_load((sweep_dir / "sweep.yaml").read_text(encoding="utf-8")) or {}
+        return yaml_load((sweep_dir / "sweep.yaml").read_text(encoding="utf-8")) or {}
     return _read_json(sweep_dir / "meta.json") or _read_json(sweep_dir / "sweep.json")
 
 

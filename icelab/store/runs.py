@@ -51,6 +51,7 @@ import numpy as np
 import yaml
 
 from icelab import schema
+from icelab.cfgutil import yaml_load
 from icelab.result import RunResult
 from icelab.store.atomic import (
     MANIFEST,
@@ -359,7 +360,7 @@ def _read(path: Path, hashes: bool) -> StoredRun:
             parts[key] = {}
             problem = problem or f"{name} is {'missing' if not (path / name).exists() else 'unreadable'}"
     try:
-        parts["overrides"] = yaml.safe_load((path / "overrides.yaml").read_text()) or {}
+        parts["overrides"] = yaml_load((path / "overrides.yaml").read_text()) or {}
     except (OSError, yaml.YAMLError):
         parts["overrides"] = {}
     if isinstance(parts["overrides"], list):  # a bare list of overrides (hand-made run directories)
@@ -373,12 +374,13 @@ def _read(path: Path, hashes: bool) -> StoredRun:
 
 
 def find_finished(
-    root: Path, run_id: str, digest: str, reuse_key: str | None = None, renamed: bool = True
+    root: Path, run_id: str, digest: str, reuse_key: str | None = None, renamed: bool = True, hashes: bool = True
 ) -> StoredRun | None:
     """A completed or diverged run with exactly this config hash (and, if given, made by the same code on the
     same aero file: the reuse key), if stored intact: every file matches its manifest. A run made by other
     code is stale and is run again; a damaged one or one without a manifest is never reused. renamed: also
-    look for the hash under older names (a scan of root)."""
+    look for the hash under older names (a scan of root). hashes=False checks the manifest's sizes only (a
+    count before a batch, which checks the hashes itself)."""
     path = Path(root) / run_id
     if not path.exists() and not renamed:
         return None
@@ -389,9 +391,9 @@ def find_finished(
             return None
     try:
         with id_lock(root, path.name, shared=True):  # not in the middle of a swap
-            run = read_run(path, hashes=True)
+            run = read_run(path, hashes=hashes)
     except OSError:  # a store where no lock can be made: read without one
-        run = read_run(path, hashes=True)
+        run = read_run(path, hashes=hashes)
     if run is None or not run.finished or run.meta.get("config_hash") != digest:
         return None
     if not (path / MANIFEST).is_file():
@@ -452,7 +454,7 @@ def load_run(path: str | Path) -> RunResult:
         raise StoreError(f"run {run.run_id} is damaged: {run.status['reason']} (icelab check lists damaged runs)")
     ts = path / "timeseries.parquet"
     try:
-        config = yaml.safe_load((path / "config.yaml").read_text()) or {}
+        config = yaml_load((path / "config.yaml").read_text()) or {}
         frame = pd.read_parquet(ts) if ts.is_file() else pd.DataFrame()
     except Exception as exc:  # a legacy run without a manifest can still be damaged
         why = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__

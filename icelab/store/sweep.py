@@ -23,6 +23,7 @@ from typing import Any
 
 import yaml
 
+from icelab.cfgutil import yaml_load
 from icelab.store.runs import StoredRun, StoreWriteError, write_text
 
 SWEEPS = "sweeps"
@@ -84,7 +85,7 @@ class SweepDir:
         found = []
         for p in (Path(root) / SWEEPS).glob("*/sweep.yaml"):
             try:
-                d = yaml.safe_load(p.read_text()) or {}
+                d = yaml_load(p.read_text()) or {}
             except (OSError, yaml.YAMLError):
                 continue
             if d.get("definition_hash") == digest:
@@ -183,7 +184,7 @@ def load_sweep(path: str | Path) -> tuple[dict[str, Any], Any]:
     import pandas as pd
 
     path = Path(path)
-    definition = yaml.safe_load((path / "sweep.yaml").read_text()) or {}
+    definition = yaml_load((path / "sweep.yaml").read_text()) or {}
     summary = path / "summary.parquet"
     return definition, (pd.read_parquet(summary) if summary.is_file() else pd.DataFrame())
 

@@ -60,11 +60,12 @@ def plan_study(
     """Compose every run of the study (Hydra once per experiment and group choice: composition.compose.Composer)."""
     from icelab.batch.runner import make_spec
     from icelab.composition import compose
+    from icelab.composition.cache import BatchCache
 
     opt_default = claim_defaults()
     specs: dict[tuple[str, tuple[str, ...]], Any] = {}
     with compose.hydra_context():
-        composer = compose.Composer()
+        composer = compose.Composer(BatchCache("study"))
 
         def spec(exp: str, overrides: Sequence[str]) -> Any:
             key = (exp, tuple(overrides))
@@ -104,6 +105,7 @@ def plan_study(
         }
         first = min(seeds)
         controllers = {k: spec(exp, [*over, f"seed={first}", *extra]) for k, (exp, over) in controller_runs.items()}
+        composer.save()
     return StudyPlan(cells, options, points, defaults, tuple(seeds), tuple(frontier_seeds), controllers)
 
 
@@ -255,7 +257,9 @@ def run_study(
     plan = plan_study(seeds, frontier_seeds, extra, readings)
     specs = plan.specs
     stored = (
-        0 if force else sum(find_finished(runs_dir, s.run_id, s.config_hash, s.reuse_key) is not None for s in specs)
+        0
+        if force
+        else sum(find_finished(runs_dir, s.run_id, s.config_hash, s.reuse_key, hashes=False) is not None for s in specs)
     )
     say(f"study: {len(specs)} runs ({stored} stored, {len(specs) - stored} to run), {len(seeds)} seeds")
     done = [0]
