@@ -87,3 +87,87 @@ def test_time_on_a_stop_reads_the_claims_keys_when_present(sim1_short):
     critic_plots._stops(ax, {**sim1_short.metrics, "frac_on_stop_ssd_l": 0.6})
     assert ax.get_title() == "time on a stop"
     assert ax.patches[4].get_width() == 0.6  # ssd_l is the fifth effector
+
+
+def _broadcast_regressors(E, e, e_dot):
+    """The formula regressors() replaced (np.power with an exponent array): the source of truth here."""
+    psi = np.prod(e[:, None, :] ** E[None], axis=2)
+    grad_e = np.zeros_like(psi)
+    for i in range(E.shape[1]):
+        Ei = E.copy()
+        has = Ei[:, i] > 0
+        Ei[has, i] -= 1
+        grad_e += np.where(has[None], E[None, :, i] * np.prod(e[:, None, :] ** Ei[None], axis=2), 0.0) * e_dot[:, [i]]
+    return psi, grad_e
+
+
+@pytest.mark.parametrize(
+    "E", [critic_diag.C.PAPER_BASIS.exponents, np.array([[0, 0, 0], [3, 0, 1], [4, 2, 0], [0, 0, 5], [1, 1, 1]])]
+)
+def test_regressors_are_the_broadcast_power_formula(E):
+    """Within rounding: x*x is correctly rounded, the vectorised np.power loop is 1 ulp off in ~3 % of the
+    squares, and the gradient is a sum of three terms (tolerance: 1e-12 of the sum of their magnitudes)."""
+    rng = np.random.default_rng(7)
+    e = rng.normal(size=(4000, 3)) * 10.0 ** rng.uniform(-8, 2, size=(4000, 3))
+    e_dot = rng.normal(size=(4000, 3))
+    basis = critic_diag.C.PolynomialBasis(E)
+    psi, grad = critic_diag.regressors(basis, e, e_dot)
+    want_psi, want_grad = _broadcast_regressors(E, e, e_dot)
+    np.testing.assert_allclose(psi, want_psi, rtol=1e-12, atol=0)
+    _, abs_grad = _broadcast_regressors(E, np.abs(e), np.abs(e_dot))
+    assert np.all(np.abs(grad - want_grad) <= 1e-12 * abs_grad)
+    _, dpsi = critic_diag.monomials(basis, e)
+    assert np.array_equal(critic_diag.regressors(basis, e, e_dot, grad=dpsi)[1], grad)
+
+
+def _forward_split_terms(data, a_meas, b_err, cfg, K, decay, gain):
+    """The W_dot terms as the module docstring defines them: -K h sum_{k>=1} F[x]_k (or F[Y z^T]_k W_k), F run
+    forwards over every row (scipy's lfilter), the (n, l, l) products built in full."""
+    from scipy.signal import lfilter
+
+    h, nw = float(cfg.sim.dt_s), a_meas.shape[1]
+    W = np.column_stack([data[f"W{i}"] for i in range(1, nw + 1)])
+    F = lambda x: lfilter([gain], [1.0, -decay], x, axis=0)  # noqa: E731
+    out = {}
+    for side, Ys in zip(critic_diag.SIDES, (a_meas, b_err)):
+        part = {name: F(Ys * lam[:, None])[1:].sum(axis=0) for name, lam in critic_diag.lambda_parts(data, cfg).items()}
+        for name, z in {"bellman_measured": a_meas, "model_error": b_err}.items():
+            part[name] = np.einsum("kij,kj->i", F(Ys[:, :, None] * z[:, None, :])[1:], W[1:])
+        out[side] = {name: -K * h * v for name, v in part.items()}
+    return out
+
+
+def test_W_dot_split_is_the_forward_filtered_definition(sim1_short):
+    """_split sums the filter against the backward-filtered weights (its adjoint): the same sums in another
+    order, so equal to 1e-12 of the largest term (measured ~1e-14 on a 50 s run)."""
+    r = sim1_short
+    cfg = to_config(r.config)
+    a = cfg.controller.adp
+    e = np.column_stack([r[f"e_{ax}_rps"] for ax in "pqr"])
+    edm = np.column_stack([r[f"edot_model_{ax}_rps2"] for ax in "pqr"])
+    basis = critic_diag._basis(cfg)
+    psi, gm = critic_diag.regressors(basis, e, edm)
+    _, gd = critic_diag.regressors(basis, e, critic_diag.measured_edot(r.data, cfg))
+    h, k = float(cfg.sim.dt_s), float(a.k_filter_per_s)
+    decay, gain = float(np.exp(-k * h)), h * float(critic_diag.C._phi(np.array(k * h)))
+    K = np.asarray(r.metrics["K_eff"])
+    args = (r.data, -a.v_per_s * psi + gd, gm - gd, cfg, K, decay, gain)
+    got, want = critic_diag._split(*args), _forward_split_terms(*args)
+    scale = max(np.max(np.abs(v)) for side in want.values() for v in side.values())
+    for side, terms in want.items():
+        assert set(got[side]) == set(terms)
+        for name, v in terms.items():
+            np.testing.assert_allclose(got[side][name], v, rtol=0, atol=1e-12 * scale, err_msg=f"{side} {name}")
+    assert got == r.metrics["W_dot_split"]
+
+
+def test_the_backward_filter_is_the_adjoint_of_the_forward_one_from_row_1():
+    """sum_{k>=1} F[x]_k . U_k = gain sum_j x_j . A_j for any x, U (row 0 of x counts, row 0 of U does not)."""
+    from scipy.signal import lfilter
+
+    rng = np.random.default_rng(5)
+    x, U = rng.normal(size=(300, 4)), rng.normal(size=(300, 4))
+    gain, decay = 0.0125, 0.9875
+    want = np.sum(lfilter([gain], [1.0, -decay], x, axis=0)[1:] * U[1:])
+    got = gain * np.sum(x * critic_diag._sum_filtered_against(U, decay))
+    assert got == pytest.approx(want, rel=1e-12)

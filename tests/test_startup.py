@@ -46,7 +46,7 @@ def test_first_order_filter_is_lfilter_bit_for_bit_across_blocks(shape):
     x = rng.normal(size=shape) * 10.0 ** rng.uniform(-6, 6, size=shape)
     gain, decay = 0.0125, 0.9875
     zi, z = np.zeros((1, *shape[1:])), np.zeros(int(np.prod(shape[1:])))
-    for start in range(0, shape[0], 700):  # blocks, the state carried as critic_diag._filtered does
+    for start in range(0, shape[0], 700):  # blocks, the state carried from one to the next
         xs = x[start : start + 700]
         want, zi = lfilter([gain], [1.0, -decay], xs, axis=0, zi=zi)
         got = _first_order(np.ascontiguousarray(xs).reshape(len(xs), -1), gain, decay, z).reshape(xs.shape)

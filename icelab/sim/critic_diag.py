@@ -51,17 +51,48 @@ def _basis(cfg) -> C.PolynomialBasis:
     return C.PolynomialBasis(E)
 
 
-def regressors(basis: C.PolynomialBasis, e: np.ndarray, e_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(Psi (n, l), nabla Psi^T e_dot (n, l)) per row, as icelab.control.critic.regressor builds Y."""
-    E = basis.exponents
-    psi = np.prod(e[:, None, :] ** E[None], axis=2)
-    grad_e = np.zeros_like(psi)
-    for i in range(3):
-        Ei = E.copy()
-        has = Ei[:, i] > 0
-        Ei[has, i] -= 1
-        g = np.where(has[None], E[None, :, i] * np.prod(e[:, None, :] ** Ei[None], axis=2), 0.0)
-        grad_e += g * e_dot[:, i : i + 1]
+def _powers(x: np.ndarray, k: int) -> np.ndarray:
+    """x**k for a small non-negative int k by repeated multiplication (x*x for 2: np.power's bits)."""
+    out = np.ones_like(x) if k == 0 else x
+    for _ in range(k - 1):
+        out = out * x
+    return out
+
+
+def monomials(basis: C.PolynomialBasis, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Psi (n, l), dPsi/de (3, n, l)) per row of e (n, 3), the products in np.prod's order (factor 0 first),
+    powers by multiplication: for exponents up to 2 the bits of the broadcast np.power formula (about 30x
+    cheaper), for higher ones within rounding (tests/test_critic_diag.py)."""
+    E = np.asarray(basis.exponents)
+    n, (l, nv) = len(e), E.shape
+    pw = {(i, k): _powers(e[:, i], k) for i in range(nv) for k in range(int(E[:, i].max()) + 1)}
+
+    def product(row) -> np.ndarray:
+        out = pw[(0, row[0])]
+        for i in range(1, nv):
+            out = out * pw[(i, row[i])]
+        return out
+
+    psi, grad = np.empty((n, l)), np.zeros((nv, n, l))
+    for j, row in enumerate(E):
+        psi[:, j] = product(row)
+        for i in range(nv):
+            if row[i] > 0:
+                lowered = row.copy()
+                lowered[i] -= 1
+                grad[i, :, j] = row[i] * product(lowered)
+    return psi, grad
+
+
+def regressors(basis: C.PolynomialBasis, e: np.ndarray, e_dot: np.ndarray, grad=None) -> tuple[np.ndarray, np.ndarray]:
+    """(Psi (n, l), nabla Psi^T e_dot (n, l)) per row, as icelab.control.critic.regressor builds Y; grad: the
+    dPsi/de of monomials(basis, e) if already built (then Psi is not rebuilt and None is returned for it)."""
+    psi = None
+    if grad is None:
+        psi, grad = monomials(basis, e)
+    grad_e = np.zeros(grad.shape[1:])
+    for i in range(grad.shape[0]):
+        grad_e += grad[i] * e_dot[:, i : i + 1]
     return psi, grad_e
 
 
@@ -79,20 +110,13 @@ def _first_order(x, gain, decay, z):
     return y
 
 
-CHUNK = 20_000  # rows per block of the filtered (rows, l, l) products
-
-
-def _filtered(make, n: int, decay: float, gain: float):
-    """Yield (rows slice, F[x] on those rows) with x = make(rows): y_k = decay y_{k-1} + gain x_k, y_-1 = 0,
-    the exact filter step of eq. (34), in blocks so that long runs stay small in memory."""
-    zi = None
-    for start in range(0, n, CHUNK):
-        rows = slice(start, min(n, start + CHUNK))
-        x = make(rows)
-        if zi is None:
-            zi = np.zeros(int(np.prod(x.shape[1:])))
-        y = _first_order(np.ascontiguousarray(x, dtype=np.float64).reshape(x.shape[0], -1), gain, decay, zi)
-        yield rows, y.reshape(x.shape)
+def _sum_filtered_against(U: np.ndarray, decay: float) -> np.ndarray:
+    """A (n, m) with sum_{k>=1} F[x]_k U_k = gain sum_j x_j A_j for any x (F: y_k = decay y_{k-1} + gain x_k,
+    y_-1 = 0, the exact filter step of eq. (34)): A_j = sum_{k>=max(j,1)} decay^(k-j) U_k, the filter run
+    backwards (its adjoint). Row 0 of U does not count (row 0 holds W after the first update)."""
+    rev = np.ascontiguousarray(U[::-1], dtype=np.float64)
+    rev[-1] = 0.0
+    return _first_order(rev, 1.0, decay, np.zeros(U.shape[1]))[::-1]
 
 
 def _lmin_norm(P: np.ndarray) -> float:
@@ -147,8 +171,8 @@ def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[st
         out[f"edot_rms_{ax}_rps2"] = float(np.sqrt(np.mean(ed[:, i] ** 2)))
         out[f"edot_model_err_corr_e_{ax}"] = _clean(_corr(err, e[:, i]))
     v = float(a.v_per_s)
-    psi, gm = regressors(basis, e, edm)
-    _, gd = regressors(basis, e, ed)
+    psi, dpsi = monomials(basis, e)
+    gm, gd = (regressors(basis, e, x, grad=dpsi)[1] for x in (edm, ed))
     Y = -v * psi + gm
     with np.errstate(invalid="ignore", divide="ignore"):
         out["regressor_corr"] = _clean(np.corrcoef(Y.T))
@@ -180,24 +204,23 @@ SIDES = ("measured", "model_error")  # Y = a + b: a on the measured e_dot, b = n
 
 
 def _split(data, a_meas, b_err, cfg, K, decay, gain) -> dict[str, Any]:
-    """The integrated W_dot terms, each split by the part of Y it comes through (module docstring)."""
+    """The integrated W_dot terms, each split by the part of Y it comes through (module docstring): term
+    -K h sum_{k>=1} F[Y_side c]_k with c a Lambda part, or c = z^T W_k, by _sum_filtered_against."""
     h, (n, nw) = float(cfg.sim.dt_s), a_meas.shape
     W = np.column_stack([data[f"W{i}"] for i in range(1, nw + 1)])
+    A = _sum_filtered_against(np.column_stack([W, np.ones(n)]), decay)
     scalars = lambda_parts(data, cfg)
     rows_of = {"bellman_measured": a_meas, "model_error": b_err}
-    skip = lambda r: 1 if r.start == 0 else 0  # noqa: E731  (row 0 holds W after the first update: start there)
+    names = [*scalars, *rows_of]
+    weights = np.column_stack(
+        [lam * A[:, nw] for lam in scalars.values()] + [np.sum(z * A[:, :nw], axis=1) for z in rows_of.values()]
+    )  # per row j: the factor of Y_side,j in each term
     out: dict[str, Any] = {}
     total = np.zeros(nw)
     for side, Ys in zip(SIDES, (a_meas, b_err)):
-        part = {}
-        for name, lam in scalars.items():  # -K F[Y_side Lambda_part]
-            blocks = _filtered(lambda r, lam=lam, Ys=Ys: Ys[r] * lam[r, None], n, decay, gain)
-            part[name] = sum(y[skip(r) :].sum(axis=0) for r, y in blocks)
-        for name, z in rows_of.items():  # -K F[Y_side z^T] W
-            blocks = _filtered(lambda r, z=z, Ys=Ys: Ys[r][:, :, None] * z[r][:, None, :], n, decay, gain)
-            part[name] = sum(np.einsum("kij,kj->i", y[skip(r) :], W[r][skip(r) :]) for r, y in blocks)
-        out[side] = {name: _clean(-K * h * v) for name, v in part.items()}
-        total += sum(-K * h * v for v in part.values())
+        terms = -np.broadcast_to(K, (nw,))[:, None] * h * gain * (Ys.T @ weights)  # (nw, term)
+        out[side] = {name: _clean(terms[:, t]) for t, name in enumerate(names)}
+        total += terms.sum(axis=1)
     change = W[-1] - W[0]
     out["W_change"] = _clean(change)
     out["split_residual"] = _clean(change - total)
