@@ -11,12 +11,14 @@ import sys
 
 import numpy as np
 import pytest
+from scipy import signal
 from scipy.signal import lfilter
 from scipy.signal import tf2ss as scipy_tf2ss
 from typer.testing import CliRunner
 
 from icelab.cli import warmup as warmup_mod
 from icelab.cli.main import app
+from icelab.scenario import butterworth
 from icelab.scenario.shaping import tf2ss
 from icelab.sim import model_cache
 from icelab.sim.critic_diag import _first_order
@@ -53,16 +55,46 @@ def test_first_order_filter_is_lfilter_bit_for_bit_across_blocks(shape):
         assert np.array_equal(got, want)
 
 
+@pytest.mark.parametrize("order", [2, 4, 6])
+@pytest.mark.parametrize("cutoff_hz,dt_s", [(2.0, 0.01), (2.0, 0.02), (0.5, 0.001), (10.0, 0.0125), (49.0, 0.01)])
+def test_butterworth_highpass_design_is_scipys_bit_for_bit(order, cutoff_hz, dt_s):
+    want = signal.butter(order, cutoff_hz, btype="highpass", fs=1.0 / dt_s, output="sos")
+    got = butterworth.butter_highpass_sos(order, cutoff_hz, 1.0 / dt_s)
+    assert got.shape == want.shape and np.array_equal(got, want)
+    assert np.array_equal(butterworth.sosfilt_zi(got), signal.sosfilt_zi(want))
+
+
+@pytest.mark.parametrize("n", [28, 64, 1000, 5001])
+@pytest.mark.parametrize("cutoff_hz,dt_s", [(2.0, 0.01), (0.3, 0.01), (8.0, 0.05)])
+def test_sosfiltfilt_is_scipys_bit_for_bit(n, cutoff_hz, dt_s):
+    rng = np.random.default_rng(n)
+    sos = signal.butter(4, cutoff_hz, btype="highpass", fs=1.0 / dt_s, output="sos")
+    x = np.cumsum(rng.normal(size=n)) * 10.0 ** rng.uniform(-6, 6) + rng.normal()  # a drifting signal
+    assert np.array_equal(butterworth.sosfiltfilt(sos, x), signal.sosfiltfilt(sos, x))
+    lowpass = signal.butter(3, 0.2, output="sos")  # an odd order: a first-order section (b2 = a2 = 0)
+    assert np.array_equal(butterworth.sosfiltfilt(lowpass, x), signal.sosfiltfilt(lowpass, x))
+
+
+def test_the_own_butterworth_refuses_what_it_does_not_design():
+    with pytest.raises(ValueError, match="even"):
+        butterworth.butter_highpass_sos(3, 2.0, 100.0)
+    with pytest.raises(ValueError, match="cutoff"):
+        butterworth.butter_highpass_sos(4, 50.0, 100.0)
+    with pytest.raises(ValueError, match="padlen"):
+        butterworth.sosfiltfilt(butterworth.butter_highpass_sos(4, 2.0, 100.0), np.ones(15))
+
+
 def test_a_fresh_run_process_imports_no_scipy_signal_nor_interpolate(tmp_path):
     code = (
         "import sys, json\n"
         "from icelab.cli.main import app\n"
         "try:\n"
-        "    app(['run', 'sim1', 'sim.duration_s=0.3', '--force', '-o', sys.argv[1]])\n"
+        "    app(['run', 'sim1', 'sim.duration_s=1.0', '--force', '-o', sys.argv[1]])\n"
         "except SystemExit as e:\n"
         "    code = e.code\n"
         f"print(json.dumps([code, sorted(m for m in {HEAVY!r} if m in sys.modules)]))\n"
     )
+    # 1 s: 100 rows, enough for the chatter high-pass (64 rows) of icelab.scenario.metrics
     for _ in range(2):  # the first may build the aero model cache (scipy.interpolate); the second reads it
         out = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, text=True, check=True)
     code_, heavy = json.loads(out.stdout.strip().splitlines()[-1])

@@ -4,8 +4,9 @@
 - fault_kind, fault_effector, fault_t_s; after the fault (t >= fault_t_s): fault_effector_travel_deg (max - min
   of its recorded position), rms_<x>_err_after_fault_<unit> for mu, alpha, beta (deg) and p, q, r (deg/s).
 - chatter: <p|q|r>_hp_rms_dps, the RMS of the true rate high-passed at CHATTER_CUTOFF_HZ (4th-order
-  Butterworth, zero phase), i.e. the content above the commands' band; effector_rate_rms_dps, the RMS over
-  time and effectors of the recorded position rates (backward differences), the effector rate usage.
+  Butterworth, zero phase: icelab.scenario.butterworth, scipy.signal's bits), i.e. the content above the
+  commands' band; effector_rate_rms_dps, the RMS over time and effectors of the recorded position rates
+  (backward differences), the effector rate usage.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from icelab import schema
+from icelab.scenario.butterworth import butter_highpass_sos, sosfiltfilt
 from icelab.scenario.faults import fault_metrics
 
 CHATTER_CUTOFF_HZ = 2.0
@@ -26,10 +28,7 @@ def high_passed(y: np.ndarray, dt_s: float, cutoff_hz: float = CHATTER_CUTOFF_HZ
     y = np.asarray(y, dtype=float)
     if len(y) < 64 or cutoff_hz >= 0.5 / dt_s:
         return y - np.mean(y) if len(y) else y
-    import scipy.signal as ss  # here: the run path must not pay for scipy.signal (tests/test_startup.py)
-
-    sos = ss.butter(4, cutoff_hz, btype="highpass", fs=1.0 / dt_s, output="sos")
-    return ss.sosfiltfilt(sos, y)
+    return sosfiltfilt(butter_highpass_sos(4, cutoff_hz, 1.0 / dt_s), y)
 
 
 def chatter_metrics(data: dict[str, np.ndarray], dt_s: float) -> dict[str, float]:
