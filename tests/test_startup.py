@@ -152,6 +152,15 @@ def test_warmup_flies_every_compiled_path_and_reports_it(monkeypatch):
         return real(cfg, progress)
 
     monkeypatch.setattr(loop, "simulate", spy)
+    from icelab.scenario import metrics
+
+    filtered, real_hp = [], metrics.high_passed  # the chatter high-pass (numba) needs 64 rows: more than a warm-up run
+
+    def hp_spy(y, dt_s, *a):
+        filtered.append(len(y) >= 64 and dt_s < 0.25)  # long enough and below the cutoff's Nyquist limit
+        return real_hp(y, dt_s, *a)
+
+    monkeypatch.setattr(metrics, "high_passed", hp_spy)
     res = CliRunner().invoke(app, ["warmup"])
     assert res.exit_code == 0, res.output
     assert "fast engine" in res.output
@@ -161,6 +170,7 @@ def test_warmup_flies_every_compiled_path_and_reports_it(monkeypatch):
 
     assert not compile_pending()
     assert len(flown) == len(warmup_mod.WARMUP_RUNS)
+    assert True in filtered
 
 
 @pytest.fixture
