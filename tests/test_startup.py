@@ -23,8 +23,7 @@ from icelab.scenario.shaping import tf2ss
 from icelab.sim import model_cache
 from icelab.sim.critic_diag import _first_order
 
-# pandas is not here: the store writes the Parquet file with it
-HEAVY = ("scipy.signal", "scipy.interpolate", "scipy.optimize", "matplotlib", "jinja2")
+HEAVY = ("scipy.signal", "scipy.interpolate", "scipy.optimize", "matplotlib", "jinja2", "pandas")
 
 
 @pytest.mark.parametrize(
@@ -84,7 +83,7 @@ def test_the_own_butterworth_refuses_what_it_does_not_design():
         butterworth.sosfiltfilt(butterworth.butter_highpass_sos(4, 2.0, 100.0), np.ones(15))
 
 
-def test_a_fresh_run_process_imports_no_scipy_signal_nor_interpolate(tmp_path):
+def test_a_fresh_run_process_imports_nothing_heavy_it_does_not_need(tmp_path):
     code = (
         "import sys, json\n"
         "from icelab.cli.main import app\n"

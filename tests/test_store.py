@@ -57,6 +57,27 @@ def test_round_trip_is_exact(tmp_path, cfg):
             assert np.array_equal(back[c], result[c]), c
 
 
+def test_the_time_series_file_is_what_pyarrow_writes_from_the_arrays(tmp_path, cfg):
+    """The columns are wrapped around their buffers (no pandas import); source of truth: pa.array of each column,
+    the plain pyarrow route. Byte for byte, with NaN, a strided column, an int column and an extra column."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    result = fake_result(cfg)
+    n = len(result.t)
+    result.data["p_dps"][3] = np.nan
+    result.data["q_dps"] = np.arange(2.0 * n)[::2]
+    result.data["W1"] = np.arange(n)  # ints are stored as float64
+    result.data["extra_col"] = np.ones(n)
+    ours, plain = tmp_path / "ours.parquet", tmp_path / "plain.parquet"
+    store_runs._write_timeseries(ours, result)
+    cols = [c for c in schema.TIMESERIES_COLUMNS if c in result.data] + ["extra_col"]
+    kind = {c: np.float32 if c in schema.TS_CRITIC_DIAG else np.float64 for c in cols}
+    arrays = [pa.array(np.asarray(result.data[c], dtype=kind[c])) for c in cols]
+    pq.write_table(pa.table(arrays, names=cols), plain, **store_runs.PARQUET)
+    assert ours.read_bytes() == plain.read_bytes()
+
+
 def test_interrupted_write_leaves_nothing_that_looks_like_a_run(tmp_path, cfg, monkeypatch):
     def boom(*a, **k):
         raise KeyboardInterrupt

@@ -83,14 +83,20 @@ def _write_timeseries(path: Path, result: RunResult) -> None:
     Seven diagnostic columns cost ~46 KB each in float64 and pushed a 50 s sim2 run past the 2 MB budget; seven
     significant digits are ample for diagnostics (metrics are computed from the float64 run before storing).
     Written straight from the arrays with pyarrow (the columns of RunResult.to_frame; going through a pandas
-    DataFrame cost ~10 ms a run); pandas.read_parquet reads it back."""
+    DataFrame cost ~10 ms a run); pandas.read_parquet reads it back. Each column is wrapped around its
+    array's buffer (pa.array would import pandas to ask whether the array is a pandas object: ~0.25 s in a
+    fresh process; the file is byte for byte the same, tests/test_store.py)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     cols = [c for c in schema.TIMESERIES_COLUMNS if c in result.data]
     cols += [c for c in result.data if c not in cols]
     diag = set(schema.TS_CRITIC_DIAG)
-    arrays = [pa.array(np.asarray(result.data[c], dtype=np.float32 if c in diag else np.float64)) for c in cols]
+    arrays = []
+    for c in cols:
+        x = np.ascontiguousarray(result.data[c], dtype=np.float32 if c in diag else np.float64)
+        kind = pa.float32() if c in diag else pa.float64()
+        arrays.append(pa.Array.from_buffers(kind, len(x), [None, pa.py_buffer(x)]))  # no validity: no nulls
     pq.write_table(pa.table(arrays, names=cols), path, **PARQUET)
 
 
