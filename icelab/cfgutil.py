@@ -8,9 +8,6 @@ import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
-from omegaconf import OmegaConf
-from omegaconf.errors import OmegaConfBaseException
-
 T = TypeVar("T")
 
 
@@ -27,6 +24,9 @@ def coerce(cls: type[T], obj: Any) -> T:
     fast = build_plain(cls, obj)
     if fast is not None:
         return fast
+    from omegaconf import OmegaConf  # here: a plain dict (the usual case) needs no OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
     try:
         return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), obj))
     except OmegaConfBaseException as exc:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from omegaconf import MISSING
+MISSING = "???"  # omegaconf.MISSING (a required value), without importing omegaconf on a run's path
 
 # Short top-level names of overrides, rewritten to their full keys before composing (icelab.composition). They
 # stay as typed in overrides.yaml and sweep tables.

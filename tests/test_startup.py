@@ -1,5 +1,5 @@
-"""A fresh `icelab run` process does only what the run needs (issue 13): no scipy.signal, scipy.interpolate or
-pandas on its path, the same bits as the scipy functions it no longer imports, the aero models from their disk
+"""A fresh `icelab run` process does only what the run needs (issue 13): no scipy.signal, scipy.interpolate,
+pandas, Hydra or OmegaConf on its path (its config from the compose cache), the same bits as the scipy functions it no longer imports, the aero models from their disk
 cache, and `icelab warmup` (what `make install` runs) compiling the fast engine."""
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from icelab.scenario.shaping import tf2ss
 from icelab.sim import model_cache
 from icelab.sim.critic_diag import _first_order
 
-HEAVY = ("scipy.signal", "scipy.interpolate", "scipy.optimize", "matplotlib", "jinja2", "pandas")
+HEAVY = ("scipy.signal", "scipy.interpolate", "scipy.optimize", "matplotlib", "jinja2", "pandas", "hydra", "omegaconf")
 
 
 @pytest.mark.parametrize(

@@ -127,7 +127,7 @@ def run(
     max_jobs: int = typer.Option(5000, "--max-jobs", min=1, help="Refuse sweeps with more jobs than this."),
 ) -> None:
     """Fly one run of an experiment, or a sweep of them with -m. Runs are stored under --out."""
-    from icelab.composition import compose, sweep
+    from icelab.composition import compose
     from icelab.store import ensure_writable
 
     experiment = _need_experiment(experiment, "run")
@@ -140,6 +140,8 @@ def run(
         raise typer.Exit(EXIT_BAD_INPUT)
     with _bad_input():
         if multirun:
+            from icelab.composition import sweep  # Hydra's override parser: a single run from the cache needs none
+
             sweep.check_sweep_size(overrides, max_jobs)
             composed = sweep.compose_sweep(experiment, overrides)
         else:

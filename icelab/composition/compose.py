@@ -20,16 +20,7 @@ import re
 from collections.abc import Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
-
-from hydra import compose, initialize_config_dir
-from hydra.core.config_store import ConfigStore
-from hydra.core.global_hydra import GlobalHydra
-from hydra.core.override_parser.overrides_parser import OverridesParser
-from hydra.core.override_parser.types import Override, OverrideType
-from hydra.errors import ConfigCompositionException, HydraException, MissingConfigException, OverrideParseException
-from omegaconf import DictConfig, OmegaConf
-from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
+from typing import TYPE_CHECKING, Any
 
 from icelab import choices
 from icelab import config as schemas
@@ -37,6 +28,13 @@ from icelab.cfgutil import flatten
 from icelab.config import ALIASES
 from icelab.schema import EFFECTORS
 from icelab.suggest import did_you_mean
+
+if TYPE_CHECKING:
+    from hydra.core.override_parser.types import Override
+    from omegaconf import DictConfig
+
+# Hydra and OmegaConf (~0.15 s of imports) are imported where a compose needs them: a run whose composed config
+# comes from the cache (icelab.composition.cache) and is only validated here does not (tests/test_startup.py).
 
 CONFIG_NAME = "config"
 GROUPS = ("aircraft", "controller", "disturbance", "interpolation", "command", "faults", "sensors", "sim", "experiment")
@@ -97,15 +95,18 @@ def register_schemas() -> None:
 
     They live in a ``schema`` group of their own, and each option in conf/<group>/ starts from its
     schema (``defaults: [/schema/<group>@_here_]``). Keeping the schemas out of the option groups keeps them
-    out of ``glob(*)`` sweeps and of the option lists in error messages.
+    out of ``glob(*)`` sweeps and of the option lists in error messages. Done once, by hydra_context.
     """
+    from hydra.core.config_store import ConfigStore
+
     cs = ConfigStore.instance()
     cs.store(group="schema", name="config", node=schemas.Config)
     for group, node in _GROUP_SCHEMAS.items():
         cs.store(group="schema", name=group, node=node)
+    _REGISTERED.append(True)
 
 
-register_schemas()
+_REGISTERED: list[bool] = []
 
 
 def conf_dir() -> Path:
@@ -129,6 +130,11 @@ _ACTIVE: list[bool] = []
 @contextmanager
 def hydra_context():
     """Initialise Hydra on conf_dir() for the duration of the block; compose calls inside reuse it."""
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    if not _REGISTERED:
+        register_schemas()
     path = conf_dir()
     if GlobalHydra.instance().is_initialized():
         GlobalHydra.instance().clear()
@@ -188,6 +194,10 @@ def _failed_override(parsed: Sequence[Override], full_key: Any) -> Override | No
 
 def _translate(exc: Exception, parsed: Sequence[Override]) -> ConfigError:
     """One line for a failed compose, chosen by the exception's type (Hydra 1.3, OmegaConf 2.3)."""
+    from hydra.core.override_parser.types import OverrideType
+    from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
+
     if isinstance(exc, MissingConfigException) and "/" in (exc.missing_cfg_file or ""):
         group, option = exc.missing_cfg_file.rsplit("/", 1)
         avail = ", ".join(group_options(group)) or "none"
@@ -210,6 +220,9 @@ def _translate(exc: Exception, parsed: Sequence[Override]) -> ConfigError:
 
 def _parse(overrides: Sequence[str]) -> list[Override]:
     """Hydra's own parse of the overrides; a sweep outside a multirun is refused here, by its type."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import OverrideParseException
+
     try:
         parsed = OverridesParser.create().parse_overrides(list(overrides))
     except OverrideParseException as exc:
@@ -222,6 +235,11 @@ def _parse(overrides: Sequence[str]) -> list[Override]:
 
 def compose_config(experiment: str | None, overrides: Sequence[str] = ()) -> DictConfig:
     """Compose conf/ with an experiment preset and overrides; validate it. Raises ConfigError."""
+    from hydra import compose
+    from hydra.errors import HydraException
+    from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
     if experiment is not None and experiment not in experiments():
         raise ConfigError(f"unknown experiment {experiment!r} (available: {', '.join(experiments())})")
     refuse_hydra_keys(overrides)
@@ -286,6 +304,8 @@ def to_plain(cfg: DictConfig | dict[str, Any]) -> dict[str, Any]:
     """A resolved plain dict (what tasks take)."""
     if isinstance(cfg, dict):
         return cfg
+    from omegaconf import OmegaConf
+
     return OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)  # type: ignore[return-value]
 
 
@@ -307,6 +327,8 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
         if schema:
             to_config(plain)
     except Exception as exc:
+        from omegaconf.errors import ConfigAttributeError, ConfigKeyError
+
         unknown = isinstance(exc, ConfigKeyError | ConfigAttributeError) and isinstance(exc.key, str)
         hint = did_you_mean(exc.key, config_keys()) if unknown else ""
         raise ConfigError(one_line(exc) + hint) from None
@@ -383,11 +405,16 @@ class Composer:
     """
 
     def __init__(self) -> None:
+        from hydra.core.override_parser.overrides_parser import OverridesParser
+
         self._parser = OverridesParser.create()
         self._bases: dict[tuple[str | None, tuple[str, ...]], DictConfig] = {}
 
     def __call__(self, experiment: str | None, overrides: Sequence[str] = ()) -> dict[str, Any]:
         import copy
+
+        from hydra.errors import HydraException
+        from omegaconf import OmegaConf
 
         try:
             parsed = self._parser.parse_overrides(expand_aliases(overrides))

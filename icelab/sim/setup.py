@@ -9,7 +9,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
 
 from icelab import schema
 from icelab.aircraft.params import Actuators, Aircraft, MassGeometry
@@ -27,6 +26,8 @@ def to_config(cfg: Any) -> Config:
     fast = build_plain(Config, cfg)  # a plain, exactly typed dict (a sweep's job): no OmegaConf merge
     if fast is not None:
         return fast
+    from omegaconf import DictConfig, OmegaConf  # here: a plain dict (a run's usual input) needs no OmegaConf
+
     merged = OmegaConf.merge(OmegaConf.structured(Config), cfg if isinstance(cfg, DictConfig) else dict(cfg))
     return OmegaConf.to_object(merged)
 
