@@ -12,10 +12,10 @@ import math
 import numpy as np
 
 from icelab import layout, schema
-from icelab.aero.kernels import evaluate, njit
+from icelab.aero.kernels import njit
 from icelab.aircraft.atmosphere import H_TROPOPAUSE_FT, LAPSE_R_PER_FT, RHO0_SLUGFT3, T0_R
 from icelab.aircraft.params import G0_FPS2
-from icelab.fast.aero_values import evaluate_values, evaluate_values8
+from icelab.fast.aero_values import evaluate_jac8, evaluate_values, evaluate_values8
 
 NE = schema.N_EFF
 PL, X = layout.PLANT.at, layout.STATE.at
@@ -56,7 +56,7 @@ def aero_nb(x, prm, ak, C, Jc, want_jac):
     al, be, dl, ph, qh, rh = aero_inputs_nb(x, prm)
     k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8 = ak
     if want_jac:
-        evaluate(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, C, Jc)
+        evaluate_jac8(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, C, Jc)
     elif k == 3:
         evaluate_values8(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, C)
     else:
