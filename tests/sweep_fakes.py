@@ -66,3 +66,24 @@ class _DieWhenSerialised:
         with open(self.marker, "w") as fh:
             fh.write(str(os.getpid()))
         os._exit(9)
+
+
+class _Marker:
+    """Writes its file when the interpreter tears the module down (a worker that exits normally)."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def __del__(self, _open=os.open, _write=os.write, _close=os.close, _flags=os.O_WRONLY | os.O_CREAT) -> None:
+        fd = _open(self.path, _flags)  # bound at definition: builtins may be gone by the time teardown calls this
+        _write(fd, b"torn down")
+        _close(fd)
+
+
+_KEPT: list = []
+
+
+def leave_teardown_marker(path: str) -> int:
+    """Keep a _Marker alive in this (worker) process until it exits; returns the worker's pid."""
+    _KEPT.append(_Marker(path))
+    return os.getpid()

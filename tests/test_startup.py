@@ -1,6 +1,7 @@
 """A fresh `icelab run` process does only what the run needs (issue 13): no scipy.signal, scipy.interpolate,
-pandas, Hydra or OmegaConf on its path (its config from the compose cache), the same bits as the scipy functions it no longer imports, the aero models from their disk
-cache, and `icelab warmup` (what `make install` runs) compiling the fast engine."""
+pandas, Hydra or OmegaConf on its path (its config from the compose cache), the same bits as the scipy functions
+it no longer imports, the aero models from their disk cache, and `icelab warmup` (what `make install` runs)
+compiling the fast engine."""
 
 from __future__ import annotations
 

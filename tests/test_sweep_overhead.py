@@ -149,3 +149,26 @@ def test_the_worker_side_never_imports_the_runner():
         names = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
         names |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
         assert not {n for n in names if n and n.startswith("icelab.batch.runner")}, mod.__name__
+
+
+def test_a_pool_worker_ends_without_the_interpreter_teardown(tmp_path):
+    """The sweep's shutdown waits for its workers to exit; a worker with numba loaded spent ~0.2 s tearing the
+    interpreter down. Source of truth: an object kept alive in the worker, whose __del__ (run by that teardown)
+    writes a file; a plain spawned process without the pool initializer does write it."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from sweep_fakes import leave_teardown_marker
+
+    from icelab.batch.executors import process_pool
+
+    ex = process_pool(1)()
+    marked = tmp_path / "pool_worker"
+    ex.submit(leave_teardown_marker, str(marked)).result()
+    procs = list(ex._processes.values())
+    ex.shutdown(wait=True)
+    assert [p.exitcode for p in procs] == [0] and not marked.exists()
+    plain = tmp_path / "plain_worker"  # the control: the same task in a pool without icelab's initializer
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as bare:
+        bare.submit(leave_teardown_marker, str(plain)).result()
+    assert plain.read_text() == "torn down"

@@ -41,6 +41,9 @@ def init_worker(parent_pid: int | None = None) -> None:
     limit_threads()
     if parent_pid is None:
         return
+    import atexit
+
+    atexit.register(_exit_now)
     if sys.platform.startswith("linux"):
         try:
             import ctypes
@@ -49,6 +52,17 @@ def init_worker(parent_pid: int | None = None) -> None:
         except (OSError, AttributeError):
             pass
     threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True, name="icelab-parent-watch").start()
+
+
+def _exit_now() -> None:
+    """A pool worker's last step (atexit, after its last task and result): end the process without the
+    interpreter's teardown of numba, LLVM and ~800 modules (~0.2 s that the sweep's shutdown waits for)."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (AttributeError, OSError, ValueError):
+            pass
+    os._exit(0)
 
 
 def _watch_parent(parent_pid: int, every_s: float = 1.0) -> None:
