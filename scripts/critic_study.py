@@ -15,14 +15,19 @@ from pathlib import Path
 
 from icelab.study.critic_table import CASES, key, table
 
+FINGERPRINT = "_code_fingerprint"  # the code the kept results came from
+
 
 def run_all(path: Path) -> dict:
     import numpy as np
 
     from icelab.composition.compose import compose_config, to_plain
+    from icelab.fingerprint import code_fingerprint
     from icelab.sim.loop import simulate
 
     out = json.loads(path.read_text()) if path.exists() else {}
+    if out.get(FINGERPRINT) != code_fingerprint():  # results of other code: fly everything again
+        out = {FINGERPRINT: code_fingerprint()}
     for exp, ri, ks, extra in CASES:
         k = key(exp, ri, ks, extra)
         if k in out:
@@ -44,7 +49,7 @@ def main() -> None:
     ap.add_argument("--no-run", action="store_true", help="only print the table of an existing file")
     args = ap.parse_args()
     res = json.loads(args.json.read_text()) if args.no_run else run_all(args.json)
-    print(table(res))
+    print(table({k: v for k, v in res.items() if k != FINGERPRINT}))
 
 
 if __name__ == "__main__":
