@@ -161,22 +161,17 @@ class SweepDir:
         self.summary_error = ""
 
     def _write_summary(self) -> None:
-        import pandas as pd
+        from icelab.store import summary_table
 
-        frame = pd.DataFrame(list(self.rows.values()))
-        for col in frame.columns:
-            if frame[col].dtype == object:
-                kinds = {type(v) for v in frame[col] if v is not None}
-                if len(kinds) > 1 or kinds - {str}:
-                    frame[col] = frame[col].map(lambda v: None if v is None else str(v))
+        cols = summary_table.columns(list(self.rows.values()))
         tmp = self.path / ".summary.parquet.tmp"
         try:
-            frame.to_parquet(tmp, index=False)
+            summary_table.write_parquet(cols, tmp)
             tmp.replace(self.path / "summary.parquet")
         except BaseException:
             tmp.unlink(missing_ok=True)
             raise
-        write_text(self.path / "summary.csv", frame.to_csv(index=False))
+        write_text(self.path / "summary.csv", summary_table.to_csv(cols))
 
 
 def load_sweep(path: str | Path) -> tuple[dict[str, Any], Any]:

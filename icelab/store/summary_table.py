@@ -1,0 +1,86 @@
+"""The sweep summary's table (rows of params and scalar metrics) as Parquet and CSV without pandas (~0.25 s of
+import in a run process), with pandas' reading of the same rows: ``pd.DataFrame(rows)`` with mixed-type
+columns turned to text, then ``to_parquet`` / ``to_csv(index=False)`` (tests/test_summary_table.py). A row
+without a key reads as missing (empty); pandas wrote "nan" for it in a text column.
+
+Column kinds, as pandas infers them: all missing (null); bools without a gap (bool); ints without a gap (int64);
+ints and floats, or ints with a gap (float64, a gap is NaN); text, or any other mix (string, each value as str).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+from typing import Any
+
+NULL, BOOL, INT, FLOAT, TEXT = "null", "bool", "int", "float", "text"
+
+
+def columns(rows: list[dict[str, Any]]) -> dict[str, list[Any]]:
+    """Every key of the rows in first-seen order, each with one value per row (None where a row lacks it)."""
+    names: dict[str, None] = {}
+    for row in rows:
+        names.update(dict.fromkeys(row))
+    return {name: [row.get(name) for row in rows] for name in names}
+
+
+def _category(v: Any) -> type:
+    for t in (bool, int, float, str):  # bool before int; numpy floats are floats
+        if isinstance(v, t):
+            return t
+    return object
+
+
+def kind(values: list[Any]) -> str:
+    present = [v for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
+    types = {_category(v) for v in present}
+    gap = len(present) < len(values)
+    if not types:
+        return FLOAT if any(isinstance(v, float) for v in values) else NULL
+    if types == {bool} and not gap:
+        return BOOL
+    if types == {int} and not gap:
+        return INT
+    if types <= {int, float}:
+        return FLOAT
+    return TEXT
+
+
+def typed(values: list[Any], k: str) -> list[Any]:
+    if k == FLOAT:
+        return [math.nan if v is None else float(v) for v in values]
+    if k == TEXT:
+        return [None if v is None else str(v) for v in values]
+    return values
+
+
+def _cell(v: Any, k: str) -> str:
+    if v is None or (k == FLOAT and math.isnan(v)):
+        return ""
+    return repr(v) if k == FLOAT else str(v)
+
+
+def to_csv(cols: dict[str, list[Any]]) -> str:
+    kinds = {name: kind(vals) for name, vals in cols.items()}
+    vals = {name: typed(v, kinds[name]) for name, v in cols.items()}
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(cols)
+    n = len(next(iter(cols.values()), []))
+    for i in range(n):
+        w.writerow([_cell(vals[name][i], kinds[name]) for name in cols])
+    return out.getvalue()
+
+
+def write_parquet(cols: dict[str, list[Any]], path: Path) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    arrow = {NULL: pa.null(), BOOL: pa.bool_(), INT: pa.int64(), FLOAT: pa.float64(), TEXT: pa.string()}
+    arrays = {}
+    for name, vals in cols.items():
+        k = kind(vals)
+        arrays[name] = pa.array(typed(vals, k), type=arrow[k], from_pandas=k == FLOAT)
+    pq.write_table(pa.table(arrays), path)
