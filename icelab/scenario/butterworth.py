@@ -10,6 +10,8 @@ bits; tests/test_startup.py holds them to scipy's.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numba import njit
 
@@ -26,8 +28,10 @@ def _poly(roots) -> np.ndarray:
     return a
 
 
+@functools.lru_cache(maxsize=32)
 def butter_highpass_sos(order: int, cutoff_hz: float, fs_hz: float) -> np.ndarray:
-    """(order / 2, 6) second-order sections [b0 b1 b2 1 a1 a2] of the digital Butterworth high-pass (even order)."""
+    """(order / 2, 6) second-order sections [b0 b1 b2 1 a1 a2] of the digital Butterworth high-pass (even order).
+    Designed once per (order, cutoff, rate) in a process; the array is read-only."""
     if order < 2 or order % 2:
         raise ValueError(f"the high-pass order must be even and at least 2, not {order}")
     wn = np.asarray(cutoff_hz, dtype=np.float64) / (fs_hz / 2)
@@ -54,6 +58,7 @@ def butter_highpass_sos(order: int, cutoff_hz: float, fs_hz: float) -> np.ndarra
         sos[si, 3:] = _poly(np.asarray([p1, p1.conj()]))
         z = z[2:]
     sos[0][:3] *= k
+    sos.flags.writeable = False
     return sos
 
 
