@@ -89,8 +89,6 @@ def bench_serial(n_runs: int, duration_s: float = SERIAL_S) -> dict:
 
     jobs = _jobs(n_runs + 1, duration_s)
     simulate(jobs[-1][1])  # warm: numba cache, aero tables, trim
-    import pandas  # noqa: F401  - the summary writer's import, once per sweep (not per run; no run imports it)
-
     t0 = time.perf_counter()
     runner.make_spec("sim1", *jobs[-1])  # once per sweep: composes the preset that run names are relative to
     t_preset = time.perf_counter() - t0
