@@ -55,3 +55,24 @@ def test_column_kinds():
         "null", "bool", "text", "int", "float")  # fmt: skip
     assert (k([1, 2.5]), k([1.0, float("nan")]), k(["a", None]), k([1, "a"]), k([True, 1])) == (
         "float", "float", "text", "text", "text")  # fmt: skip
+
+
+def test_writing_the_summary_imports_no_pandas(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, json\n"
+        "from pathlib import Path\n"
+        "from icelab.store import summary_table\n"
+        "cols = summary_table.columns(json.loads(sys.argv[2]))\n"
+        "summary_table.write_parquet(cols, Path(sys.argv[1]))\n"
+        "summary_table.to_csv(cols)\n"
+        "print('pandas' in sys.modules)\n"
+    )
+    rows = json.dumps([{k: v for k, v in r.items() if not isinstance(v, float) or math.isfinite(v)} for r in ROWS])
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path / "s.parquet"), rows], capture_output=True, text=True
+    )
+    assert out.stdout.strip() == "False", out.stderr

@@ -78,9 +78,43 @@ def write_parquet(cols: dict[str, list[Any]], path: Path) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    arrow = {NULL: pa.null(), BOOL: pa.bool_(), INT: pa.int64(), FLOAT: pa.float64(), TEXT: pa.string()}
-    arrays = {}
-    for name, vals in cols.items():
-        k = kind(vals)
-        arrays[name] = pa.array(typed(vals, k), type=arrow[k], from_pandas=k == FLOAT)
-    pq.write_table(pa.table(arrays), path)
+    arrays = [_arrow(typed(vals, kind(vals)), kind(vals)) for vals in cols.values()]
+    pq.write_table(pa.table(arrays, names=list(cols)), path)
+
+
+def _arrow(values: list[Any], k: str) -> Any:
+    """An Arrow array of one column from its buffers (pa.array imports pandas: ~0.25 s); a NaN float is null,
+    as pandas writes it."""
+    import numpy as np
+    import pyarrow as pa
+
+    n = len(values)
+    if k == NULL:
+        return pa.nulls(n)
+    if k == FLOAT:
+        x = np.array(values, dtype=np.float64)
+        valid = ~np.isnan(x)
+        return pa.Array.from_buffers(pa.float64(), n, [_bitmap(valid), pa.py_buffer(x)], int(n - valid.sum()))
+    if k == INT:
+        return pa.Array.from_buffers(pa.int64(), n, [None, pa.py_buffer(np.array(values, dtype=np.int64))])
+    if k == BOOL:
+        return pa.Array.from_buffers(pa.bool_(), n, [None, _bits(np.array(values, dtype=bool))])
+    valid = np.array([v is not None for v in values], dtype=bool)
+    data = [v.encode() if v is not None else b"" for v in values]
+    offsets = np.zeros(n + 1, dtype=np.int32)
+    np.cumsum([len(b) for b in data], out=offsets[1:])
+    buffers = [_bitmap(valid), pa.py_buffer(offsets), pa.py_buffer(b"".join(data))]
+    return pa.Array.from_buffers(pa.string(), n, buffers, int(n - valid.sum()))
+
+
+def _bits(bits: Any) -> Any:
+    """Arrow's bit-packed, least-significant-bit-first buffer of a bool array."""
+    import numpy as np
+    import pyarrow as pa
+
+    return pa.py_buffer(np.packbits(bits, bitorder="little"))
+
+
+def _bitmap(valid: Any) -> Any:
+    """The validity buffer: None when every value is there."""
+    return None if valid.all() else _bits(valid)
