@@ -133,3 +133,26 @@ def test_closed_form_min_norm_step_is_the_pseudo_inverse():
     B[2] = 2.0 * B[0]  # rank 2
     out[:] = 7.0
     assert not min_norm_step_nb(B, r, out) and np.all(out == 7.0)
+
+
+def test_find_span_with_any_hint_is_find_span(models):
+    """A hint (the last call's span) never changes the span found, right or wrong, in or out of range."""
+    from numba import njit
+
+    from icelab.aero.kernels import find_span
+
+    @njit
+    def both(x, t, t0, k, n, hint):
+        return find_span(x, t, t0, k, n), find_span(x, t, t0, k, n, hint)
+
+    plant, lin, _ = models
+    rng = np.random.default_rng(4)
+    for model in (plant.aero, lin):
+        k, knots, koff, ncoef = model.kernel_args[:4]
+        for a in range(len(koff)):
+            t = knots[koff[a] : koff[a] + ncoef[a] + k + 1]
+            xs = np.concatenate([rng.uniform(t[0] - 5, t[-1] + 5, 200), t, [t[k], t[ncoef[a]]]])
+            for x in xs:
+                for hint in (-1, 0, k - 1, k, int(rng.integers(k, ncoef[a])), ncoef[a] - 1, ncoef[a], 10**6):
+                    plain, hinted = both(x, knots, koff[a], k, ncoef[a], hint)
+                    assert plain == hinted, (a, x, hint)

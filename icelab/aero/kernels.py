@@ -23,8 +23,10 @@ N_AX_FIXED = 2  # alpha, beta
 
 
 @njit(cache=True, inline="always")
-def find_span(x, t, t0, k, n):
-    """(x clipped to the knot span, mu): t[mu] <= x < t[mu+1], mu in [k, n-1]; at the upper end mu = n-1."""
+def find_span(x, t, t0, k, n, hint=-1):
+    """(x clipped to the knot span, mu): t[mu] <= x < t[mu+1], mu in [k, n-1]; at the upper end mu = n-1.
+    hint: a guess of mu (the last call's, say), taken when its interval holds x: the same mu, without the
+    search (knots do not decrease, so no larger mu has t[mu] <= x)."""
     lo, hi = t[t0 + k], t[t0 + n]
     if x < lo:
         x = lo
@@ -32,6 +34,8 @@ def find_span(x, t, t0, k, n):
         x = hi
     if x >= hi:
         mu = n - 1
+    elif k <= hint <= n - 1 and t[t0 + hint] <= x < t[t0 + hint + 1]:
+        mu = hint
     else:
         a, b = k, n - 1
         while a < b:  # largest mu with t[mu] <= x
@@ -58,13 +62,13 @@ def raise_degree(x, t, t0, mu, j, B, row):
 
 
 @njit(cache=True)
-def basis(x, t, t0, k, n, B, dB, row):
+def basis(x, t, t0, k, n, B, dB, row, hint=-1):
     """Nonzero B-spline basis values and derivatives of degree k at x (clipped to the knot span).
 
     Writes B[row, 0..k], dB[row, 0..k] for coefficients start..start+k and returns start.
-    Knot interval: t[mu] <= x < t[mu+1], mu in [k, n-1]; at the upper end mu = n-1.
+    Knot interval: t[mu] <= x < t[mu+1], mu in [k, n-1]; at the upper end mu = n-1 (hint: find_span's).
     """
-    x, mu = find_span(x, t, t0, k, n)
+    x, mu = find_span(x, t, t0, k, n, hint)
     # Cox-de Boor (Piegl & Tiller A2.2); keep the degree k-1 values (<= 3 of them) for the derivative.
     B[row, 0] = 1.0
     q0 = q1 = q2 = 0.0

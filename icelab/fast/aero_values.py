@@ -26,9 +26,10 @@ from icelab.fast.simd import LANES, vaxpy, vlane, vmadd, vzero
 
 
 @njit(cache=True, error_model="numpy")
-def basis_values(x, t, t0, k, n, B, row):
-    """B[row, 0..k]: the nonzero B-spline basis values of degree k at x (clipped); returns the first index."""
-    x, mu = find_span(x, t, t0, k, n)
+def basis_values(x, t, t0, k, n, B, row, hint=-1):
+    """B[row, 0..k]: the nonzero B-spline basis values of degree k at x (clipped); returns the first index.
+    hint: find_span's (the previous call's span: st[row] + k)."""
+    x, mu = find_span(x, t, t0, k, n, hint)
     B[row, 0] = 1.0
     for j in range(1, k + 1):  # Cox-de Boor (Piegl & Tiller A2.2)
         raise_degree(x, t, t0, mu, j, B, row)
@@ -89,7 +90,7 @@ def evaluate_values(
     """C (6,) in schema.COEFFS order, written in place; arguments as for kernels.evaluate without J."""
     for a in range(koff.shape[0]):
         x = alpha if a == 0 else (beta if a == 1 else delta[a - N_AX_FIXED])
-        st[a] = basis_values(x, knots, koff[a], k, ncoef[a], B, a)
+        st[a] = basis_values(x, knots, koff[a], k, ncoef[a], B, a, st[a] + k)  # the last span as the hint
     C[:] = 0.0
     for it in range(tabs.shape[0]):
         nd, a0, a1, a2, off = tabs[it, 0], tabs[it, 1], tabs[it, 2], tabs[it, 3], tabs[it, 4]
@@ -192,7 +193,7 @@ def evaluate_values8(
     each table is summed as there and added to C in table order; runs of four 3-D tables share one pass."""
     for a in range(koff.shape[0]):
         x = alpha if a == 0 else (beta if a == 1 else delta[a - N_AX_FIXED])
-        st[a] = basis_values(x, knots, koff[a], k, ncoef[a], B, a)
+        st[a] = basis_values(x, knots, koff[a], k, ncoef[a], B, a, st[a] + k)  # the last span as the hint
     C[:] = 0.0
     n, it = tabs.shape[0], 0
     while it < n:
@@ -273,7 +274,7 @@ def _table2_jac8(kp, t, tabs, off8, B, st, ncoef, c8, cv):
 def _bases(alpha, beta, delta, k, knots, koff, ncoef, B, dB, st):
     for a in range(koff.shape[0]):
         x = alpha if a == 0 else (beta if a == 1 else delta[a - N_AX_FIXED])
-        st[a] = basis(x, knots, koff[a], k, ncoef[a], B, dB, a)
+        st[a] = basis(x, knots, koff[a], k, ncoef[a], B, dB, a, st[a] + k)  # the last span as the hint
 
 
 @njit(cache=True, error_model="numpy")
