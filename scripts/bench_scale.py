@@ -152,6 +152,13 @@ def bench_pool(n_runs: int, duration_s: float = SERIAL_S) -> dict:
             "statuses": sorted({r.status for r in rep.records}),
         }
     out["ratio_2_over_1"] = out["workers_2"]["runs_per_s"] / out["workers_1"]["runs_per_s"]
+    with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:  # one worker's start: spawn to a first run
+        t0 = time.perf_counter()
+        run_sweep("sim1", ["start"], _jobs(1, 0.05), Path(root), jobs=1, executor=process_pool(1))
+        start = time.perf_counter() - t0
+    work = max(out["workers_1"]["wall_s"] - start, 0.0)  # the sweep's runs on one worker, start-up left out
+    out["worker_start_s"] = start
+    out["ratio_bound_from_start"] = (start + work) / (start + work / 2)  # 2 workers, each paying the start once
     return out
 
 
