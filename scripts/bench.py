@@ -203,6 +203,10 @@ def _wall(cmd: list[str], env: dict | None = None, cwd: Path | None = None) -> t
     return wall, res.stderr
 
 
+FLOOR_CODE = "from icelab.fast.plant_nb import density_nb; density_nb(0.0)"
+FLOOR_NOTE = "a fresh Python that imports numba and calls one cached icelab kernel (numba's target initialisation)"
+
+
 def bench_cli(repeats: int) -> dict:
     """Whole-process `icelab run sim1 --force` (fresh process each repeat: imports, compose, setup, cache loads,
     the flight, storing) against simulate() of the same config in this warm process; `icelab --help` too."""
@@ -214,8 +218,11 @@ def bench_cli(repeats: int) -> dict:
         _wall(cmd)  # fills the compose and aero caches, like any earlier run on this install
         walls = [_wall(cmd)[0] for _ in range(repeats)]
         helps = [_wall([ICELAB, "--help"])[0] for _ in range(repeats)]
+        floors = [_wall([sys.executable, "-c", FLOOR_CODE])[0] for _ in range(repeats)]
     whole = statistics.median(walls)
     return {
+        "numba_floor_s": statistics.median(floors),  # any process that runs one cached kernel
+        "numba_floor_note": FLOOR_NOTE,
         "command": "icelab run sim1 --force",
         "repeats": repeats,
         "whole_process_s": whole,

@@ -131,6 +131,9 @@ def cli(d: dict) -> str:
         ],
         ["`icelab --help`", f"{c['help_s']:.2f} s", "", ""],
     ]
+    if c.get("numba_floor_s") is not None:
+        floor = c["numba_floor_s"]
+        rows.insert(1, [c["numba_floor_note"], f"{floor:.2f} s", f"{floor / c['simulate_in_process_s']:.1f}x", ""])
     if fr.get("warmup_s") is not None:
         rows.append(["`icelab warmup` into an empty numba cache (make install)", f"{fr['warmup_s']:.1f} s", "", ""])
         notice = "a compile notice" if fr.get("first_run_notice") else "no compile notice"

@@ -49,6 +49,7 @@ FIELDS = [  # (path into bench.json, the block that shows it)
     (("cli", "whole_process_s"), "perf-cli"),
     (("cli", "ratio_whole_over_simulate"), "perf-cli"),
     (("cli", "simulate_in_process_s"), "perf-cli"),
+    (("cli", "numba_floor_s"), "perf-cli"),
     (("bytes_per_run", "bytes"), "perf-store"),
     (("memory", "traced_peak_bytes"), "perf-store"),
     (("jsbsim", "us_per_step"), "perf-jsbsim"),
