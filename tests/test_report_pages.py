@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import re
 import threading
-import time
 import urllib.request
 
 import pytest
@@ -159,19 +158,14 @@ def test_paper_run_keys_match_the_claims_check():
     assert set(RUN_KEYS) == set(claims.RUNS)
 
 
-def test_render_time_per_page_with_long_runs(tmp_path):
-    """A 50 s run at dt = 0.01 (5001 rows): each page well under the ~1-2 s budget on 2 cores."""
+def test_pages_of_long_runs_render_and_stay_small(tmp_path):
+    """A 50 s run at dt = 0.01 (5001 rows): the pages render, and the comparison stays small (figures decimated).
+    How long they take is measured by `make bench` (report_render), not here: a timed test fails on a loaded
+    machine and proves nothing on a fast one."""
     runs = [synth_run(c, n=5001, seed=i) for i, c in enumerate(("adp", "indipi", "proportional"))]
-    times = {}
-    for name, render in (
-        ("run", lambda: render_run_page(runs[0], {}, tmp_path / "run.html")),
-        ("comparison", lambda: render_comparison_page(runs, None, tmp_path / "cmp.html")),
-    ):
-        t0 = time.perf_counter()
-        render()
-        times[name] = time.perf_counter() - t0
-    print("render times (s):", {k: round(v, 2) for k, v in times.items()})
-    assert max(times.values()) < 6.0, times  # generous for a loaded CI machine; ~1 s here
+    render_run_page(runs[0], {}, tmp_path / "run.html")
+    render_comparison_page(runs, None, tmp_path / "cmp.html")
+    assert (tmp_path / "run.html").stat().st_size < 3_000_000
     assert (tmp_path / "cmp.html").stat().st_size < 3_000_000
 
 
