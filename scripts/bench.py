@@ -399,7 +399,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer repeats, shorter runs (smoke test)")
     ap.add_argument("--no-first-run", action="store_true", help="skip the fresh-install compile (about 30 s of CPU)")
     a = ap.parse_args(argv)
-    reps = {"fast": 3, "reference": 1} if a.quick else {"fast": 7, "reference": 3}
+    reps = {"fast": 3, "reference": 1} if a.quick else {"fast": 15, "reference": 3}  # the VM is noisy: 15 samples
     jsb = make_jsbsim()
     res: dict = {"machine": machine()}
     res["rtf"], res["jsbsim"] = bench_rtf(reps, 50.0, jsb)
