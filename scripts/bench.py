@@ -109,6 +109,7 @@ def bench_rtf(repeats: dict[str, int], duration_s: float, jsb) -> tuple[dict, di
 
     out: dict = {}
     jsb_times: list[float] = []
+    paired: dict[str, list[float]] = {}  # per fast repeat: its RTF over the RTF of the JSBSim flight right after
     seed = 1000
     for name in CONTROLLERS:
         out[name] = {}
@@ -124,6 +125,7 @@ def bench_rtf(repeats: dict[str, int], duration_s: float, jsb) -> tuple[dict, di
                 walls.append(time.perf_counter() - t0)
                 if jsb is not None and engine == "fast":
                     jsb_times.append(jsb.fly())
+                    paired.setdefault(name, []).append(jsb_times[-1] / walls[-1])  # x sim_s / JSBSim's, below
             med = statistics.median(walls)
             sim_s = float(len(r.t) * cfg["sim"]["dt_s"])
             row = {
@@ -162,8 +164,11 @@ def bench_rtf(repeats: dict[str, int], duration_s: float, jsb) -> tuple[dict, di
         "rtf": JSBSIM_STEPS * JSBSIM_DT_S / med,
         "interleaved": "one JSBSim flight after every fast simulate() repeat",
     }
+    jsb_sim_s = JSBSIM_STEPS * JSBSIM_DT_S
     for name in CONTROLLERS:
         js[f"icelab_{name}_over_jsbsim"] = out[name]["fast"]["rtf"] / js["rtf"]
+        ratios = [q * out[name]["fast"]["sim_s"] / jsb_sim_s for q in paired.get(name, [])]
+        js[f"icelab_{name}_over_jsbsim_paired"] = statistics.median(ratios) if ratios else None
         js[f"icelab_{name}_kernel_over_jsbsim"] = out[name]["fast"]["kernel_rtf"] / js["rtf"]
     return out, js
 

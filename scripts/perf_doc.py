@@ -70,14 +70,22 @@ def jsbsim(d: dict) -> str:
     adp = d["rtf"]["adp"]["fast"]
     lines = [
         f"JSBSim {js['version']} `{js['model']}`, {js['steps']} steps of {js['dt_s']:g} s, {js['repeats']} flights "
-        f"interleaved with the fast runs: {js['us_per_step']:.1f} us per step, {js['rtf']:.0f}x real time.",
+        f"interleaved with the fast runs: {js['us_per_step']:.1f} us per step, {js['rtf']:.0f}x real time. "
+        "`simulate()` / JSBSim divides the medians; paired is the median over the repeats of each run's ratio to the "
+        "JSBSim flight right after it (the two see the same moment's load).",
         "",
         _table(
-            ["controller", "`simulate()` / JSBSim", "kernel / JSBSim"],
+            [
+                "controller",
+                "`simulate()` / JSBSim",
+                "paired",
+                "kernel / JSBSim",
+            ],
             [
                 [
                     n,
                     _num(js.get(f"icelab_{n}_over_jsbsim"), ".2f"),
+                    _num(js.get(f"icelab_{n}_over_jsbsim_paired"), ".2f"),
                     _num(js.get(f"icelab_{n}_kernel_over_jsbsim"), ".2f"),
                 ]
                 for n in d["rtf"]

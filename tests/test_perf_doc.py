@@ -54,6 +54,7 @@ FIELDS = [  # (path into bench.json, the block that shows it)
     (("memory", "traced_peak_bytes"), "perf-store"),
     (("jsbsim", "us_per_step"), "perf-jsbsim"),
     (("jsbsim", "icelab_adp_over_jsbsim"), "perf-jsbsim"),
+    (("jsbsim", "icelab_adp_over_jsbsim_paired"), "perf-jsbsim"),
     (("jsbsim", "icelab_indipi_kernel_over_jsbsim"), "perf-jsbsim"),
 ]
 
