@@ -10,6 +10,7 @@ interpolation, and config trees that read the environment (``oc.env``), are neve
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -41,13 +42,18 @@ def _context() -> list[Any] | None:
     tree = _tree_digest(conf_dir())
     if tree is None:
         return None
-    versions = []
+    return [tree, code_fingerprint(), _versions()]
+
+
+@functools.lru_cache(maxsize=1)
+def _versions() -> list[str]:
+    out = []
     for name in ("hydra-core", "omegaconf"):
         try:
-            versions.append(metadata.version(name))
+            out.append(metadata.version(name))
         except metadata.PackageNotFoundError:
-            versions.append("-")
-    return [tree, code_fingerprint(), versions]
+            out.append("-")
+    return out
 
 
 def cache_key(experiment: str | None, overrides: Sequence[str]) -> str | None:

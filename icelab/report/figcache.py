@@ -10,6 +10,7 @@ entry is the figure's inline HTML (icelab.report.figures.figure_html), or a mark
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import os
@@ -56,15 +57,21 @@ def _feed(h, obj: Any) -> None:
         raise _Unhashable(type(obj).__name__)
 
 
+@functools.lru_cache(maxsize=1)
+def _matplotlib_version() -> str:
+    """Looked up once per process (importlib.metadata reads the installed distributions: ~5 ms a call)."""
+    try:
+        return metadata.version("matplotlib")
+    except metadata.PackageNotFoundError:  # pragma: no cover - a dependency
+        return "-"
+
+
 def figure_key(fig_id: str, fn: Any, *args: Any) -> str | None:
     """The cache key of fn(*args) drawn as figure fig_id, or None when an argument cannot be hashed."""
     from icelab.fingerprint import code_fingerprint
 
     h = hashlib.sha256()
-    try:
-        mpl = metadata.version("matplotlib")
-    except metadata.PackageNotFoundError:  # pragma: no cover - a dependency
-        mpl = "-"
+    mpl = _matplotlib_version()
     h.update(json.dumps([fig_id, getattr(fn, "__module__", ""), getattr(fn, "__qualname__", repr(fn))]).encode())
     h.update(f"{code_fingerprint()}|matplotlib {mpl}".encode())
     try:
