@@ -20,6 +20,7 @@ process (different code generation of the same source). Strict IEEE code is as f
 from __future__ import annotations
 
 import numpy as np
+from numba import literally
 
 from icelab.aero.kernels import N_AX_FIXED, add_damping, basis, find_span, njit, raise_degree
 from icelab.fast.simd import LANES, vaxpy, vlane, vmadd, vzero
@@ -287,34 +288,29 @@ def evaluate_jac8(
     compiled body per degree (one body for both was twice as slow for the linear model)."""
     _bases(alpha, beta, delta, k, knots, koff, ncoef, B, dB, st)
     J[:, :] = 0.0
-    if k == 3:
-        cv = _tables_jac8_k3(tabs, off8, B, dB, st, ncoef, c8, J)
-    else:
-        cv = _tables_jac8_k1(tabs, off8, B, dB, st, ncoef, c8, J)
+    cv = (
+        _tables_jac8(4, tabs, off8, B, dB, st, ncoef, c8, J)
+        if k == 3
+        else _tables_jac8(2, tabs, off8, B, dB, st, ncoef, c8, J)
+    )
     for c in range(6):
         C[c] = vlane(cv, c)
     add_damping(k, B, st, damp_off, coefs, p_hat, q_hat, r_hat, C)
 
 
 @njit(cache=True, error_model="numpy")
-def _tables_jac8_k1(tabs, off8, B, dB, st, ncoef, c8, J):
+def _tables_jac8(kp, tabs, off8, B, dB, st, ncoef, c8, J):
+    """Every table of evaluate_jac8 for kp = k + 1 basis values per axis; compiled once per kp (a literal), so
+    each degree gets its own loop (one loop for both was twice as slow for the linear model)."""
+    literally(kp)
     cv = vzero()
     for it in range(tabs.shape[0]):
         if tabs[it, 0] == 2:
-            cv = _table2_jac8(2, it, tabs, off8, B, st, ncoef, c8, cv)
+            cv = _table2_jac8(kp, it, tabs, off8, B, st, ncoef, c8, cv)
+        elif kp == 4:
+            cv = _table3_jac8_k3(it, tabs, off8, B, dB, st, ncoef, c8, J, cv)
         else:
             cv = _table3_jac8_k1(it, tabs, off8, B, dB, st, ncoef, c8, J, cv)
-    return cv
-
-
-@njit(cache=True, error_model="numpy")
-def _tables_jac8_k3(tabs, off8, B, dB, st, ncoef, c8, J):
-    cv = vzero()
-    for it in range(tabs.shape[0]):
-        if tabs[it, 0] == 2:
-            cv = _table2_jac8(4, it, tabs, off8, B, st, ncoef, c8, cv)
-        else:
-            cv = _table3_jac8_k3(it, tabs, off8, B, dB, st, ncoef, c8, J, cv)
     return cv
 
 
