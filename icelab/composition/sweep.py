@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -37,14 +37,19 @@ def _job_values(override: Override) -> list[str]:
     return [f"{key}={value}" for value in override.sweep_string_iterator()]
 
 
-def expand_sweep(experiment: str | None, overrides: Sequence[str]) -> list[list[str]]:
-    """Hydra's multirun expansion (comma lists, range, choice, glob; products): one override list per job."""
+def _per_key(overrides: list[str], of: Callable[[Override], Any]) -> dict[str, Any]:
+    """{key: of(parsed override)} by Hydra's override parser (a key given twice: the last one wins)."""
     try:
         with hydra_context() as loader:
-            parsed = OverridesParser.create(config_loader=loader).parse_overrides(list(overrides))
-            per_key = {o.get_key_element(): _job_values(o) for o in parsed}
+            parsed = OverridesParser.create(config_loader=loader).parse_overrides(overrides)
+            return {o.get_key_element(): of(o) for o in parsed}
     except HydraException as exc:
         raise ConfigError(f"bad sweep: {one_line(exc)}") from None
+
+
+def expand_sweep(experiment: str | None, overrides: Sequence[str]) -> list[list[str]]:
+    """Hydra's multirun expansion (comma lists, range, choice, glob; products): one override list per job."""
+    per_key = _per_key(list(overrides), _job_values)
     jobs = [list(job) for job in itertools.product(*per_key.values())]
     if not jobs:
         raise ConfigError(f"the sweep {' '.join(overrides)} expands to no runs")
@@ -67,13 +72,7 @@ def _sweep_length(override: Override) -> int:
 def count_sweep(overrides: Sequence[str]) -> int:
     """The number of jobs a sweep expands to (the product of the swept lengths), without expanding it.
     A key given twice counts once (the last one wins), as in expand_sweep."""
-    try:
-        with hydra_context() as loader:
-            parsed = OverridesParser.create(config_loader=loader).parse_overrides(expand_aliases(overrides))
-            lengths = {o.get_key_element(): _sweep_length(o) for o in parsed}
-    except HydraException as exc:
-        raise ConfigError(f"bad sweep: {one_line(exc)}") from None
-    return math.prod(lengths.values())
+    return math.prod(_per_key(expand_aliases(overrides), _sweep_length).values())
 
 
 def check_sweep_size(overrides: Sequence[str], max_jobs: int = MAX_JOBS) -> int:
