@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TypeVar
 
 import typer
 
@@ -366,19 +367,13 @@ def scenarios(
 ) -> None:
     """Scenarios beyond the paper: realistic sensors (chatter), a stuck elevon, manoeuvres; stored runs + report."""
     from icelab.scenarios import run_scenarios
-    from icelab.store import ensure_writable
 
-    with _bad_input():
-        ensure_writable(out)
-        ensure_writable(reports_dir, "--reports")
-        try:
-            res = run_scenarios(
-                out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []), seeds=range(seeds),
-                say=lambda m: _say(m),
-            )  # fmt: skip
-        except KeyboardInterrupt:
-            _err("interrupted: finished runs are stored; run `icelab scenarios` again to continue")
-            raise typer.Exit(EXIT_INTERRUPTED) from None
+    res = _stored_batch(
+        out, reports_dir, "icelab scenarios",
+        lambda: run_scenarios(
+            out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []), seeds=range(seeds), say=_say
+        ),
+    )  # fmt: skip
     from icelab.report.scenarios import answers
 
     typer.echo("\n".join(answers(res.data)))
@@ -386,6 +381,23 @@ def scenarios(
     for key in res.failed:
         _err(f"run {key} failed")
     raise typer.Exit(EXIT_RUNS_FAILED if res.failed else EXIT_OK)
+
+
+T = TypeVar("T")
+
+
+def _stored_batch(out: Path, reports_dir: Path, again: str, call: Callable[[], T]) -> T:
+    """call() with both directories checked writable first; an interrupt says how to continue (runs are kept)."""
+    from icelab.store import ensure_writable
+
+    with _bad_input():
+        ensure_writable(out)
+        ensure_writable(reports_dir, "--reports")
+        try:
+            return call()
+        except KeyboardInterrupt:
+            _err(f"interrupted: finished runs are stored; run `{again}` again to continue")
+            raise typer.Exit(EXIT_INTERRUPTED) from None
 
 
 @app.command(
@@ -410,20 +422,14 @@ def paper(
     """Reproduce the paper: sim1 (ADP, INDIPI, proportional), sim2 (delta_bar 5.6, 17.8, 56.4), claims, report."""
     from icelab.claims import format_claims, headline
     from icelab.paper import run_paper
-    from icelab.store import ensure_writable
 
-    with _bad_input():
-        ensure_writable(out)
-        ensure_writable(reports_dir, "--reports")
-        try:
-            res = run_paper(
-                out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []),
-                study=study, seeds=range(seeds), say=lambda m: _say(m),
-            )  # fmt: skip
-        except KeyboardInterrupt:
-            again = "icelab paper --study" if study else "icelab paper"
-            _err(f"interrupted: finished runs are stored; run `{again}` again to continue")
-            raise typer.Exit(EXIT_INTERRUPTED) from None
+    res = _stored_batch(
+        out, reports_dir, "icelab paper --study" if study else "icelab paper",
+        lambda: run_paper(
+            out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []), study=study,
+            seeds=range(seeds), say=_say,
+        ),
+    )  # fmt: skip
     typer.echo(format_claims(res.claims))
     typer.echo(f"\nClaims on the surrogate: {headline(res.claims)}. Report: {res.pages[-1]}")
     if res.study is not None:
