@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -15,7 +16,7 @@ from pathlib import Path
 import pytest
 from sweep_fakes import fake_task
 
-from icelab.batch.executors import process_pool
+from icelab.batch.executors import SerialExecutor, in_flight, process_pool
 from icelab.batch.experiment import run_sweep
 from icelab.batch.runner import make_spec, run_batch
 from icelab.composition.compose import to_plain
@@ -68,6 +69,37 @@ def test_dedup_force_and_any_executor(tmp_path):
         forced = run_batch(specs, tmp_path, task=fake_task, executor=pool, force=True)
     assert not any(r.reused for r in forced.records)
     assert (forced.records[0].path / "status.json").stat().st_mtime_ns != mtime
+
+
+class _Counting(ThreadPoolExecutor):
+    """A thread pool that records the most tasks handed to it and not yet finished."""
+
+    def __init__(self, workers: int) -> None:
+        super().__init__(workers)
+        self.pending, self.most, self.lock = 0, 0, threading.Lock()
+
+    def submit(self, fn, /, *args, **kwargs):
+        with self.lock:
+            self.pending += 1
+            self.most = max(self.most, self.pending)
+        fut = super().submit(fn, *args, **kwargs)
+        fut.add_done_callback(self._done)
+        return fut
+
+    def _done(self, fut) -> None:
+        with self.lock:
+            self.pending -= 1
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_each_worker_has_its_next_run_handed_out(tmp_path, jobs):
+    """Two runs per job in flight: a worker starts its next run while the client records the last one (with one,
+    a pool worker idled ~9 ms a run); the serial executor, which runs a task as it is handed out, gets one."""
+    with _Counting(jobs) as pool:
+        report = run_batch(_specs(range(1, 8)), tmp_path, task=fake_task, executor=pool, jobs=jobs)
+    assert {r.status for r in report.records} == {"completed"} and len(report.records) == 7
+    assert pool.most == 2 * jobs
+    assert in_flight(SerialExecutor, 3) == 1 and in_flight(SerialExecutor(), 3) == 1
 
 
 def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
@@ -133,7 +165,7 @@ def test_real_ctrl_c_stops_cleanly(tmp_path):
         import sys
         sys.path.insert(0, {str(Path(__file__).parent)!r})
         from sweep_fakes import fake_task
-        from icelab.batch.executors import process_pool
+        from icelab.batch.executors import SerialExecutor, in_flight, process_pool
         from icelab.batch.runner import make_spec, run_batch
         from icelab.composition.compose import to_plain
         from icelab.composition.sweep import compose_sweep

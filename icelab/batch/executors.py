@@ -207,6 +207,17 @@ def as_factory(executor: Executor | Callable[[], Executor] | None, jobs: int) ->
     return executor, True
 
 
+IN_FLIGHT_PER_JOB = 2  # with 1, a worker idled ~9 ms a run while the client recorded the last and sent the next
+
+
+def in_flight(executor: Any, jobs: int) -> int:
+    """How many runs the runner hands out at once: two per job, so that a worker starts its next run while the
+    client records the last; one for the serial executor (it runs each task as it is handed out)."""
+    if executor is SerialExecutor or isinstance(executor, SerialExecutor):
+        return 1
+    return IN_FLIGHT_PER_JOB * max(1, jobs)
+
+
 def shutdown(ex: Executor) -> None:
     try:
         ex.shutdown(wait=True, cancel_futures=True)
@@ -232,7 +243,7 @@ def terminate_workers(executor: Executor) -> None:
 def make_executor(
     kind: str, jobs: int, address: str | None = None, root: Path | None = None, shared: str = "auto"
 ) -> tuple[Callable[[], Executor], Any, int]:
-    """(executor factory, close function or None, how many runs to keep in flight) for --executor. With dask
+    """(executor factory, close function or None, how many runs at once: run_batch's jobs) for --executor. With dask
     and a root, the shared-store question is settled here (DaskExecutor.prepare; its mode_line says the answer)."""
     if kind == "process":
         return process_pool(jobs), None, jobs
@@ -253,6 +264,5 @@ def make_executor(
             except (ValueError, OSError) as exc:
                 dask.close()
                 raise ValueError(str(exc)) from None
-        # two runs per worker in flight: a worker starts its next run while the client records the last one
-        return dask, dask.close, max(jobs, 2 * dask.n_workers())
+        return dask, dask.close, max(jobs, dask.n_workers())  # run_batch keeps two runs per worker in flight
     raise ValueError(f"--executor must be one of {', '.join(EXECUTORS)}, not {kind!r}")

@@ -21,7 +21,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from icelab.batch.executors import BorrowedExecutor, as_factory, shutdown, sigterm_as_interrupt, terminate_workers
+from icelab.batch.executors import (
+    BorrowedExecutor,
+    as_factory,
+    in_flight,
+    shutdown,
+    sigterm_as_interrupt,
+    terminate_workers,
+)
 from icelab.batch.storing import store_outcome
 from icelab.batch.worker import Outcome, execute, execute_and_store
 from icelab.store import SweepDir, config_hash, make_run_id, read_run
@@ -256,7 +263,8 @@ def run_batch(
     sweep: SweepDir | None = None,
     on_record: Callable[[RunRecord], None] | None = None,
 ) -> BatchReport:
-    """Run every spec (deduplicated by run id), store each as it finishes, and report."""
+    """Run every spec (deduplicated by run id), store each as it finishes, and report. jobs: how many runs at
+    once (the workers; icelab.batch.executors.in_flight says how many are handed out)."""
     unique = list({s.run_id: s for s in specs}.values())
     # dask executors (ours or distributed's own) may run on other machines: their workers store the runs only
     # when they share the store (icelab.batch.executors.DaskExecutor.prepare); else results come back whole
@@ -281,7 +289,7 @@ def run_batch(
     interrupted = False
     try:
         with sigterm_as_interrupt():
-            batch.drive(todo, make, max(1, jobs), renewable)
+            batch.drive(todo, make, in_flight(executor, jobs), renewable)
     except KeyboardInterrupt:
         interrupted = True
     return BatchReport(batch.records, len(unique), interrupted)
