@@ -90,8 +90,12 @@ def bench_serial(n_runs: int, duration_s: float = SERIAL_S) -> dict:
     jobs = _jobs(n_runs + 1, duration_s)
     simulate(jobs[-1][1])  # warm: numba cache, aero tables, trim
     t0 = time.perf_counter()
-    runner.make_spec("sim1", *jobs[-1])  # once per sweep: composes the preset that run names are relative to
+    warm = runner.make_spec("sim1", *jobs[-1])  # once per sweep: composes the preset that run names are relative to
     t_preset = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:  # once per process: the store's imports
+        t0 = time.perf_counter()
+        runner.run_batch([warm], Path(root), executor=SerialExecutor, jobs=1, force=True)
+        t_first = time.perf_counter() - t0
     jobs = jobs[:n_runs]
     targets = {
         "kernel": (loop_nb, "run_loop_nb"),
@@ -124,6 +128,7 @@ def bench_serial(n_runs: int, duration_s: float = SERIAL_S) -> dict:
         "outside_kernel_ms": per_run - ms["kernel"],
         "make_spec_ms": 1e3 * t_spec / n_runs,
         "preset_once_ms": 1e3 * t_preset,  # per sweep, not per run (left out of per_run_ms)
+        "first_stored_run_ms": 1e3 * t_first,  # per process: a run with the store's first imports (pyarrow), left out
         "to_config_ms": ms["to_config"],
         "setup_run_ms": ms["setup_run"],  # includes to_config
         "store_ms": ms["store"],
