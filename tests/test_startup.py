@@ -101,6 +101,27 @@ def test_a_fresh_run_process_imports_nothing_heavy_it_does_not_need(tmp_path):
     assert code_ == 0 and heavy == [], out.stderr
 
 
+def test_a_sweep_client_leaves_the_simulator_to_its_workers(tmp_path):
+    """The process that hands runs to a pool imports neither the simulator nor numba (~0.45 s of its CPU, on
+    the cores where the workers start); the runs are flown and stored all the same."""
+    code = (
+        "import sys, json\n"
+        "from icelab.batch.executors import process_pool\n"
+        "from icelab.batch.runner import make_spec, run_batch\n"
+        "from icelab.composition.cache import composed\n"
+        "if __name__ == '__main__':\n"
+        "    cfg = composed('sim1', ['sim.duration_s=0.05'])\n"
+        "    rep = run_batch([make_spec('sim1', [], cfg)], sys.argv[1], executor=process_pool(1), jobs=1)\n"
+        "    mods = sorted(m for m in ('numba', 'icelab.sim.loop', 'icelab.fast.loop_nb') if m in sys.modules)\n"
+        "    print(json.dumps([[r.status for r in rep.records], mods]))\n"
+    )
+    script = tmp_path / "client.py"
+    script.write_text(code)
+    out = subprocess.run([sys.executable, str(script), str(tmp_path / "runs")], capture_output=True, text=True)
+    statuses, imported = json.loads(out.stdout.strip().splitlines()[-1])
+    assert statuses == ["completed"] and imported == [], out.stderr
+
+
 def test_aero_models_from_the_cache_are_the_built_ones(tmp_path, monkeypatch):
     from icelab.aero import load_tables, make_aero_model
     from icelab.aero.tables import surrogate_path

@@ -12,10 +12,11 @@ from faults import fill, python, small_tmpfs
 from sweep_fakes import fake_result, fake_task
 
 from icelab.batch.executors import SerialExecutor, process_pool
-from icelab.batch.runner import make_spec, run_batch, run_one
+from icelab.batch.runner import RunSpec, make_spec, run_batch, run_one
 from icelab.composition.compose import compose_config, to_plain
 from icelab.composition.sweep import compose_sweep
 from icelab.store import StoreWriteError, atomic, list_runs, read_run, write_run
+from icelab.store.provenance import reuse_key
 from icelab.store.runs import commit_run, find_finished, may_replace, recover
 
 pytestmark = pytest.mark.reliability
@@ -192,6 +193,34 @@ def test_leftover_temp_dirs_of_dead_writers_are_removed(tmp_path, cfg):
     (tmp_path / f".tmp-{path.name}-deadbeef0000").mkdir()
     _write(tmp_path, cfg, "completed")
     assert not atomic.leftovers(tmp_path)
+
+
+def test_a_batch_recovers_what_an_interrupted_swap_left_and_only_that_ids(tmp_path, cfg, monkeypatch):
+    """After a swap cut short, the next run_batch leaves the run complete and its leftovers gone, and an id's
+    leftovers are its own: not those of an id that starts with it (a live write of another id stays)."""
+    path, _ = _write(tmp_path, cfg)
+    monkeypatch.setattr(atomic, "exchange", lambda a, b: False)
+    real_rename, calls = atomic.os.rename, []
+
+    def cut_after_first(src, dst):
+        calls.append(src)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        real_rename(src, dst)
+
+    monkeypatch.setattr(atomic.os, "rename", cut_after_first)
+    with pytest.raises(KeyboardInterrupt):
+        _write(tmp_path, cfg)
+    monkeypatch.setattr(atomic.os, "rename", real_rename)
+    other = tmp_path / f".tmp-{path.name}-x-0123456789ab"  # a live write of the id "<id>-x"
+    other.mkdir()
+    assert atomic.leftovers(tmp_path, path.name)[0].name.startswith(".trash-")
+    assert atomic.leftovers(tmp_path, path.name + "-x") == [other]
+    spec = RunSpec(path.name, cfg, (), "sim1", "x", reuse_key(cfg))
+    rep = run_batch([spec], tmp_path, task=fake_task, executor=SerialExecutor())
+    assert [r.status for r in rep.records] == ["completed"], rep.records[0].reason
+    assert read_run(path, hashes=True).status["status"] == "completed"
+    assert atomic.leftovers(tmp_path) == [other]
 
 
 def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, cfg):

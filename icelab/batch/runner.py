@@ -32,6 +32,7 @@ from icelab.batch.executors import (
 from icelab.batch.storing import store_outcome
 from icelab.batch.worker import Outcome, execute, execute_and_store
 from icelab.store import SweepDir, config_hash, make_run_id, read_run
+from icelab.store.atomic import leftover_id, leftovers
 from icelab.store.naming import HASH_LEN, settings_tag
 from icelab.store.provenance import host, reuse_key, utc_now
 from icelab.store.runs import StoreWriteError, find_finished, hash_index, recover
@@ -98,10 +99,16 @@ class BatchReport:
         return self.total - len(self.records)
 
 
-def default_task() -> Task:
+def simulate_task(cfg: Any, progress: Any = None) -> Any:
+    """icelab.sim.loop.simulate, imported when a run starts: a client that hands its runs to workers does not
+    import the simulator and numba (~0.45 s of its CPU, taken from workers that are starting)."""
     from icelab.sim.loop import simulate
 
-    return simulate
+    return simulate(cfg, progress)
+
+
+def default_task() -> Task:
+    return simulate_task
 
 
 def _crashed(spec: RunSpec, exc: BaseException) -> Outcome:
@@ -276,6 +283,7 @@ def run_batch(
     batch = _Batch(Path(root), task or default_task(), sweep, on_record, in_worker, share, force)
     todo = []
     index = set() if force else hash_index(Path(root))
+    stale = {leftover_id(p) for p in leftovers(Path(root))}  # one listing, not one per run
     for spec in unique:
         stored = None
         if spec.config_hash[:HASH_LEN] in index:
@@ -283,7 +291,8 @@ def run_batch(
         if stored is not None:
             batch.reuse(spec, stored)
         else:
-            recover(root, spec.run_id)
+            if spec.run_id in stale:
+                recover(root, spec.run_id)
             todo.append(spec)
     make, renewable = as_factory(executor, jobs)
     interrupted = False

@@ -100,9 +100,15 @@ def swap_in(tmp: Path, final: Path, durable: bool = True) -> None:
 
 
 def leftovers(root: Path, run_id: str | None = None) -> list[Path]:
-    """Temp and trash directories (of one id, or all): what interrupted writes leave."""
-    pattern = f"{run_id}-*" if run_id else "*"
-    return sorted([*Path(root).glob(TMP_PREFIX + pattern), *Path(root).glob(TRASH_PREFIX + pattern)])
+    """Temp and trash directories (of one id, or all): what interrupted writes leave. One listing of root, by
+    name prefix (a glob compiled a pattern for every id)."""
+    heads = (TMP_PREFIX, TRASH_PREFIX) if not run_id else (f"{TMP_PREFIX}{run_id}-", f"{TRASH_PREFIX}{run_id}-")
+    try:
+        with os.scandir(root) as it:
+            found = [Path(root) / e.name for e in it if e.name.startswith(heads)]
+    except (FileNotFoundError, NotADirectoryError):
+        return []
+    return sorted(p for p in found if not run_id or leftover_id(p) == run_id)  # not those of id "<run_id>-x"
 
 
 def leftover_id(path: Path) -> str:
