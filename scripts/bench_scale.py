@@ -140,23 +140,42 @@ def bench_serial(n_runs: int, duration_s: float = SERIAL_S) -> dict:
 def bench_pool(n_runs: int, duration_s: float = SERIAL_S) -> dict:
     """The default process pool with 1 and 2 workers on one sweep through run_sweep (what `icelab run -m` calls),
     worker start-up included."""
+    import icelab.batch.experiment as experiment
     from icelab.batch.executors import process_pool
     from icelab.batch.experiment import run_sweep
 
     jobs = _jobs(n_runs, duration_s)
     out: dict = {"n_runs": n_runs, "duration_s": duration_s}
+    batch = experiment.run_batch
     for workers in (1, 2):
-        with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:
-            t0 = time.perf_counter()
-            pool = process_pool(workers)
-            rep, _ = run_sweep("sim1", [f"pool{workers}"], jobs, Path(root), jobs=workers, executor=pool)
-            wall = time.perf_counter() - t0
+        done: list[float] = []
+
+        def timed_batch(*a, on_record=None, _done=done, **k):  # when each run is recorded
+            def record(rec):
+                _done.append(time.perf_counter())
+                if on_record is not None:
+                    on_record(rec)
+
+            return batch(*a, on_record=record, **k)
+
+        experiment.run_batch = timed_batch
+        try:
+            with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:
+                t0 = time.perf_counter()
+                pool = process_pool(workers)
+                rep, _ = run_sweep("sim1", [f"pool{workers}"], jobs, Path(root), jobs=workers, executor=pool)
+                wall = time.perf_counter() - t0
+        finally:
+            experiment.run_batch = batch
         out[f"workers_{workers}"] = {
             "wall_s": wall,
             "runs_per_s": n_runs / wall,
+            "first_run_s": done[0] - t0,  # start-up: the pool, its workers' imports and the first run
+            "steady_runs_per_s": (len(done) - 1) / (done[-1] - done[0]),  # from the first recorded run to the last
             "statuses": sorted({r.status for r in rep.records}),
         }
     out["ratio_2_over_1"] = out["workers_2"]["runs_per_s"] / out["workers_1"]["runs_per_s"]
+    out["steady_ratio_2_over_1"] = out["workers_2"]["steady_runs_per_s"] / out["workers_1"]["steady_runs_per_s"]
     with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:  # one worker's start: spawn to a first run
         t0 = time.perf_counter()
         run_sweep("sim1", ["start"], _jobs(1, 0.05), Path(root), jobs=1, executor=process_pool(1))
