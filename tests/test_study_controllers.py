@@ -97,3 +97,21 @@ def test_an_indented_block_keeps_its_indent_and_goes_stale_on_a_changed_number(m
     assert findings.stale(new, data) == []
     assert findings.stale(new.replace(" per second", "1 per second", 1), data) == ["delta-origin"]
     assert findings.stale(text, data) == ["delta-origin"]
+
+
+def test_the_cached_model_is_the_model_and_a_hit_computes_nothing(model, tmp_path, monkeypatch):
+    """cached_model keys on the run's config hash and reuse key: a hit returns the stored numbers without a trim,
+    another config or other code (another reuse key) computes afresh."""
+    from icelab.batch.runner import make_spec
+
+    monkeypatch.setattr(CT, "MODEL_CACHE_DIR", tmp_path)
+    spec = make_spec("sim1", [], dataclasses.asdict(make_cfg("adp", 0.02, **{"sim.engine": "reference"})))
+    first = CT.cached_model(spec)
+    assert first == model and len(list(tmp_path.glob("*.json"))) == 1
+    monkeypatch.setattr(CT, "model", lambda config: pytest.fail("a hit computed the model"))
+    assert CT.cached_model(spec) == first
+    computed = []
+    monkeypatch.setattr(CT, "model", lambda config: computed.append(1) or {"fresh": True})
+    assert CT.cached_model(dataclasses.replace(spec, reuse_key=spec.reuse_key + "x")) == {"fresh": True}
+    assert CT.cached_model(dataclasses.replace(spec, config_hash="0" * 64)) == {"fresh": True}
+    assert computed == [1, 1] and len(list(tmp_path.glob("*.json"))) == 3

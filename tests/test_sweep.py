@@ -216,3 +216,18 @@ def test_sweep_dir_records_definition(tmp_path):
     assert (sweep.path / "sweep.yaml").is_file()
     assert SweepDir.find_latest(tmp_path, "sim2", ["delta_bar=1,2"]).path == sweep.path
     assert SweepDir.find_latest(tmp_path, "sim2", ["delta_bar=1,3"]) is None
+
+
+def test_the_compile_notice_is_asked_only_about_runs_to_fly(tmp_path, monkeypatch):
+    """run_keyed (icelab paper, icelab scenarios) checks for a pending compile only for runs it will fly: with every
+    run stored (a warm `make demo`) it never loads numba's kernels to ask; --force flies them all again."""
+    import icelab.batch.experiment as experiment
+
+    asked = []
+    monkeypatch.setattr(experiment, "compile_notice", lambda configs: asked.append(len(configs)) or "")
+    specs = dict(enumerate(_specs([1, 2])))
+    kw = dict(runs_dir=tmp_path, say=lambda _msg: None, task=fake_task, executor=SerialExecutor)
+    assert {r.status for r in experiment.run_keyed(specs, **kw).values()} == {"completed"}
+    assert all(r.reused for r in experiment.run_keyed(specs, **kw).values())
+    experiment.run_keyed(specs, force=True, **kw)
+    assert asked == [2, 0, 2]

@@ -66,7 +66,8 @@ def cache_key(experiment: str | None, overrides: Sequence[str]) -> str | None:
     return hashlib.sha256(body.encode()).hexdigest()[:32]
 
 
-def _write_json(path: Path, obj: Any) -> None:
+def write_cache_json(path: Path, obj: Any) -> None:
+    """Write a cache entry atomically (a temp file, then a rename); nothing on a read-only install."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
@@ -116,7 +117,7 @@ class BatchCache:
 
     def save(self) -> None:
         if self.path is not None and self.used != self.entries:
-            _write_json(self.path, self.used)
+            write_cache_json(self.path, self.used)
 
 
 def composed(experiment: str | None, overrides: Sequence[str] = ()) -> dict[str, Any]:
@@ -140,7 +141,7 @@ def composed(experiment: str | None, overrides: Sequence[str] = ()) -> dict[str,
             return plain
     plain = compose.to_plain(compose.compose_config(experiment, overrides))
     if path is not None:
-        _write_json(path, plain)
+        write_cache_json(path, plain)
     return plain
 
 

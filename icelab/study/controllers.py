@@ -12,7 +12,10 @@ Two parts, both in study.json under ``controllers``:
 from __future__ import annotations
 
 import copy
+import hashlib
+import json
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -45,6 +48,7 @@ RUNS: dict[str, tuple[str, tuple[str, ...]]] = {
     f"K_none_k{K_FILTER_SLOW:g}/sim1_adp": ("sim1", (K_NONE, f"controller.adp.k_filter_per_s={K_FILTER_SLOW:g}")),
 }
 MODEL_RUN = "default/sim1_adp"  # whose config the model part reads
+MODEL_CACHE_DIR = Path(__file__).resolve().parents[1] / "__pycache__" / "study_model"  # cached_model
 
 
 def loop_gains(W_axes: Sequence[float], G_u: np.ndarray, R_diag: np.ndarray) -> np.ndarray:
@@ -109,6 +113,27 @@ def model(config: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
+def cached_model(spec: Any) -> dict[str, Any]:
+    """model(spec.config), kept on disk under the run's config hash and reuse key (the code and aero-file
+    fingerprints), so that a study whose runs are all stored neither trims nor imports the simulator (nor
+    numba). A JSON round trip, as study.json is: the same numbers."""
+    from icelab.composition.cache import write_cache_json
+
+    if not spec.reuse_key:
+        return model(spec.config)
+    key = hashlib.sha256(f"{spec.config_hash}-{spec.reuse_key}".encode()).hexdigest()[:32]
+    path = MODEL_CACHE_DIR / f"{key}.json"
+    try:
+        hit = json.loads(path.read_text())
+    except (OSError, ValueError):
+        hit = None
+    if isinstance(hit, dict):
+        return hit
+    data = json.loads(json.dumps(model(spec.config)))
+    write_cache_json(path, data)
+    return data
+
+
 RUN_FIELDS = (
     "status",
     "t_fail_s",
@@ -131,6 +156,6 @@ def run_summary(record: Any) -> dict[str, Any] | None:
 def evaluate(specs: Mapping[str, Any], records: Mapping[str, Any]) -> dict[str, Any]:
     """The section's data from the controllers' run specs (key -> RunSpec) and the run records."""
     return {
-        "model": model(specs[MODEL_RUN].config),
+        "model": cached_model(specs[MODEL_RUN]),
         "runs": {k: run_summary(records.get(s.run_id)) for k, s in specs.items()},
     }
