@@ -13,7 +13,7 @@ import icelab.batch.runner as runner
 from icelab.batch.executors import DaskExecutor, make_executor
 from icelab.batch.experiment import run_sweep
 from icelab.batch.runner import make_spec, run_batch
-from icelab.batch.worker import SHARE_DIR, execute_and_store
+from icelab.batch.worker import SHARE_DIR, drop_stale_tokens, execute_and_store, token_text
 from icelab.composition.compose import to_plain
 from icelab.composition.sweep import compose_sweep
 from icelab.store import list_runs, load_run, load_sweep
@@ -183,6 +183,25 @@ def test_a_worker_that_does_not_see_the_store_sends_the_run_back(tmp_path):
     (tmp_path / SHARE_DIR / "tok").write_text("x")
     out = execute_and_store(fake_task, spec.config, str(tmp_path), spec, share="tok")
     assert out.result is None and Path(out.path) == tmp_path / spec.run_id
+
+
+@pytest.mark.reliability
+def test_tokens_left_by_killed_clients_of_this_host_are_dropped(tmp_path):
+    """A client killed before it removed its token leaves it in <store>/.share; the next client removes the tokens
+    of this host's dead clients, and keeps those of live clients and of other hosts (it cannot tell those)."""
+    import subprocess
+    import sys
+
+    share = tmp_path / SHARE_DIR
+    share.mkdir()
+    code = "import sys; from icelab.batch.worker import token_text; open(sys.argv[1], 'w').write(token_text())"
+    subprocess.run([sys.executable, "-c", code, str(share / "dead")], check=True)  # its pid is gone now
+    (share / "live").write_text(token_text())
+    dead_pid = (share / "dead").read_text().split()[-1]
+    (share / "elsewhere").write_text(f"icelab client on some-other-host pid {dead_pid}\n")  # its pid, not here
+    (share / "odd").write_text("not a token")
+    assert drop_stale_tokens(share) == ["dead"]
+    assert sorted(p.name for p in share.iterdir()) == ["elsewhere", "live", "odd"]
 
 
 @pytest.mark.reliability

@@ -149,13 +149,14 @@ class DaskExecutor:
         if self.want == "no":
             self.mode_line = f"store: {root} on this machine; results come back whole (--shared-store no)"
             return self
-        from icelab.batch.worker import SHARE_DIR, sees_store
+        from icelab.batch.worker import SHARE_DIR, drop_stale_tokens, sees_store, token_text
         from icelab.store.atomic import token
 
         share = token()
         self._token_file = root / SHARE_DIR / share
         self._token_file.parent.mkdir(parents=True, exist_ok=True)
-        self._token_file.write_text(f"icelab client on {os.uname().nodename} pid {os.getpid()}\n")
+        drop_stale_tokens(self._token_file.parent)  # left by killed clients of this host
+        self._token_file.write_text(token_text())
         seen: dict[str, bool] = {}
         for wait_s in (0.0, 1.0):  # a network file system may show a new file late
             time.sleep(wait_s)

@@ -95,6 +95,43 @@ class Outcome:
 SHARE_DIR = ".share"  # <store>/.share/<token>: written by a client, seen by the workers that share its store
 
 
+def token_text() -> str:
+    """What a client writes into its token file: who made it, so that a token left by a killed client can be told."""
+    return f"icelab client on {os.uname().nodename} pid {os.getpid()}\n"
+
+
+def drop_stale_tokens(share_dir: Any) -> list[str]:
+    """Remove the tokens that clients on this host left when they were killed (their pid is gone); tokens of
+    live clients and of other hosts stay. Returns the names removed."""
+    from pathlib import Path
+
+    here, gone = os.uname().nodename, []
+    try:
+        paths = list(Path(share_dir).iterdir())
+    except OSError:
+        return gone
+    for path in paths:
+        try:
+            head = path.read_text().split()
+        except (OSError, UnicodeDecodeError):
+            continue
+        mine = head[:3] == ["icelab", "client", "on"] and len(head) == 6 and head[3] == here and head[4] == "pid"
+        if mine and head[5].isdigit() and not _pid_alive(int(head[5])):
+            path.unlink(missing_ok=True)
+            gone.append(path.name)
+    return gone
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
 def sees_store(root: str, share: str) -> bool:
     """True when this process sees the client's token file in root: the store is shared with the client."""
     return os.path.isfile(os.path.join(root, SHARE_DIR, share))
