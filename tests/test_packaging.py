@@ -111,3 +111,19 @@ def test_compile_pending_is_false_once_the_loop_kernel_is_loaded():
     assert compile_notice([{"sim": {"engine": "fast"}}]) == ""
     assert compile_notice([{"sim": {"engine": "reference"}}]) == ""
     assert "once" in COMPILE_NOTICE
+
+
+def test_the_file_check_of_the_loop_kernel_cache_follows_the_sources(tmp_path, monkeypatch):
+    """icelab.fast.cache.loop_kernel_cached (what a sweep client asks, without numba): True with the kernel in
+    numba's cache for these sources; False when the sources changed since, or when the cache has no index."""
+    from icelab.fast import cache
+    from icelab.sim.loop import simulate
+
+    simulate(make_cfg("adp", 0.05, **{"sim.engine": "fast"}))  # compiles or loads: the index is there
+    assert cache.loop_kernel_cached()
+    with monkeypatch.context() as m:
+        m.setattr(cache, "sources_digest", lambda: "another source tree")
+        assert not cache.loop_kernel_cached()
+    (tmp_path / cache.STAMP).write_text(cache.sources_digest() + "\n")
+    monkeypatch.setattr(cache, "cache_dirs", lambda: [tmp_path])  # the stamp, no kernel
+    assert not cache.loop_kernel_cached()

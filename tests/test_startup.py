@@ -102,24 +102,26 @@ def test_a_fresh_run_process_imports_nothing_heavy_it_does_not_need(tmp_path):
 
 
 def test_a_sweep_client_leaves_the_simulator_to_its_workers(tmp_path):
-    """The process that hands runs to a pool imports neither the simulator nor numba (~0.45 s of its CPU, on
-    the cores where the workers start); the runs are flown and stored all the same."""
+    """`icelab run -m` hands its runs to pool workers and imports neither the simulator nor numba itself (~0.45 s
+    of its CPU, on the cores where the workers start; the compile notice is a file check when the kernel is
+    cached); the runs are flown and stored all the same."""
     code = (
         "import sys, json\n"
-        "from icelab.batch.executors import process_pool\n"
-        "from icelab.batch.runner import make_spec, run_batch\n"
-        "from icelab.composition.cache import composed\n"
+        "from icelab.cli.main import app\n"
         "if __name__ == '__main__':\n"
-        "    cfg = composed('sim1', ['sim.duration_s=0.05'])\n"
-        "    rep = run_batch([make_spec('sim1', [], cfg)], sys.argv[1], executor=process_pool(1), jobs=1)\n"
+        "    try:\n"
+        "        app(['run', 'sim1', '-m', 'seed=0,1', 'sim.duration_s=0.05', '--jobs', '1', '-o', sys.argv[1]])\n"
+        "    except SystemExit as e:\n"
+        "        code = e.code\n"
         "    mods = sorted(m for m in ('numba', 'icelab.sim.loop', 'icelab.fast.loop_nb') if m in sys.modules)\n"
-        "    print(json.dumps([[r.status for r in rep.records], mods]))\n"
+        "    print(json.dumps([code, mods]))\n"
     )
     script = tmp_path / "client.py"
     script.write_text(code)
     out = subprocess.run([sys.executable, str(script), str(tmp_path / "runs")], capture_output=True, text=True)
-    statuses, imported = json.loads(out.stdout.strip().splitlines()[-1])
-    assert statuses == ["completed"] and imported == [], out.stderr
+    code_, imported = json.loads(out.stdout.strip().splitlines()[-1])
+    assert code_ == 0 and imported == [], out.stderr
+    assert len([p for p in (tmp_path / "runs").iterdir() if p.name.startswith("sim1-")]) == 2
 
 
 def test_aero_models_from_the_cache_are_the_built_ones(tmp_path, monkeypatch):

@@ -165,7 +165,7 @@ def test_real_ctrl_c_stops_cleanly(tmp_path):
         import sys
         sys.path.insert(0, {str(Path(__file__).parent)!r})
         from sweep_fakes import fake_task
-        from icelab.batch.executors import SerialExecutor, in_flight, process_pool
+        from icelab.batch.executors import process_pool
         from icelab.batch.runner import make_spec, run_batch
         from icelab.composition.compose import to_plain
         from icelab.composition.sweep import compose_sweep

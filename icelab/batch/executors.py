@@ -213,7 +213,8 @@ IN_FLIGHT_PER_JOB = 2  # with 1, a worker idled ~9 ms a run while the client rec
 
 def in_flight(executor: Any, jobs: int) -> int:
     """How many runs the runner hands out at once: two per job, so that a worker starts its next run while the
-    client records the last; one for the serial executor (it runs each task as it is handed out)."""
+    client records the last; one for the serial executor (it runs each task as it is handed out). The price: when
+    a worker dies, twice as many runs are in flight, and each is rerun alone to find the culprit."""
     if executor is SerialExecutor or isinstance(executor, SerialExecutor):
         return 1
     return IN_FLIGHT_PER_JOB * max(1, jobs)

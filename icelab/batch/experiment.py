@@ -55,12 +55,17 @@ def run_keyed(
 
 def _stored(runs_dir: Path, spec: RunSpec) -> bool:
     """A finished run of spec is stored (sizes checked: run_batch checks the hashes when it reuses it)."""
-    return find_finished(Path(runs_dir), spec.run_id, spec.config_hash, spec.reuse_key, hashes=False) is not None
+    found = find_finished(Path(runs_dir), spec.run_id, spec.config_hash, spec.reuse_key, renamed=False, hashes=False)
+    return found is not None
 
 
 def compile_notice(configs: list[dict[str, Any]]) -> str:
     """COMPILE_NOTICE when a run of these configs will compile the fast engine first, else ''."""
     if not any((c.get("sim") or {}).get("engine") == "fast" for c in configs):
+        return ""
+    from icelab.fast.cache import loop_kernel_cached
+
+    if loop_kernel_cached():  # a file check: a sweep client does not import numba to ask
         return ""
     from icelab.fast.loop_nb import compile_pending
 

@@ -1,12 +1,14 @@
 """The batch runner: many runs on any concurrent.futures.Executor, stored as they finish.
 
-- Tasks are importable functions ``task(config: dict) -> RunResult`` (default: icelab.sim.loop.simulate);
-  workers run them through icelab.batch.worker.execute, so an exception becomes a 'failed' run.
+- Tasks are importable functions ``task(config: dict) -> RunResult`` (default: simulate_task, which is
+  icelab.sim.loop.simulate imported in the worker); workers run them through icelab.batch.worker.execute, so
+  an exception becomes a 'failed' run.
 - A completed or diverged run already stored with the same config hash is reused unless ``force``.
-- A worker process that dies breaks a ProcessPoolExecutor and every future in flight with it. The runner
-  then reruns each of those runs alone on a fresh executor (only the culprit fails again, and is stored
-  as failed) and carries on with a fresh pool. This needs an executor *factory*; with a bare Executor
-  instance, the runs in flight and the rest are marked failed instead.
+- A worker process that dies breaks a ProcessPoolExecutor and every future in flight with it (two runs per
+  worker: icelab.batch.executors.in_flight). The runner then reruns each of those runs alone on a fresh
+  executor (only the culprit fails again, and is stored as failed) and carries on with a fresh pool. This
+  needs an executor *factory*; with a bare Executor instance, the runs in flight and the rest are marked
+  failed instead.
 - Ctrl-C (KeyboardInterrupt), or SIGTERM, cancels what has not finished, stops pool workers, and returns a report
   with ``interrupted=True``: finished runs are stored, the rest are not, and a rerun continues.
 """

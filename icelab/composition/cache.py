@@ -73,7 +73,7 @@ def write_cache_json(path: Path, obj: Any) -> None:
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(json.dumps(obj))
         os.replace(tmp, path)
-    except OSError:  # a read-only install: compose every time
+    except OSError:  # a read-only install: the entry is made again next time
         pass
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1]  # icelab/
@@ -66,5 +67,19 @@ def ensure_fresh() -> bool:
         stamp.parent.mkdir(parents=True, exist_ok=True)
         stamp.write_text(digest + "\n")
         return dropped
+    except OSError:
+        return False
+
+
+def loop_kernel_cached() -> bool:
+    """True when numba's cache holds the loop kernel compiled from these sources: the stamp of ensure_fresh
+    matches them and an index file of run_loop_nb for this Python is there. A file check (no numba import), for
+    a client that only wants to know whether its runs will compile first; False means "ask numba"."""
+    try:
+        stamp = cache_dirs()[0] / STAMP
+        if not (stamp.is_file() and stamp.read_text().strip() == sources_digest()):
+            return False
+        pattern = f"loop_nb.run_loop_nb-*.py{sys.version_info.major}{sys.version_info.minor}.nbi"
+        return any(next(d.rglob(pattern), None) is not None for d in cache_dirs() if d.is_dir())
     except OSError:
         return False
