@@ -54,6 +54,18 @@ def test_hydra_is_pinned_to_one_minor_and_only_its_public_modules_are_imported()
     assert not private, f"private Hydra modules imported in {private}"
 
 
+def test_the_console_script_imports_the_app_only_when_called():
+    """multiprocessing's spawn starts each pool worker of `icelab run -m` by importing the `icelab` script, which
+    imports its entry point's module: that module must not import Typer and the app (~0.13 s a worker)."""
+    import subprocess
+    import sys
+
+    assert PYPROJECT["project"]["scripts"]["icelab"] == "icelab.cli:run"
+    code = "import sys, icelab.cli; print(sorted(m for m in ('typer', 'icelab.cli.main') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stderr
+
+
 def test_a_fast_kernel_that_does_not_compile_falls_back_to_the_reference_engine(monkeypatch, caplog):
     from numba.core.errors import TypingError
 

@@ -451,5 +451,6 @@ class Composer:
                 OmegaConf.update(cfg, o.key_or_group, o.value(), merge=True)
         except Exception:  # an unknown key or a bad type: compose_config raises Hydra's message, translated
             return to_plain(compose_config(experiment, overrides))
-        validate(cfg, schema=False)  # the base passed it; OmegaConf checked each value against the schema
-        return to_plain(cfg)
+        plain = to_plain(cfg)
+        validate(plain, schema=False)  # the base passed it; OmegaConf checked each value against the schema
+        return plain
