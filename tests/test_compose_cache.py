@@ -13,6 +13,10 @@ CASES = [
     ("sim1", ["controller=proportional", "controller.adp.lam_per_s=5", "controller.adp.W0_bandwidth_rps=0"]),
     ("sim2", ["delta_bar=17.8", "command.alpha_noise_power_deg2s=2", "sim.duration_s=2.5"]),
     ("sim2", ["delta_bar=56", "controller=adp", "interpolation=matched"]),
+    ("sim1", ["seed=1", "sim.duration_s=3", "seed=2"]),  # the last of one key wins
+    ("sim1", ["controller.adp.K_scaling=none", "controller.adp.learn=false", "controller.adp.K=2"]),  # str, bool, int
+    ("sim1", ["controller.adp={K:2.5,lam_per_s:4}"]),  # a whole node: merged into a copy of the base
+    ("sim1", ["controller.indipi.K_rate_per_s.1=7"]),  # a list item
 ]
 
 
@@ -25,12 +29,27 @@ def test_composer_equals_hydra_compose(experiment, overrides):
 
 
 def test_composer_reuses_its_base_and_never_leaks_values_between_calls():
+    """Each value is set on the shared base, read back and put back: nothing of one job reaches the next, not after
+    a list, a whole node or a refused value either."""
     with compose.hydra_context():
         c = compose.Composer()
         a = c("sim1", ["seed=3"])
         b = c("sim1", [])
         assert len(c._bases) == 1
-    assert a["sim"]["seed"] == 3 and b["sim"]["seed"] == 0
+        assert a["sim"]["seed"] == 3 and b["sim"]["seed"] == 0
+        jobs = [
+            ["controller.indipi.K_rate_per_s=[3,3,3]", "seed=5"],
+            ["controller.adp={K:2.5}"],  # merged into a copy of the base: it would carry any leak
+            ["controller.adp.K=abc"],  # refused
+            ["controller.indipi={K_rate_per_s:[1,2,3]}"],
+            [],
+        ]
+        for job in jobs:
+            try:
+                got = c("sim1", job)
+            except compose.ConfigError:
+                continue
+            assert got == compose.to_plain(compose.compose_config("sim1", job)), job
 
 
 @pytest.mark.parametrize(

@@ -398,10 +398,13 @@ def check_aero(cfg: DictConfig | dict[str, Any]) -> None:
 class Composer:
     """Compose many configs quickly: Hydra once per (experiment, group choices), value overrides applied after.
 
-    A plain ``key=value`` override is parsed by Hydra's own override parser and set with OmegaConf on a copy of
-    the composed base, which is what Hydra does after the defaults list, so the result (and its config hash)
-    equals compose_config's (tests/test_compose_cache.py). Anything else (``+key``, ``~key``, a sweep) goes
-    through compose_config. Use inside ``hydra_context()``. Returns validated plain dicts.
+    A plain ``key=value`` override is parsed by Hydra's own override parser and set with OmegaConf, which is what
+    Hydra does after the defaults list, so the result (and its config hash) equals compose_config's
+    (tests/test_compose_cache.py). A value is set on the composed base, read back as OmegaConf converted and
+    checked it, and the old value put back; the job's config is a copy of the base's plain dict with those values
+    (about 1 ms a job; a copy of the DictConfig per job took about 5). An override of a whole node or a list
+    item is merged into a copy of the base. Anything else (``+key``, ``~key``, a sweep) goes through
+    compose_config. Use inside ``hydra_context()``. Returns validated plain dicts.
     """
 
     def __init__(self, cache: Any = None) -> None:
@@ -409,7 +412,7 @@ class Composer:
         from hydra.core.override_parser.overrides_parser import OverridesParser
 
         self._parser = OverridesParser.create()
-        self._bases: dict[tuple[str | None, tuple[str, ...]], DictConfig] = {}
+        self._bases: dict[tuple[str | None, tuple[str, ...]], tuple[DictConfig, dict[str, Any]]] = {}  # and its plain
         self._cache = cache
 
     def save(self) -> None:
@@ -428,10 +431,8 @@ class Composer:
         return plain
 
     def _compose(self, experiment: str | None, overrides: Sequence[str]) -> dict[str, Any]:
-        import copy
 
         from hydra.errors import HydraException
-        from omegaconf import OmegaConf
 
         try:
             parsed = self._parser.parse_overrides(expand_aliases(overrides))
@@ -444,13 +445,80 @@ class Composer:
         values = [o for o in parsed if "." in o.key_or_group]
         key = (experiment, groups)
         if key not in self._bases:
-            self._bases[key] = compose_config(experiment, list(groups))
-        cfg = copy.deepcopy(self._bases[key])
+            base = compose_config(experiment, list(groups))
+            self._bases[key] = (base, to_plain(base))
+        base, base_plain = self._bases[key]
+        try:
+            changes = [(o.key_or_group, _converted(base, o.key_or_group, o.value())) for o in values]
+        except _WholeNode:
+            return self._merged(experiment, overrides, base, values)
+        except Exception:  # an unknown key or a bad type: compose_config raises Hydra's message, translated
+            self._bases.pop(key, None)  # composed again next time, whatever a failed update left in it
+            return to_plain(compose_config(experiment, overrides))
+        plain = _json_copy(base_plain)
+        for dotted, value in changes:
+            _set_dotted(plain, dotted, value)
+        validate(plain, schema=False)  # the base passed it; OmegaConf checked each value against the schema
+        return plain
+
+    @staticmethod
+    def _merged(experiment: str | None, overrides: Sequence[str], base: Any, values: list) -> dict[str, Any]:
+        """The overrides merged by OmegaConf into a copy of the base (an override of a whole node)."""
+        import copy
+
+        from omegaconf import OmegaConf
+
+        cfg = copy.deepcopy(base)
         try:
             for o in values:
                 OmegaConf.update(cfg, o.key_or_group, o.value(), merge=True)
-        except Exception:  # an unknown key or a bad type: compose_config raises Hydra's message, translated
+        except Exception:
             return to_plain(compose_config(experiment, overrides))
         plain = to_plain(cfg)
-        validate(plain, schema=False)  # the base passed it; OmegaConf checked each value against the schema
+        validate(plain, schema=False)
         return plain
+
+
+class _WholeNode(Exception):
+    """An override of a config node or a list item: merged by OmegaConf, not set as a value."""
+
+
+_ABSENT = object()
+
+
+def _converted(base: Any, dotted: str, value: Any) -> Any:
+    """value as OmegaConf stores it at ``dotted`` in the structured base (its conversion and checks against the
+    schema), as plain data: set on the base, read back, and the old value put back (no copy of the base)."""
+    from omegaconf import DictConfig, OmegaConf
+
+    if any(part.isdigit() or "[" in part for part in dotted.split(".")):
+        raise _WholeNode(dotted)
+    old = OmegaConf.select(base, dotted, default=_ABSENT)
+    if old is _ABSENT:
+        raise KeyError(dotted)  # unknown: compose_config words the error
+    if isinstance(old, DictConfig) or isinstance(value, dict):
+        raise _WholeNode(dotted)
+    old_plain = OmegaConf.to_container(old) if OmegaConf.is_config(old) else old
+    OmegaConf.update(base, dotted, value, merge=True)
+    try:
+        new = OmegaConf.select(base, dotted)
+        return OmegaConf.to_container(new, resolve=True) if OmegaConf.is_config(new) else new
+    finally:
+        OmegaConf.update(base, dotted, old_plain, merge=False)
+
+
+def _json_copy(obj: Any) -> Any:
+    """A deep copy of plain config data (dicts, lists, scalars)."""
+    if isinstance(obj, dict):
+        return {k: _json_copy(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_json_copy(v) for v in obj]
+    return obj
+
+
+def _set_dotted(plain: dict[str, Any], dotted: str, value: Any) -> None:
+    *parents, leaf = dotted.split(".")
+    node = plain
+    for part in parents:
+        node = node[part]
+    node[leaf] = value
