@@ -22,7 +22,8 @@ from typing import Any
 import numpy as np
 
 CACHE_DIR = Path(__file__).resolve().parents[1] / "__pycache__" / "figures"
-MAX_ENTRIES = 2000  # the oldest beyond this are removed
+MAX_ENTRIES = 2000  # beyond this, the oldest are removed down to PRUNE_TO
+PRUNE_TO = 1800  # pruning then waits for the next 200 new entries (it reads the times of every entry)
 NONE = "\0no figure\0"
 
 
@@ -96,9 +97,11 @@ def store(key: str, html: str | None) -> None:
         tmp = CACHE_DIR / f".{key}.{os.getpid()}.tmp"
         tmp.write_text(NONE if html is None else str(html))
         os.replace(tmp, CACHE_DIR / f"{key}.html")
-        entries = list(CACHE_DIR.glob("*.html"))
-        if len(entries) > MAX_ENTRIES:
-            for old in sorted(entries, key=lambda p: p.stat().st_mtime)[: len(entries) - MAX_ENTRIES]:
+        with os.scandir(CACHE_DIR) as it:
+            names = [e.name for e in it if e.name.endswith(".html")]
+        if len(names) > MAX_ENTRIES:
+            entries = [CACHE_DIR / n for n in names]
+            for old in sorted(entries, key=lambda p: p.stat().st_mtime)[: len(entries) - PRUNE_TO]:
                 old.unlink(missing_ok=True)
     except OSError:  # a read-only install: draw every time
         pass
