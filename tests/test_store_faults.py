@@ -166,8 +166,9 @@ def test_a_replacement_never_leaves_the_run_directory_missing(tmp_path, cfg, mon
     assert seen and all(seen), seen
 
 
-def test_an_interrupted_fallback_swap_is_recovered_by_the_next_command(tmp_path, cfg, monkeypatch):
-    path, _ = _write(tmp_path, cfg)
+def _cut_swap(root, cfg, monkeypatch):
+    """A stored run, then a rewrite of it whose fallback swap is cut between its two renames; returns its path."""
+    path, _ = _write(root, cfg)
     monkeypatch.setattr(atomic, "exchange", lambda a, b: False)
     real_rename = atomic.os.rename
     calls = []
@@ -180,8 +181,13 @@ def test_an_interrupted_fallback_swap_is_recovered_by_the_next_command(tmp_path,
 
     monkeypatch.setattr(atomic.os, "rename", cut_after_first)
     with pytest.raises(KeyboardInterrupt):
-        _write(tmp_path, cfg)
+        _write(root, cfg)
     monkeypatch.setattr(atomic.os, "rename", real_rename)
+    return path
+
+
+def test_an_interrupted_fallback_swap_is_recovered_by_the_next_command(tmp_path, cfg, monkeypatch):
+    path = _cut_swap(tmp_path, cfg, monkeypatch)
     assert not path.exists() and [p.name[:7] for p in atomic.leftovers(tmp_path)] == [".trash-"]
     recover(tmp_path, path.name)
     assert read_run(path, hashes=True).status["status"] == "completed"
@@ -198,20 +204,7 @@ def test_leftover_temp_dirs_of_dead_writers_are_removed(tmp_path, cfg):
 def test_a_batch_recovers_what_an_interrupted_swap_left_and_only_that_ids(tmp_path, cfg, monkeypatch):
     """After a swap cut short, the next run_batch leaves the run complete and its leftovers gone, and an id's
     leftovers are its own: not those of an id that starts with it (a live write of another id stays)."""
-    path, _ = _write(tmp_path, cfg)
-    monkeypatch.setattr(atomic, "exchange", lambda a, b: False)
-    real_rename, calls = atomic.os.rename, []
-
-    def cut_after_first(src, dst):
-        calls.append(src)
-        if len(calls) == 2:
-            raise KeyboardInterrupt
-        real_rename(src, dst)
-
-    monkeypatch.setattr(atomic.os, "rename", cut_after_first)
-    with pytest.raises(KeyboardInterrupt):
-        _write(tmp_path, cfg)
-    monkeypatch.setattr(atomic.os, "rename", real_rename)
+    path = _cut_swap(tmp_path, cfg, monkeypatch)
     other = tmp_path / f".tmp-{path.name}-x-0123456789ab"  # a live write of the id "<id>-x"
     other.mkdir()
     assert atomic.leftovers(tmp_path, path.name)[0].name.startswith(".trash-")
