@@ -184,19 +184,19 @@ def bench_step_split() -> dict:
 
 
 def bench_sweep(quick: bool) -> dict:
-    """Sweep costs from scripts/bench_scale.py (per-run overhead, 1 vs 2 workers, dask roles and projection)."""
-    try:
-        import bench_scale as bs
-    except ImportError as exc:
-        return {"measured": False, "note": f"not measured (no scripts/bench_scale.py: {exc})"}
-    fn = getattr(bs, "scale_bench", None) or getattr(bs, "bench_scale", None)
-    if fn is None:
-        return {"measured": False, "note": "not measured (scripts/bench_scale.py has no scale_bench)"}
-    try:
-        res = fn(quick=quick, only=("serial", "pool", "dask"))
-    except TypeError:
-        res = fn(quick=quick)
-    return {"measured": True, **res}
+    """Sweep costs from scripts/bench_scale.py (per-run overhead, 1 vs 2 workers, dask roles and projection), in a
+    fresh process as a user's sweep runs: in this one, after the JSBSim flights, the serial sweep measured slower."""
+    script = ROOT / "scripts" / "bench_scale.py"
+    if not script.is_file():
+        return {"measured": False, "note": "not measured (no scripts/bench_scale.py)"}
+    with tempfile.TemporaryDirectory(prefix="icelab-bench-") as tmp:
+        out = Path(tmp) / "scale.json"
+        cmd = [sys.executable, str(script), "--out", str(out), *(["--quick"] if quick else [])]
+        res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        if res.returncode != 0 or not out.is_file():
+            tail = (res.stderr or res.stdout).strip().splitlines()[-1:] or ["no output"]
+            return {"measured": False, "note": f"not measured (bench_scale.py failed: {tail[0]})"}
+        return {"measured": True, **json.loads(out.read_text())}
 
 
 def _wall(cmd: list[str], env: dict | None = None, cwd: Path | None = None) -> tuple[float, str]:
