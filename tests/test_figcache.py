@@ -66,15 +66,18 @@ def test_a_damaged_entry_is_drawn_again(cache_dir):
     assert "<svg" in str(item["html"])
 
 
-def test_a_full_cache_keeps_its_newest_entries_and_prunes_in_steps(cache_dir, monkeypatch):
-    """Past MAX_ENTRIES the oldest entries go, down to PRUNE_TO, so that the next stores do not prune again."""
+def test_a_full_cache_keeps_what_was_used_last_and_prunes_in_steps(cache_dir, monkeypatch):
+    """Past MAX_ENTRIES the least recently used entries go (a hit counts as a use), down to PRUNE_TO, so that the
+    next stores do not prune again."""
     import os
 
     monkeypatch.setattr(figcache, "MAX_ENTRIES", 5)
     monkeypatch.setattr(figcache, "PRUNE_TO", 3)
-    for i in range(6):
+    for i in range(5):
         figcache.store(f"k{i}", f"<svg>{i}</svg>")
-        os.utime(cache_dir / f"k{i}.html", (1000 + i, 1000 + i))  # k0 oldest
-    assert sorted(p.stem for p in cache_dir.glob("*.html")) == ["k3", "k4", "k5"]
+        os.utime(cache_dir / f"k{i}.html", (1000 + i, 1000 + i))  # k0 drawn first
+    assert figcache.load("k0") == (True, "<svg>0</svg>")  # used now
+    figcache.store("k5", "<svg>5</svg>")
+    assert sorted(p.stem for p in cache_dir.glob("*.html")) == ["k0", "k4", "k5"]
     figcache.store("k6", "<svg>6</svg>")
     assert len(list(cache_dir.glob("*.html"))) == 4 and figcache.load("k5") == (True, "<svg>5</svg>")

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 CACHE_DIR = Path(__file__).resolve().parents[1] / "__pycache__" / "figures"
-MAX_ENTRIES = 2000  # beyond this, the oldest are removed down to PRUNE_TO
+MAX_ENTRIES = 2000  # beyond this, the least recently used are removed down to PRUNE_TO
 PRUNE_TO = 1800  # pruning then waits for the next 200 new entries (it reads the times of every entry)
 NONE = "\0no figure\0"
 
@@ -83,11 +83,17 @@ def figure_key(fig_id: str, fn: Any, *args: Any) -> str | None:
 
 
 def load(key: str) -> tuple[bool, str | None]:
-    """(hit, html or None for a figure that was not drawn)."""
+    """(hit, html or None for a figure that was not drawn). A hit is marked used (its time set to now), so a full
+    cache drops the figures used least recently, not the oldest drawn (the demo's, say, which every report uses)."""
+    path = CACHE_DIR / f"{key}.html"
     try:
-        text = (CACHE_DIR / f"{key}.html").read_text()
+        text = path.read_text()
     except (OSError, UnicodeDecodeError):
         return False, None
+    try:
+        os.utime(path)
+    except OSError:  # a read-only cache: still a hit
+        pass
     return True, (None if text == NONE else text)
 
 
