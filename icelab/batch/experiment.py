@@ -8,9 +8,9 @@ from pathlib import Path
 from typing import Any
 
 from icelab.batch.executors import Prestarted, prestarted, process_pool
-from icelab.batch.runner import BatchReport, RunRecord, RunSpec, Task, make_spec, run_batch, run_one
+from icelab.batch.runner import BatchReport, RunRecord, RunSpec, Task, make_spec, run_batch, run_one, stored_ids
 from icelab.store import SweepDir
-from icelab.store.runs import StoreWriteError, find_finished
+from icelab.store.runs import StoreWriteError
 
 HEADLINE = ("rms_alpha_err_deg", "rms_mu_err_deg", "rms_beta_err_deg", "effector_cost_integral")
 
@@ -35,7 +35,8 @@ def run_keyed(
     ``batch``: run_batch's jobs, force, executor. Raises KeyboardInterrupt when the batch was interrupted."""
     todo = list({s.run_id: s for s in specs.values()}.values())
     say(f"{len(todo)} {what} (stored ones are reused) into {runs_dir}/")
-    to_fly = todo if batch.get("force") else [s for s in todo if not _stored(runs_dir, s)]
+    stored = set() if batch.get("force") else stored_ids(Path(runs_dir), todo)
+    to_fly = [s for s in todo if s.run_id not in stored]
     notice = compile_notice([s.config for s in to_fly])  # none when every run is stored: numba not imported
     if notice:
         say(notice)
@@ -51,12 +52,6 @@ def run_keyed(
         raise KeyboardInterrupt
     by_id = {r.spec.run_id: r for r in report.records}
     return {key: by_id[spec.run_id] for key, spec in specs.items()}
-
-
-def _stored(runs_dir: Path, spec: RunSpec) -> bool:
-    """A finished run of spec is stored (sizes checked: run_batch checks the hashes when it reuses it)."""
-    found = find_finished(Path(runs_dir), spec.run_id, spec.config_hash, spec.reuse_key, renamed=False, hashes=False)
-    return found is not None
 
 
 def compile_notice(configs: list[dict[str, Any]]) -> str:

@@ -306,6 +306,19 @@ def run_batch(
     return BatchReport(batch.records, len(unique), interrupted)
 
 
+def stored_ids(root: Path, specs: Iterable[RunSpec]) -> set[str]:
+    """The run ids of the specs whose finished run is stored, for a count before a batch: the manifest's sizes
+    are checked (run_batch checks the hashes when it reuses a run), and only configs whose hash names a
+    directory (hash_index: one listing) are looked up."""
+    index = hash_index(Path(root))
+    return {
+        s.run_id
+        for s in specs
+        if s.config_hash[:HASH_LEN] in index
+        and find_finished(root, s.run_id, s.config_hash, s.reuse_key, hashes=False) is not None
+    }
+
+
 def run_one(
     spec: RunSpec,
     root: Path,

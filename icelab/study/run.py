@@ -249,18 +249,13 @@ def run_study(
     readings: Sequence[Reading] = READINGS,
 ) -> StudyResult:
     """Plan, run (or reuse) and evaluate the study; write its tables under reports_dir/study."""
-    from icelab.batch.runner import run_batch
-    from icelab.store.runs import find_finished
+    from icelab.batch.runner import run_batch, stored_ids
 
     say = echo or (lambda _msg: None)
     t0 = time.perf_counter()
     plan = plan_study(seeds, frontier_seeds, extra, readings)
     specs = plan.specs
-    stored = (
-        0
-        if force
-        else sum(find_finished(runs_dir, s.run_id, s.config_hash, s.reuse_key, hashes=False) is not None for s in specs)
-    )
+    stored = 0 if force else len(stored_ids(Path(runs_dir), specs))
     say(f"study: {len(specs)} runs ({stored} stored, {len(specs) - stored} to run), {len(seeds)} seeds")
     done = [0]
     step = max(1, len(specs) // 10)
