@@ -101,3 +101,12 @@ def yaml_load(text: str) -> Any:
     import yaml
 
     return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+
+
+def plain_copy(obj: Any) -> Any:
+    """A deep copy of plain config data (dicts, lists, scalars)."""
+    if isinstance(obj, dict):
+        return {k: plain_copy(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [plain_copy(v) for v in obj]
+    return obj

@@ -19,6 +19,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from icelab.cfgutil import plain_copy
+
 PKG = Path(__file__).resolve().parents[1]  # icelab/
 CACHE_DIR = PKG / "__pycache__" / "composed"
 
@@ -79,7 +81,7 @@ def write_cache_json(path: Path, obj: Any) -> None:
 
 class BatchCache:
     """The composed configs of one named batch (the study's runs, say) in one file, keyed as cache_key is
-    without the overrides: reading one file beats composing hundreds (Composer, ~10 ms each). ``save`` keeps
+    without the overrides: reading one file beats composing hundreds (Composer). ``save`` keeps
     the entries used since loading (a batch that changes drops the rest). Entries are validated on use."""
 
     def __init__(self, name: str) -> None:
@@ -108,12 +110,12 @@ class BatchCache:
         if not isinstance(plain, dict):
             return None
         self.used[k] = plain
-        return json.loads(json.dumps(plain))  # a copy the caller may change
+        return plain_copy(plain)  # a copy the caller may change
 
     def put(self, experiment: str | None, overrides: Sequence[str], plain: dict[str, Any]) -> None:
         k = self.key(experiment, overrides)
         if k is not None and self.path is not None:
-            self.used[k] = json.loads(json.dumps(plain))
+            self.used[k] = plain_copy(plain)
 
     def save(self) -> None:
         if self.path is not None and self.used != self.entries:

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 from icelab import choices
 from icelab import config as schemas
-from icelab.cfgutil import flatten
+from icelab.cfgutil import flatten, plain_copy
 from icelab.config import ALIASES
 from icelab.schema import EFFECTORS
 from icelab.suggest import did_you_mean
@@ -402,7 +402,7 @@ class Composer:
     Hydra does after the defaults list, so the result (and its config hash) equals compose_config's
     (tests/test_compose_cache.py). A value is set on the composed base, read back as OmegaConf converted and
     checked it, and the old value put back; the job's config is a copy of the base's plain dict with those values
-    (about 1 ms a job; a copy of the DictConfig per job took about 5). An override of a whole node or a list
+    (no copy of the DictConfig per job: that was most of a job's time). An override of a whole node or a list
     item is merged into a copy of the base. Anything else (``+key``, ``~key``, a sweep) goes through
     compose_config. Use inside ``hydra_context()``. Returns validated plain dicts.
     """
@@ -431,7 +431,6 @@ class Composer:
         return plain
 
     def _compose(self, experiment: str | None, overrides: Sequence[str]) -> dict[str, Any]:
-
         from hydra.errors import HydraException
 
         try:
@@ -455,7 +454,7 @@ class Composer:
         except Exception:  # an unknown key or a bad type: compose_config raises Hydra's message, translated
             self._bases.pop(key, None)  # composed again next time, whatever a failed update left in it
             return to_plain(compose_config(experiment, overrides))
-        plain = _json_copy(base_plain)
+        plain = plain_copy(base_plain)
         for dotted, value in changes:
             _set_dotted(plain, dotted, value)
         validate(plain, schema=False)  # the base passed it; OmegaConf checked each value against the schema
@@ -505,15 +504,6 @@ def _converted(base: Any, dotted: str, value: Any) -> Any:
         return OmegaConf.to_container(new, resolve=True) if OmegaConf.is_config(new) else new
     finally:
         OmegaConf.update(base, dotted, old_plain, merge=False)
-
-
-def _json_copy(obj: Any) -> Any:
-    """A deep copy of plain config data (dicts, lists, scalars)."""
-    if isinstance(obj, dict):
-        return {k: _json_copy(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_json_copy(v) for v in obj]
-    return obj
 
 
 def _set_dotted(plain: dict[str, Any], dotted: str, value: Any) -> None:

@@ -78,7 +78,8 @@ def write_parquet(cols: dict[str, list[Any]], path: Path) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    arrays = [_arrow(typed(vals, kind(vals)), kind(vals)) for vals in cols.values()]
+    kinds = [kind(vals) for vals in cols.values()]
+    arrays = [_arrow(typed(vals, k), k) for vals, k in zip(cols.values(), kinds, strict=True)]
     pq.write_table(pa.table(arrays, names=list(cols)), path)
 
 
