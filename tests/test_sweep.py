@@ -160,9 +160,12 @@ def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
 
 
 def test_real_ctrl_c_stops_cleanly(tmp_path):
-    """SIGINT to the whole process group (what a terminal sends) while runs are in flight."""
+    """SIGINT to the whole process group (what a terminal sends) while runs are in flight. The script restores
+    Python's Ctrl-C handler: a suite started in the background (`make test &`) hands its children SIGINT
+    ignored, and then nothing would be interrupted."""
     script = textwrap.dedent(f"""
-        import sys
+        import signal, sys
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal's foreground job
         sys.path.insert(0, {str(Path(__file__).parent)!r})
         from sweep_fakes import fake_task
         from icelab.batch.executors import process_pool
