@@ -287,7 +287,7 @@ def bench_bytes() -> dict:
         run_dir = _store_one(Path(root))
         files = {p.name: p.stat().st_size for p in run_dir.iterdir()}
     return {
-        "method": "icelab.store run directory (zstd Parquet time series)",
+        "method": "icelab.store run directory (lz4 Parquet time series)",
         "files": files,
         "bytes": sum(files.values()),
         "timeseries_bytes": files.get("timeseries.parquet"),

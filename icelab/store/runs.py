@@ -6,7 +6,7 @@ Layout of ``<root>/<run_id>/`` (root is ``runs/`` unless ``--out`` says otherwis
     overrides.yaml      experiment and overrides as the user typed them
     meta.json           provenance: icelab version, git commit and dirty flag, seed, host, Python and
                         package versions, config hash, start/end time (UTC, ISO 8601), wall time (s)
-    timeseries.parquet  columns of schema.TIMESERIES_COLUMNS, units in the names (zstd); absent if failed
+    timeseries.parquet  columns of schema.TIMESERIES_COLUMNS, units in the names (lz4); absent if failed
     metrics.json        the run's metrics (icelab.sim.metrics)
     status.json         {"status": completed|diverged|failed, "reason", "t_fail_s", "finished_at"}
     run.log             what the run logged, and the traceback of a failure
@@ -70,9 +70,9 @@ DAMAGED = "damaged"  # what read_run calls a run directory that cannot be truste
 RUN_FILES = ("status.json", "manifest.json", "config.yaml", "meta.json", "metrics.json", "timeseries.parquet")
 HASH_EXCLUDE = ("hydra", "out", "output_dir")  # top-level keys that are paths, not physics
 # byte_stream_split makes float64 compress well (a noisy 50 s run: 2.6 MB -> 1.9 MB); see tests/test_store.py
+# lz4 (Parquet's LZ4_RAW), not zstd: ~40 % less time to write, ~3 % more bytes (figures in the commit message)
 PARQUET = {
-    "compression": "zstd",
-    "compression_level": 3,  # level 9: 1.5 % smaller, twice the time (50 s sim2: 1.84 vs 1.87 MB, 110 vs 48 ms)
+    "compression": "lz4",
     "use_byte_stream_split": True,
     "use_dictionary": False,
 }
