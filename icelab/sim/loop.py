@@ -183,7 +183,8 @@ def fly(s: RunSetup, progress: Any = None) -> RunResult:
         gain = cstate.K_diag if isinstance(s.ctrl, ADPController) else None  # the critic's learning gains
     else:
         raise ValueError(f"sim.engine must be one of {ENGINES}, not {engine!r}")
-    data = {c: rows[:k_end, i].copy() for c, i in COL.items()}
+    columns = rows[:k_end].T.copy()  # one copy, a contiguous row per column (the columns are views of it)
+    data = {c: columns[i] for c, i in COL.items()}
     result = RunResult(
         data=data,
         status=status,

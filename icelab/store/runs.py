@@ -75,6 +75,7 @@ PARQUET = {
     "compression": "lz4",
     "use_byte_stream_split": True,
     "use_dictionary": False,
+    "write_statistics": False,  # min/max per column: nothing here filters on them (~8 % of the write)
 }
 
 
