@@ -20,9 +20,11 @@ from pathlib import Path
 from typing import Any
 
 from icelab.cfgutil import plain_copy
+from icelab.diskcache import bound, mark_used
 
 PKG = Path(__file__).resolve().parents[1]  # icelab/
 CACHE_DIR = PKG / "__pycache__" / "composed"
+MAX_ENTRIES, KEEP = 1000, 900  # composed configs and batches (~30 KB each): icelab.diskcache.bound
 
 
 def _tree_digest(conf: Path) -> str | None:
@@ -58,8 +60,13 @@ def _versions() -> list[str]:
     return out
 
 
+def _interpolated(overrides: Sequence[str]) -> bool:
+    """An override with an interpolation: its value depends on more than the override text (never cached)."""
+    return any("${" in o for o in overrides)
+
+
 def cache_key(experiment: str | None, overrides: Sequence[str]) -> str | None:
-    if any("${" in o for o in overrides):
+    if _interpolated(overrides):
         return None
     context = _context()
     if context is None:
@@ -68,15 +75,17 @@ def cache_key(experiment: str | None, overrides: Sequence[str]) -> str | None:
     return hashlib.sha256(body.encode()).hexdigest()[:32]
 
 
-def write_cache_json(path: Path, obj: Any) -> None:
-    """Write a cache entry atomically (a temp file, then a rename); nothing on a read-only install."""
+def write_cache_json(path: Path, obj: Any, max_entries: int, keep: int) -> None:
+    """Write a cache entry atomically (a temp file, then a rename), then bound its directory's ``*.json`` entries
+    (icelab.diskcache.bound); nothing on a read-only install."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(json.dumps(obj))
         os.replace(tmp, path)
     except OSError:  # a read-only install: the entry is made again next time
-        pass
+        return
+    bound(path.parent, ".json", max_entries, keep)
 
 
 class BatchCache:
@@ -99,10 +108,12 @@ class BatchCache:
             except (OSError, ValueError):
                 loaded = None
             self.entries = loaded if isinstance(loaded, dict) else {}
+            if self.entries:
+                mark_used(self.path)
 
     @staticmethod
     def key(experiment: str | None, overrides: Sequence[str]) -> str | None:
-        return None if any("${" in o for o in overrides) else json.dumps([experiment, list(overrides)])
+        return None if _interpolated(overrides) else json.dumps([experiment, list(overrides)])
 
     def get(self, experiment: str | None, overrides: Sequence[str]) -> dict[str, Any] | None:
         k = self.key(experiment, overrides)
@@ -119,7 +130,7 @@ class BatchCache:
 
     def save(self) -> None:
         if self.path is not None and self.used != self.entries:
-            write_cache_json(self.path, self.used)
+            write_cache_json(self.path, self.used, MAX_ENTRIES, KEEP)
 
 
 def composed(experiment: str | None, overrides: Sequence[str] = ()) -> dict[str, Any]:
@@ -140,10 +151,11 @@ def composed(experiment: str | None, overrides: Sequence[str] = ()) -> dict[str,
             plain = None
         if isinstance(plain, dict):
             compose.validate(plain)
+            mark_used(path)
             return plain
     plain = compose.to_plain(compose.compose_config(experiment, overrides))
     if path is not None:
-        write_cache_json(path, plain)
+        write_cache_json(path, plain, MAX_ENTRIES, KEEP)
     return plain
 
 

@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from icelab.diskcache import bound, mark_used
+
 CACHE_DIR = Path(__file__).resolve().parents[1] / "__pycache__" / "figures"
 MAX_ENTRIES = 2000  # beyond this, the least recently used are removed down to PRUNE_TO
 PRUNE_TO = 1800  # pruning then waits for the next 200 new entries (it reads the times of every entry)
@@ -90,10 +92,7 @@ def load(key: str) -> tuple[bool, str | None]:
         text = path.read_text()
     except (OSError, UnicodeDecodeError):
         return False, None
-    try:
-        os.utime(path)
-    except OSError:  # a read-only cache: still a hit
-        pass
+    mark_used(path)
     return True, (None if text == NONE else text)
 
 
@@ -103,11 +102,6 @@ def store(key: str, html: str | None) -> None:
         tmp = CACHE_DIR / f".{key}.{os.getpid()}.tmp"
         tmp.write_text(NONE if html is None else str(html))
         os.replace(tmp, CACHE_DIR / f"{key}.html")
-        with os.scandir(CACHE_DIR) as it:
-            names = [e.name for e in it if e.name.endswith(".html")]
-        if len(names) > MAX_ENTRIES:
-            entries = [CACHE_DIR / n for n in names]
-            for old in sorted(entries, key=lambda p: p.stat().st_mtime)[: len(entries) - PRUNE_TO]:
-                old.unlink(missing_ok=True)
+        bound(CACHE_DIR, ".html", MAX_ENTRIES, PRUNE_TO)
     except OSError:  # a read-only install: draw every time
         pass

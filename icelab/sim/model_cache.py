@@ -15,9 +15,12 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from icelab.diskcache import bound, mark_used
+
 PKG = Path(__file__).resolve().parents[1]  # icelab/
 SOURCES = ("aero/model.py", "aero/kernels.py", "aero/tables.py", "schema.py")
 CACHE_DIR = PKG / "__pycache__" / "aero_models"
+MAX_ENTRIES, KEEP = 8, 6  # ~3.4 MB an entry; every table file a test writes makes one (icelab.diskcache.bound)
 
 
 def _version(name: str) -> str:
@@ -47,6 +50,7 @@ def cached_models(tables: Any, table_file: Path, kinds: tuple[str, ...], build) 
         with open(path, "rb") as fh:
             models = pickle.load(fh)
         if isinstance(models, dict) and set(models) == set(kinds):
+            mark_used(path)
             return models
     except Exception:  # noqa: BLE001 - a missing, truncated or stale entry: rebuild below
         pass
@@ -58,5 +62,6 @@ def cached_models(tables: Any, table_file: Path, kinds: tuple[str, ...], build) 
             pickle.dump(models, fh, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, path)
     except OSError:  # a read-only install: build every time
-        pass
+        return models
+    bound(CACHE_DIR, ".pkl", MAX_ENTRIES, KEEP)
     return models

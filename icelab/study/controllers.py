@@ -49,6 +49,7 @@ RUNS: dict[str, tuple[str, tuple[str, ...]]] = {
 }
 MODEL_RUN = "default/sim1_adp"  # whose config the model part reads
 MODEL_CACHE_DIR = Path(__file__).resolve().parents[1] / "__pycache__" / "study_model"  # cached_model
+MODEL_CACHE_BOUND = (200, 150)  # entries (~2 KB each) kept past / down to: icelab.diskcache.bound
 
 
 def loop_gains(W_axes: Sequence[float], G_u: np.ndarray, R_diag: np.ndarray) -> np.ndarray:
@@ -118,6 +119,7 @@ def cached_model(spec: Any) -> dict[str, Any]:
     fingerprints), so that a study whose runs are all stored neither trims nor imports the simulator (nor
     numba). A JSON round trip, as study.json is: the same numbers."""
     from icelab.composition.cache import write_cache_json
+    from icelab.diskcache import mark_used
 
     if not spec.reuse_key:
         return model(spec.config)
@@ -128,9 +130,10 @@ def cached_model(spec: Any) -> dict[str, Any]:
     except (OSError, ValueError):
         hit = None
     if isinstance(hit, dict):
+        mark_used(path)
         return hit
     data = json.loads(json.dumps(model(spec.config)))
-    write_cache_json(path, data)
+    write_cache_json(path, data, *MODEL_CACHE_BOUND)
     return data
 
 
