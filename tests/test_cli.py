@@ -5,6 +5,8 @@ Exit codes: 0 ok, 1 a run failed or diverged, 2 bad input (one line on stderr, n
 
 import json
 import re
+import subprocess
+import sys
 
 import pytest
 from typer.testing import CliRunner
@@ -294,6 +296,27 @@ def test_paper_study_flag_runs_the_study_and_prints_it(tmp_path):
     for name in ("study.json", "matrix.csv", "seeds.csv", "frontier.csv"):
         assert (rep / "study" / name).is_file()
     assert 'id="study-frontier"' in (rep / "paper.html").read_text()
+    study = json.loads((rep / "study" / "study.json").read_text())
+    # again in a fresh process, every run stored (a warm `make demo`): the same study, and neither the simulator
+    # nor numba imported (the compile notice only for runs to fly, the controller model from its cache)
+    code = (
+        "import sys, json\n"
+        "from icelab.cli.main import app\n"
+        "try:\n"
+        "    app(sys.argv[1:])\n"
+        "except SystemExit as e:\n"
+        "    code = e.code\n"
+        "mods = sorted(m for m in ('numba', 'icelab.sim.loop', 'icelab.fast.loop_nb') if m in sys.modules)\n"
+        "print(json.dumps([code, mods]))\n"
+    )
+    args = ["paper", "sim.duration_s=0.2", "--study", "--seeds", "1", "--out", str(out), "--reports", str(rep)]
+    warm = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True)
+    assert json.loads(warm.stdout.strip().splitlines()[-1]) == [0, []], warm.stdout + warm.stderr
+    assert re.search(r"^study: \d+ runs \(\d+ stored, 0 to run\), 1 seeds$", warm.stdout + warm.stderr, re.M), warm.stderr
+    again = json.loads((rep / "study" / "study.json").read_text())
+    assert {k: v for k, v in again.items() if k not in ("wall_s", "n_reused")} == {
+        k: v for k, v in study.items() if k not in ("wall_s", "n_reused")
+    }
 
 
 def test_scenarios_command_runs_reuses_and_reports(tmp_path, monkeypatch):
