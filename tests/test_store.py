@@ -140,3 +140,21 @@ def test_unwritable_out_is_detected_without_writing(tmp_path):
         ensure_writable(f / "runs")
     ensure_writable(tmp_path / "new" / "runs")
     assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize(
+    "experiment, overrides",
+    [("sim1", []), ("sim2", ["delta_bar=17.8"]), ("sim1", ["controller=indipi", "seed=3"]), ("sim1", ["seed=4"])],
+)
+def test_config_yaml_is_the_yaml_of_the_whole_config(experiment, overrides):
+    """config.yaml is dumped a top-level section at a time, sections kept per process: the same text as one dump,
+    whatever was dumped before (a hit must be the section's own value: same key and the same value's repr)."""
+    whole = to_plain(compose_config(experiment, overrides))
+    expect = lambda c: store_runs._yaml_text(c)  # noqa: E731
+    assert store_runs._config_yaml(whole) == expect(whole)
+    assert store_runs._config_yaml(whole) == expect(whole)  # from the kept sections
+    twins = {"a": {"x": 1}, "b": {"x": 1}, "c": {"x": 1.0}, "d": {"x": "1"}, "e": {"x": True}, 1: [1], "1": [1]}
+    assert store_runs._config_yaml(twins) == expect(twins)
+    assert store_runs._config_yaml({}) == expect({})
+    for value in (1, 1.0, "1", True, -0.0, 0.0, [1], (1,), None):  # one key, values that print alike
+        assert store_runs._config_yaml({"a": {"x": value}, "b": 2}) == expect({"a": {"x": value}, "b": 2})

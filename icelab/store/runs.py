@@ -285,8 +285,32 @@ def _yaml_text(obj: Any) -> str:
     return yaml.dump(obj, Dumper=_Dumper, sort_keys=False)
 
 
+_YAML_SECTIONS: dict[tuple[str, str], str] = {}  # (repr of a key, repr of its value) -> its YAML, per process
+_YAML_SECTIONS_MAX = 512
+
+
+def _config_yaml(config: dict[str, Any]) -> str:
+    """_yaml_text(config) as its top-level entries dumped one by one (block style: the same text,
+    tests/test_store.py), each kept per process under its key and the repr of its value (exact for the plain
+    types of a config, and type-distinguishing: 1, 1.0, '1' and True differ), so that a sweep dumps only the
+    sections its runs change (YAML's representer is ~0.7 ms a config)."""
+    if not config:
+        return _yaml_text(config)
+    parts = []
+    for k, v in config.items():
+        key = (repr(k), repr(v))
+        text = _YAML_SECTIONS.get(key)
+        if text is None:
+            text = _yaml_text({k: v})
+            if len(_YAML_SECTIONS) >= _YAML_SECTIONS_MAX:
+                _YAML_SECTIONS.clear()
+            _YAML_SECTIONS[key] = text
+        parts.append(text)
+    return "".join(parts)
+
+
 def _write_files(tmp: Path, config, overrides, meta, status, log, result) -> None:
-    (tmp / "config.yaml").write_text(_yaml_text(config))
+    (tmp / "config.yaml").write_text(_config_yaml(config) if isinstance(config, dict) else _yaml_text(config))
     (tmp / "overrides.yaml").write_text(_yaml_text(overrides))
     (tmp / "meta.json").write_text(_json_text(meta))
     (tmp / "metrics.json").write_text(_json_text(result.metrics if result is not None else {}))
