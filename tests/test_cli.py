@@ -312,7 +312,8 @@ def test_paper_study_flag_runs_the_study_and_prints_it(tmp_path):
     args = ["paper", "sim.duration_s=0.2", "--study", "--seeds", "1", "--out", str(out), "--reports", str(rep)]
     warm = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True)
     assert json.loads(warm.stdout.strip().splitlines()[-1]) == [0, []], warm.stdout + warm.stderr
-    assert re.search(r"^study: \d+ runs \(\d+ stored, 0 to run\), 1 seeds$", warm.stdout + warm.stderr, re.M), warm.stderr
+    said = warm.stdout + warm.stderr
+    assert re.search(r"^study: \d+ runs \(\d+ stored, 0 to run\), 1 seeds$", said, re.M), said
     again = json.loads((rep / "study" / "study.json").read_text())
     assert {k: v for k, v in again.items() if k not in ("wall_s", "n_reused")} == {
         k: v for k, v in study.items() if k not in ("wall_s", "n_reused")

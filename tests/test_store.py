@@ -158,3 +158,33 @@ def test_config_yaml_is_the_yaml_of_the_whole_config(experiment, overrides):
     assert store_runs._config_yaml({}) == expect({})
     for value in (1, 1.0, "1", True, -0.0, 0.0, [1], (1,), None):  # one key, values that print alike
         assert store_runs._config_yaml({"a": {"x": value}, "b": 2}) == expect({"a": {"x": value}, "b": 2})
+
+
+def test_the_manifest_from_the_written_bytes_is_the_manifest_of_the_files_on_disk(tmp_path, cfg):
+    """commit_run hashes what it writes instead of reading it back: the same manifest as one read from disk,
+    for every file, a log with text UTF-8 cannot encode included (written with backslash escapes)."""
+    import shutil
+
+    from icelab.store.atomic import MANIFEST, write_manifest
+
+    path = write_run(
+        tmp_path / "runs",
+        "sim1-adp-0123456789",
+        config=cfg,
+        overrides={"experiment": "sim1", "overrides": []},
+        meta={"run_id": "sim1-adp-0123456789"},
+        status={"status": "completed"},
+        log="a surrogate \udcff and \u00e9\n",
+        result=fake_result(cfg),
+    )
+    stored = json.loads((path / MANIFEST).read_text())
+    again = tmp_path / "again"
+    shutil.copytree(path, again)
+    (again / MANIFEST).unlink()
+    assert write_manifest(again, durable=False) == stored
+    assert set(stored["files"]) == {"config.yaml", "overrides.yaml", "meta.json", "metrics.json", "run.log"} | {
+        "status.json",
+        "timeseries.parquet",
+    }
+    assert read_run(path, hashes=True).damaged is False
+    assert (path / "run.log").read_bytes() == b"a surrogate \\udcff and \xc3\xa9\n"

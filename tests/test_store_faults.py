@@ -71,7 +71,7 @@ def test_storage_error_in_the_parent_keeps_the_earlier_run(tmp_path, cfg, monkey
     def full(*a, **k):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr("pyarrow.parquet.write_table", full)  # the time-series writer (store.runs._write_timeseries)
+    monkeypatch.setattr("pyarrow.parquet.write_table", full)  # the time-series writer (store.runs._timeseries_bytes)
     rep = run_batch(specs, tmp_path, task=fake_task, executor=SerialExecutor(), jobs=1, force=True)
     (rec,) = rep.records
     assert rec.status == "failed" and "No space left on device" in rec.reason and "is kept" in rec.reason

@@ -156,11 +156,19 @@ def _sha256_fh(fh: Any) -> str:
     return h.hexdigest()
 
 
-def write_manifest(run_dir: Path, durable: bool = True) -> dict[str, Any]:
-    """Write manifest.json for every regular file in run_dir (durable: fsyncing each, and the directory); return it."""
+def write_manifest(
+    run_dir: Path, durable: bool = True, written: dict[str, tuple[int, str]] | None = None
+) -> dict[str, Any]:
+    """Write manifest.json for every regular file in run_dir (durable: fsyncing each, and the directory); return it.
+    written: {name: (size, sha256)} of files whose bytes the caller has just written and hashed; they are not
+    read back unless durable (which opens every file to fsync it)."""
     files = {}
-    for path in sorted(run_dir.iterdir()):
-        if path.name == MANIFEST or not path.is_file() or path.is_symlink():
+    with os.scandir(run_dir) as it:
+        names = sorted(e.name for e in it if e.name != MANIFEST and e.is_file(follow_symlinks=False))
+    for name in names:
+        path = run_dir / name
+        if not durable and written and name in written:
+            files[name] = {"size": written[name][0], "sha256": written[name][1]}
             continue
         with open(path, "rb") as fh:
             if durable:

@@ -80,6 +80,11 @@ PARQUET = {
 
 
 def _write_timeseries(path: Path, result: RunResult) -> None:
+    """The time series file (_timeseries_bytes) at path."""
+    path.write_bytes(_timeseries_bytes(result))
+
+
+def _timeseries_bytes(result: RunResult) -> bytes:
     """The time series as stored: float64, except the critic diagnostics (schema.TS_CRITIC_DIAG) in float32.
 
     Seven diagnostic columns cost ~46 KB each in float64 and pushed a 50 s sim2 run past the 2 MB budget; seven
@@ -99,7 +104,9 @@ def _write_timeseries(path: Path, result: RunResult) -> None:
         x = np.ascontiguousarray(result.data[c], dtype=np.float32 if c in diag else np.float64)
         kind = pa.float32() if c in diag else pa.float64()
         arrays.append(pa.Array.from_buffers(kind, len(x), [None, pa.py_buffer(x)]))  # no validity: no nulls
-    pq.write_table(pa.table(arrays, names=cols), path, **PARQUET)
+    sink = pa.BufferOutputStream()
+    pq.write_table(pa.table(arrays, names=cols), sink, **PARQUET)
+    return sink.getvalue().to_pybytes()
 
 
 class StoreError(ValueError):
@@ -267,8 +274,8 @@ def commit_run(
             tmp.mkdir()
             durable = final.exists()  # fsync only when an earlier run is at stake (see DURABILITY)
             try:
-                _write_files(tmp, config, overrides, meta, status, log, result)
-                write_manifest(tmp, durable=durable)
+                written = _write_files(tmp, config, overrides, meta, status, log, result)
+                write_manifest(tmp, durable=durable, written=written)
                 swap_in(tmp, final, durable=durable)
             except BaseException:
                 shutil.rmtree(tmp, ignore_errors=True)
@@ -309,15 +316,23 @@ def _config_yaml(config: dict[str, Any]) -> str:
     return "".join(parts)
 
 
-def _write_files(tmp: Path, config, overrides, meta, status, log, result) -> None:
-    (tmp / "config.yaml").write_text(_config_yaml(config) if isinstance(config, dict) else _yaml_text(config))
-    (tmp / "overrides.yaml").write_text(_yaml_text(overrides))
-    (tmp / "meta.json").write_text(_json_text(meta))
-    (tmp / "metrics.json").write_text(_json_text(result.metrics if result is not None else {}))
+def _write_files(tmp: Path, config, overrides, meta, status, log, result) -> dict[str, tuple[int, str]]:
+    """The run's files in tmp, status.json last; -> {name: (size, sha256)} of the bytes written (the manifest's)."""
+    written: dict[str, tuple[int, str]] = {}
+
+    def put(name: str, data: bytes) -> None:
+        (tmp / name).write_bytes(data)
+        written[name] = (len(data), hashlib.sha256(data).hexdigest())
+
+    put("config.yaml", (_config_yaml(config) if isinstance(config, dict) else _yaml_text(config)).encode())
+    put("overrides.yaml", _yaml_text(overrides).encode())
+    put("meta.json", _json_text(meta).encode())
+    put("metrics.json", _json_text(result.metrics if result is not None else {}).encode())
     if result is not None and result.data:
-        _write_timeseries(tmp / "timeseries.parquet", result)
-    (tmp / "run.log").write_text(log)
-    (tmp / "status.json").write_text(_json_text(status))
+        put("timeseries.parquet", _timeseries_bytes(result))
+    put("run.log", log.encode("utf-8", "backslashreplace"))  # a traceback may hold any text
+    put("status.json", _json_text(status).encode())
+    return written
 
 
 def _complete(path: Path) -> bool:
