@@ -171,3 +171,20 @@ def test_the_backward_filter_is_the_adjoint_of_the_forward_one_from_row_1():
     want = np.sum(lfilter([gain], [1.0, -decay], x, axis=0)[1:] * U[1:])
     got = gain * np.sum(x * critic_diag._sum_filtered_against(U, decay))
     assert got == pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 1000, 5000, 20001])
+def test_row_correlations_and_row_means_are_the_one_dimensional_ones_to_the_bit(n):
+    """The per-axis metrics reduce the three axes as the rows of one array: the same bits as reducing each axis
+    alone (numpy sums a contiguous row as it sums a 1-D array), constant rows (NaN) and lengths past numpy's
+    buffer size included."""
+    rng = np.random.default_rng(n)
+    x, y = rng.normal(size=(3, n)) * 1e-3, rng.normal(size=(3, n)) + 5.0
+    x[2] = 0.25  # a constant row: no correlation
+    rows = critic_diag._corr_rows(x, y)
+    for i in range(3):
+        one = critic_diag._corr(x[i], y[i])
+        assert (np.isnan(one) and np.isnan(rows[i])) or one == rows[i], (i, one, rows[i])
+        assert np.mean(x**2, axis=1)[i] == np.mean(x[i] ** 2)
+    assert critic_diag._clean(np.array([[1.0, np.nan], [np.inf, -0.0]])) == [[1.0, None], [None, -0.0]]
+    assert critic_diag._clean(np.float64(np.nan)) is None and critic_diag._clean(2.5) == 2.5

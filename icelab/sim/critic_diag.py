@@ -19,6 +19,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -36,12 +37,24 @@ def _clean(a) -> Any:
     arr = np.asarray(a, dtype=float)
     if arr.ndim == 0:
         return None if not np.isfinite(arr) else float(arr)
-    return [_clean(v) for v in arr]
+    return _finite_or_none(arr.tolist())
+
+
+def _finite_or_none(v: Any) -> Any:
+    return [_finite_or_none(x) for x in v] if isinstance(v, list) else (v if math.isfinite(v) else None)
 
 
 def _corr(x: np.ndarray, y: np.ndarray) -> float:
     sx, sy = np.std(x), np.std(y)
     return float(np.mean((x - x.mean()) * (y - y.mean())) / (sx * sy)) if sx > 0 and sy > 0 else float("nan")
+
+
+def _corr_rows(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """_corr of each row pair of x, y (rows contiguous: numpy sums each row as it sums a 1-D array, same bits)."""
+    sx, sy = np.std(x, axis=1), np.std(y, axis=1)
+    cov = np.mean((x - x.mean(axis=1, keepdims=True)) * (y - y.mean(axis=1, keepdims=True)), axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where((sx > 0) & (sy > 0), cov / (sx * sy), np.nan)
 
 
 def _basis(cfg) -> C.PolynomialBasis:
@@ -165,11 +178,13 @@ def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[st
         return {}
     ed = measured_edot(data, cfg)
     out: dict[str, Any] = {}
+    err, ed_rows = (edm - ed).T.copy(), ed.T.copy()  # a contiguous row per axis
+    err_rms, ed_rms = np.sqrt(np.mean(err**2, axis=1)), np.sqrt(np.mean(ed_rows**2, axis=1))
+    corr = _corr_rows(err, e.T.copy())
     for i, ax in enumerate(AXES):
-        err = edm[:, i] - ed[:, i]
-        out[f"edot_model_err_rms_{ax}_rps2"] = float(np.sqrt(np.mean(err**2)))
-        out[f"edot_rms_{ax}_rps2"] = float(np.sqrt(np.mean(ed[:, i] ** 2)))
-        out[f"edot_model_err_corr_e_{ax}"] = _clean(_corr(err, e[:, i]))
+        out[f"edot_model_err_rms_{ax}_rps2"] = float(err_rms[i])
+        out[f"edot_rms_{ax}_rps2"] = float(ed_rms[i])
+        out[f"edot_model_err_corr_e_{ax}"] = _clean(corr[i])
     v = float(a.v_per_s)
     psi, dpsi = monomials(basis, e)
     gm, gd = (regressors(basis, e, x, grad=dpsi)[1] for x in (edm, ed))
