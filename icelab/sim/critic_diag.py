@@ -80,11 +80,16 @@ def monomials(basis: C.PolynomialBasis, e: np.ndarray) -> tuple[np.ndarray, np.n
     n, (l, nv) = len(e), E.shape
     pw = {(i, k): _powers(e[:, i], k) for i in range(nv) for k in range(int(E[:, i].max()) + 1)}
 
+    made: dict[tuple, np.ndarray] = {}  # a lowered row is often another term's row (e1^2 e2 -> e1^2)
+
     def product(row) -> np.ndarray:
-        out = pw[(0, row[0])]
-        for i in range(1, nv):
-            out = out * pw[(i, row[i])]
-        return out
+        key = tuple(int(k) for k in row)
+        if key not in made:
+            out = pw[(0, row[0])]
+            for i in range(1, nv):
+                out = out * pw[(i, row[i])]
+            made[key] = out
+        return made[key]
 
     psi, grad = np.empty((n, l)), np.zeros((nv, n, l))
     for j, row in enumerate(E):
