@@ -119,17 +119,16 @@ def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
         return orig(*a, **k)
 
     experiment.run_batch = run_batch_with_ctrl_c
+    pool = process_pool(2)
     try:
-        report, sweep = run_sweep(
-            "sim1", ["seed=0,1,2,3"], composed, tmp_path, jobs=2, task=fake_task, executor=process_pool(2)
-        )
+        report, sweep = run_sweep("sim1", ["seed=0,1,2,3"], composed, tmp_path, jobs=2, task=fake_task, executor=pool)
     finally:
         experiment.run_batch = orig
     assert report.interrupted and len(report.records) == 1
-    # Workers store their own runs: one that finished beside the recorded one may be stored too; every stored
-    # run is complete, and the cancelled ones left nothing.
+    # Workers store their own runs: those handed out with the recorded one (in_flight) may be stored too; every
+    # stored run is complete, and the cancelled ones left nothing.
     n_stored = len(list_runs(tmp_path))
-    assert 1 <= n_stored <= 2
+    assert 1 <= n_stored <= in_flight(pool, 2)
     assert all(r.status["status"] == "completed" for r in list_runs(tmp_path))
     assert not list(tmp_path.glob(".tmp-*"))
     rows = (sweep.path / "summary.csv").read_text().splitlines()
