@@ -70,7 +70,7 @@ def test_effector_participation_and_saturation():
     assert m["frac_at_limit_ssd_l"] == 0.0
     assert m["peak_abs_elevon_l_deg"] == pytest.approx(5.0, abs=1e-3)
     assert m["effector_cost_integral"] == pytest.approx(np.sum(data["effector_cost"]) * 0.01)
-    assert _sharing(delta) == 2
+    assert _sharing(np.abs(delta - delta[:1])) == 2 and m["n_effectors_sharing"] == 2
 
 
 def test_shared_settling_uses_one_band_for_every_weight():

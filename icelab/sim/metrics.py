@@ -61,7 +61,8 @@ def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float, origin=None
     # Every controller clips its command to the limits, so "at a limit" = position and command both there.
     at_hi = (delta >= hi - AT_LIMIT_TOL_DEG) & (cmd >= hi - AT_LIMIT_TOL_DEG)
     at_lo = (delta <= lo + AT_LIMIT_TOL_DEG) & (cmd <= lo + AT_LIMIT_TOL_DEG)
-    moved = np.abs(delta - delta[:1]) > ACTIVE_DEG if len(delta) else np.zeros((0, schema.N_EFF), bool)
+    dev = np.abs(delta - delta[:1])  # |deflection - initial|
+    moved = dev > ACTIVE_DEG if len(delta) else np.zeros((0, schema.N_EFF), bool)
     active = moved.mean(axis=0) > ACTIVE_FRACTION if len(delta) else np.zeros(schema.N_EFF, bool)
     # a surface resting on a stop it never leaves (a one-sided SSD at 0) is unused, not saturated
     frac_limit = np.where(active, (at_hi | at_lo).mean(axis=0), 0.0) if len(delta) else np.full(schema.N_EFF, np.nan)
@@ -71,8 +72,8 @@ def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float, origin=None
         "effector_cost_mean": float(np.mean(data["effector_cost"])) if len(delta) else float("nan"),
         "n_effectors_active": int(active.sum()),
         "n_effectors_saturated": int(((frac_limit > 0.0) & active).sum()),
-        "n_effectors_sharing": _sharing(delta),
-        "peak_dev_deg": float(np.max(np.abs(delta - delta[:1]))) if len(delta) else float("nan"),
+        "n_effectors_sharing": _sharing(dev),
+        "peak_dev_deg": float(np.max(dev)) if len(delta) else float("nan"),
         "effectors_active": [e for e, a in zip(schema.EFFECTORS, active) if a],
     }
     for i, e in enumerate(schema.EFFECTORS):
@@ -104,10 +105,11 @@ def participation(delta: np.ndarray, lo, hi, origin) -> dict[str, Any]:
 SHARE_FRACTION = 0.10
 
 
-def _sharing(delta: np.ndarray) -> int:
-    if not len(delta):
+def _sharing(dev: np.ndarray) -> int:
+    """dev: |deflection - initial deflection| (n, effectors)."""
+    if not len(dev):
         return 0
-    rms = np.sqrt(np.mean((delta - delta[:1]) ** 2, axis=0))
+    rms = np.sqrt(np.mean(dev**2, axis=0))
     return int(np.sum(rms >= SHARE_FRACTION * rms.max())) if rms.max() > 0 else 0
 
 
