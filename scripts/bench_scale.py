@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -77,8 +78,10 @@ class _Clock:
                 setattr(mod, name, self.saved[key])
 
 
-def bench_serial(n_runs: int, duration_s: float = SERIAL_S) -> dict:
-    """Serial sweep in this process: per-run wall, the kernel's share, and where the rest goes (ms per run)."""
+def bench_serial(n_runs: int, duration_s: float = SERIAL_S, repeats: int = 5) -> dict:
+    """Serial sweep in this process: per-run wall, the kernel's share, and where the rest goes (ms per run).
+    The sweep is timed `repeats` times (each into a new store); every figure is the median over the repeats (one
+    sweep on this shared machine moved by up to half between runs), `outside_kernel_ms_each` lists them all."""
     import icelab.batch.runner as runner
     import icelab.fast.loop_nb as loop_nb
     import icelab.sim.loop as loop
@@ -110,30 +113,42 @@ def bench_serial(n_runs: int, duration_s: float = SERIAL_S) -> dict:
         targets["store"] = (storing_mod, "store_outcome")
     except ImportError:
         pass
-    with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root, _Clock(targets) as clock:
-        t0 = time.perf_counter()
-        specs = [runner.make_spec("sim1", job, cfg) for job, cfg in jobs]
-        t_spec = time.perf_counter() - t0
-        sweep = SweepDir.create(Path(root), "sim1", ["seed=range"], [{"overrides": j, "run_id": ""} for j, _ in jobs])
-        rep = runner.run_batch(specs, Path(root), executor=SerialExecutor, jobs=1, force=True, sweep=sweep)
-        sweep.write_summary()
-        wall = time.perf_counter() - t0
-    ms = {k: 1e3 * v / n_runs for k, v in clock.spent.items()}
-    per_run = 1e3 * wall / n_runs
+    each, statuses = [], set()
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root, _Clock(targets) as clock:
+            t0 = time.perf_counter()
+            specs = [runner.make_spec("sim1", job, cfg) for job, cfg in jobs]
+            t_spec = time.perf_counter() - t0
+            points = [{"overrides": j, "run_id": ""} for j, _ in jobs]
+            sweep = SweepDir.create(Path(root), "sim1", ["seed=range"], points)
+            rep = runner.run_batch(specs, Path(root), executor=SerialExecutor, jobs=1, force=True, sweep=sweep)
+            sweep.write_summary()
+            wall = time.perf_counter() - t0
+        ms = {k: 1e3 * v / n_runs for k, v in clock.spent.items()}
+        per_run = 1e3 * wall / n_runs
+        statuses |= {r.status for r in rep.records}
+        each.append(
+            {
+                "per_run_ms": per_run,
+                "kernel_ms": ms["kernel"],
+                "outside_kernel_ms": per_run - ms["kernel"],
+                "make_spec_ms": 1e3 * t_spec / n_runs,
+                "to_config_ms": ms["to_config"],
+                "setup_run_ms": ms["setup_run"],  # includes to_config
+                "store_ms": ms["store"],
+                "summary_ms": ms["summary"],
+            }
+        )
+    med = {k: statistics.median(e[k] for e in each) for k in each[0]}
     return {
         "n_runs": n_runs,
         "duration_s": duration_s,
-        "per_run_ms": per_run,
-        "kernel_ms": ms["kernel"],
-        "outside_kernel_ms": per_run - ms["kernel"],
-        "make_spec_ms": 1e3 * t_spec / n_runs,
+        "repeats": repeats,
+        **med,
+        "outside_kernel_ms_each": [e["outside_kernel_ms"] for e in each],
         "preset_once_ms": 1e3 * t_preset,  # per sweep, not per run (left out of per_run_ms)
         "first_stored_run_ms": 1e3 * t_first,  # per process: a run with the store's first imports (pyarrow), left out
-        "to_config_ms": ms["to_config"],
-        "setup_run_ms": ms["setup_run"],  # includes to_config
-        "store_ms": ms["store"],
-        "summary_ms": ms["summary"],
-        "statuses": sorted({r.status for r in rep.records}),
+        "statuses": sorted(statuses),
     }
 
 
