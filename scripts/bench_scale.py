@@ -85,6 +85,7 @@ def bench_serial(n_runs: int, duration_s: float = SERIAL_S, repeats: int = 5) ->
     import icelab.batch.runner as runner
     import icelab.fast.loop_nb as loop_nb
     import icelab.sim.loop as loop
+    import icelab.store.runs as store_runs
     import icelab.store.sweep as sweep_mod
     from icelab.batch.executors import SerialExecutor
     from icelab.sim.loop import simulate
@@ -115,6 +116,7 @@ def bench_serial(n_runs: int, duration_s: float = SERIAL_S, repeats: int = 5) ->
         pass
     each, statuses = [], set()
     for _ in range(repeats):
+        store_runs._YAML_SECTIONS.clear()  # each repeat a new sweep: config.yaml's sections dumped afresh
         with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root, _Clock(targets) as clock:
             t0 = time.perf_counter()
             specs = [runner.make_spec("sim1", job, cfg) for job, cfg in jobs]

@@ -102,7 +102,7 @@ def test_a_batch_cache_keeps_what_the_batch_used_and_follows_the_tree(tmp_path, 
         c = compose.Composer(_batch(tmp_path, monkeypatch))
         c(*BATCH[0])
         c.save()
-    files = list((tmp_path / "composed").glob("batch-t-*.json"))
+    files = list((tmp_path / "composed" / "batches").glob("t-*.json"))
     assert len(files) == 1 and len(__import__("json").loads(files[0].read_text())) == 1  # only what was used
     tree = tmp_path / "conf"
     shutil.copytree(compose.conf_dir(), tree)

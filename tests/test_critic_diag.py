@@ -173,6 +173,12 @@ def test_the_backward_filter_is_the_adjoint_of_the_forward_one_from_row_1():
     assert got == pytest.approx(want, rel=1e-12)
 
 
+def _corr(x: np.ndarray, y: np.ndarray) -> float:
+    """The definition, one axis at a time (what critic_diagnostics computed before _corr_rows)."""
+    sx, sy = np.std(x), np.std(y)
+    return float(np.mean((x - x.mean()) * (y - y.mean())) / (sx * sy)) if sx > 0 and sy > 0 else float("nan")
+
+
 @pytest.mark.parametrize("n", [1, 2, 7, 1000, 5000, 20001])
 def test_row_correlations_and_row_means_are_the_one_dimensional_ones_to_the_bit(n):
     """The per-axis metrics reduce the three axes as the rows of one array: the same bits as reducing each axis
@@ -183,7 +189,7 @@ def test_row_correlations_and_row_means_are_the_one_dimensional_ones_to_the_bit(
     x[2] = 0.25  # a constant row: no correlation
     rows = critic_diag._corr_rows(x, y)
     for i in range(3):
-        one = critic_diag._corr(x[i], y[i])
+        one = _corr(x[i], y[i])
         assert (np.isnan(one) and np.isnan(rows[i])) or one == rows[i], (i, one, rows[i])
         assert np.mean(x**2, axis=1)[i] == np.mean(x[i] ** 2)
     assert critic_diag._clean(np.array([[1.0, np.nan], [np.inf, -0.0]])) == [[1.0, None], [None, -0.0]]

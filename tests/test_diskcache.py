@@ -102,3 +102,20 @@ def test_the_study_model_cache_is_bounded_and_a_hit_is_a_use(tmp_path, monkeypat
     assert CT.cached_model(Spec("a")) == CT.cached_model(Spec("c")) == {"n": 1} and len(computed) == 3
     CT.cached_model(Spec("b"))
     assert len(computed) == 4
+
+
+def test_single_composes_never_evict_a_batch_file(tmp_path, monkeypatch):
+    """Batch files (the study's configs, read by every warm `make demo`) have their own directory and bound."""
+    from icelab.composition import cache
+
+    d = tmp_path / "composed"
+    monkeypatch.setattr(cache, "CACHE_DIR", d)
+    monkeypatch.setattr(cache, "MAX_ENTRIES", 2)
+    monkeypatch.setattr(cache, "KEEP", 1)
+    batch = cache.BatchCache("study")
+    batch.put("sim1", ["seed=1"], cache.composed("sim1", ["seed=1"]))
+    batch.save()
+    for seed in range(2, 6):
+        cache.composed("sim1", [f"seed={seed}"])
+    assert len(_names(d)) == 1 and batch.path.is_file()
+    assert cache.BatchCache("study").get("sim1", ["seed=1"]) is not None

@@ -50,7 +50,7 @@ def test_round_trip_is_exact(tmp_path, cfg):
     assert back.config == cfg
     assert list(back.data) == list(schema.TIMESERIES_COLUMNS)
     for c in schema.TIMESERIES_COLUMNS:  # tolerance: none, Parquet keeps float64 bits
-        if c in schema.TS_CRITIC_DIAG:  # stored in float32 (icelab.store.runs._write_timeseries): float32 bits
+        if c in schema.TS_CRITIC_DIAG:  # stored in float32 (icelab.store.runs._timeseries_bytes): float32 bits
             assert back[c].dtype == np.float64
             assert np.array_equal(back[c], result[c].astype(np.float32).astype(np.float64), equal_nan=True), c
         else:
@@ -70,7 +70,7 @@ def test_the_time_series_file_is_what_pyarrow_writes_from_the_arrays(tmp_path, c
     result.data["W1"] = np.arange(n)  # ints are stored as float64
     result.data["extra_col"] = np.ones(n)
     ours, plain = tmp_path / "ours.parquet", tmp_path / "plain.parquet"
-    store_runs._write_timeseries(ours, result)
+    ours.write_bytes(store_runs._timeseries_bytes(result))
     cols = [c for c in schema.TIMESERIES_COLUMNS if c in result.data] + ["extra_col"]
     kind = {c: np.float32 if c in schema.TS_CRITIC_DIAG else np.float64 for c in cols}
     arrays = [pa.array(np.asarray(result.data[c], dtype=kind[c])) for c in cols]
@@ -158,6 +158,30 @@ def test_config_yaml_is_the_yaml_of_the_whole_config(experiment, overrides):
     assert store_runs._config_yaml({}) == expect({})
     for value in (1, 1.0, "1", True, -0.0, 0.0, [1], (1,), None):  # one key, values that print alike
         assert store_runs._config_yaml({"a": {"x": value}, "b": 2}) == expect({"a": {"x": value}, "b": 2})
+
+
+def test_config_yaml_writes_a_shared_object_out_and_dumps_what_is_not_plain_every_time():
+    """An object met twice (in one section, or across two) is written out twice, no anchors: the file loads, and
+    a section kept from an equal copy is the same text. A value that is not a plain dict/list/scalar is never
+    taken from the kept sections: the safe dumper refuses a DictConfig whatever was dumped before."""
+    import yaml
+    from omegaconf import OmegaConf
+
+    shared = [1, 2]
+    copies = {"k": {"p": [1, 2], "q": [1, 2]}, "m": [1, 2]}
+    same = {"k": {"p": shared, "q": shared}, "m": shared}
+    first = store_runs._config_yaml(copies)
+    assert store_runs._config_yaml(same) == first == store_runs._yaml_text(same)
+    assert "&" not in first and yaml.safe_load(first) == copies
+    store_runs._config_yaml({"c": {"x": 1}})
+    with pytest.raises(yaml.YAMLError):
+        store_runs._config_yaml({"c": OmegaConf.create({"x": 1})})
+
+    class Named(dict):
+        pass
+
+    with pytest.raises(yaml.YAMLError):
+        store_runs._config_yaml({"c": Named(x=1)})
 
 
 def test_the_manifest_from_the_written_bytes_is_the_manifest_of_the_files_on_disk(tmp_path, cfg):

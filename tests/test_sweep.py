@@ -102,8 +102,11 @@ def test_each_worker_has_its_next_run_handed_out(tmp_path, jobs):
     assert in_flight(SerialExecutor, 3) == 1 and in_flight(SerialExecutor(), 3) == 1
 
 
+SEEDS = "seed=0,1,2,3,4,5,6,7"
+
+
 def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
-    composed = [(job, to_plain(cfg)) for job, cfg in compose_sweep("sim1", ["seed=0,1,2,3", "sim.duration_s=0.2"])]
+    composed = [(job, to_plain(cfg)) for job, cfg in compose_sweep("sim1", [SEEDS, "sim.duration_s=0.2"])]
     calls = []
 
     def ctrl_c_after_first(rec):
@@ -121,22 +124,22 @@ def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
     experiment.run_batch = run_batch_with_ctrl_c
     pool = process_pool(2)
     try:
-        report, sweep = run_sweep("sim1", ["seed=0,1,2,3"], composed, tmp_path, jobs=2, task=fake_task, executor=pool)
+        report, sweep = run_sweep("sim1", [SEEDS], composed, tmp_path, jobs=2, task=fake_task, executor=pool)
     finally:
         experiment.run_batch = orig
     assert report.interrupted and len(report.records) == 1
-    # Workers store their own runs: those handed out with the recorded one (in_flight) may be stored too; every
-    # stored run is complete, and the cancelled ones left nothing.
+    # Workers store their own runs: those handed out with the recorded one (in_flight, 4 of the 8) may be stored
+    # too, none after it; every stored run is complete, and the cancelled ones left nothing.
     n_stored = len(list_runs(tmp_path))
-    assert 1 <= n_stored <= in_flight(pool, 2)
+    assert 1 <= n_stored <= in_flight(pool, 2) < 8
     assert all(r.status["status"] == "completed" for r in list_runs(tmp_path))
     assert not list(tmp_path.glob(".tmp-*"))
     rows = (sweep.path / "summary.csv").read_text().splitlines()
-    assert len(rows) == 5 and sum("missing" in r for r in rows) == 3
+    assert len(rows) == 9 and sum("missing" in r for r in rows) == 7
 
     report2, sweep2 = run_sweep(
         "sim1",
-        ["seed=0,1,2,3"],
+        [SEEDS],
         composed,
         tmp_path,
         jobs=2,
@@ -145,15 +148,15 @@ def test_interrupt_then_resume_runs_only_what_is_missing(tmp_path):
         resume=True,
     )
     assert sweep2.path == sweep.path
-    assert sorted(r.reused for r in report2.records) == [False] * (4 - n_stored) + [True] * n_stored
-    assert len(list_runs(tmp_path)) == 4
+    assert sorted(r.reused for r in report2.records) == [False] * (8 - n_stored) + [True] * n_stored
+    assert len(list_runs(tmp_path)) == 8
     import pandas as pd
 
     summary = pd.read_parquet(sweep.path / "summary.parquet")
-    assert sorted(summary["seed"]) == [0, 1, 2, 3] and set(summary["status"]) == {"completed"}
+    assert sorted(summary["seed"]) == list(range(8)) and set(summary["status"]) == {"completed"}
     assert "m.rms_alpha_err_deg" in summary
     definition, table = load_sweep(sweep.path)
-    assert definition["overrides"] == ["seed=0,1,2,3"] and len(definition["jobs"]) == 4 and len(table) == 4
+    assert definition["overrides"] == [SEEDS] and len(definition["jobs"]) == 8 and len(table) == 8
     assert definition["params"] == ["seed", "sim.duration_s"]
     assert list_sweeps(tmp_path) == [sweep.path]
 

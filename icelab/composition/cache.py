@@ -24,7 +24,8 @@ from icelab.diskcache import bound, mark_used
 
 PKG = Path(__file__).resolve().parents[1]  # icelab/
 CACHE_DIR = PKG / "__pycache__" / "composed"
-MAX_ENTRIES, KEEP = 1000, 900  # composed configs and batches (~30 KB each): icelab.diskcache.bound
+MAX_ENTRIES, KEEP = 1000, 900  # composed configs (~30 KB each): icelab.diskcache.bound
+BATCH_MAX, BATCH_KEEP = 32, 24  # batch files (BatchCache), in their own directory: single composes never evict one
 
 
 def _tree_digest(conf: Path) -> str | None:
@@ -99,7 +100,7 @@ class BatchCache:
         except OSError:
             context = None
         key = hashlib.sha256(json.dumps(context).encode()).hexdigest()[:32] if context else None
-        self.path = CACHE_DIR / f"batch-{name}-{key}.json" if key else None
+        self.path = CACHE_DIR / "batches" / f"{name}-{key}.json" if key else None
         self.entries: dict[str, Any] = {}
         self.used: dict[str, Any] = {}
         if self.path is not None and self.path.is_file():
@@ -130,7 +131,7 @@ class BatchCache:
 
     def save(self) -> None:
         if self.path is not None and self.used != self.entries:
-            write_cache_json(self.path, self.used, MAX_ENTRIES, KEEP)
+            write_cache_json(self.path, self.used, BATCH_MAX, BATCH_KEEP)
 
 
 def composed(experiment: str | None, overrides: Sequence[str] = ()) -> dict[str, Any]:

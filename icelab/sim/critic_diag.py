@@ -44,13 +44,9 @@ def _finite_or_none(v: Any) -> Any:
     return [_finite_or_none(x) for x in v] if isinstance(v, list) else (v if math.isfinite(v) else None)
 
 
-def _corr(x: np.ndarray, y: np.ndarray) -> float:
-    sx, sy = np.std(x), np.std(y)
-    return float(np.mean((x - x.mean()) * (y - y.mean())) / (sx * sy)) if sx > 0 and sy > 0 else float("nan")
-
-
 def _corr_rows(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """_corr of each row pair of x, y (rows contiguous: numpy sums each row as it sums a 1-D array, same bits)."""
+    """The correlation of each row pair of x, y: mean((x - mean x)(y - mean y)) / (std x std y), NaN when either
+    is constant (rows contiguous: numpy sums a row as it sums a 1-D array; tests/test_critic_diag.py)."""
     sx, sy = np.std(x, axis=1), np.std(y, axis=1)
     cov = np.mean((x - x.mean(axis=1, keepdims=True)) * (y - y.mean(axis=1, keepdims=True)), axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -69,7 +69,7 @@ FINISHED = ("completed", "diverged")  # deterministic outcomes: reused unless --
 DAMAGED = "damaged"  # what read_run calls a run directory that cannot be trusted
 RUN_FILES = ("status.json", "manifest.json", "config.yaml", "meta.json", "metrics.json", "timeseries.parquet")
 HASH_EXCLUDE = ("hydra", "out", "output_dir")  # top-level keys that are paths, not physics
-# byte_stream_split makes float64 compress well (a noisy 50 s run: 2.6 MB -> 1.9 MB); see tests/test_store.py
+# byte_stream_split makes float64 compress well (the sizes a stored run must stay under: tests/test_store.py)
 # lz4 (Parquet's LZ4_RAW), not zstd: ~40 % less time to write, ~3 % more bytes (figures in the commit message)
 PARQUET = {
     "compression": "lz4",
@@ -79,12 +79,7 @@ PARQUET = {
 }
 
 
-def _write_timeseries(path: Path, result: RunResult) -> None:
-    """The time series file (_timeseries_bytes) at path."""
-    path.write_bytes(_timeseries_bytes(result))
-
-
-def _timeseries_bytes(result: RunResult) -> bytes:
+def _timeseries_bytes(result: RunResult) -> memoryview:
     """The time series as stored: float64, except the critic diagnostics (schema.TS_CRITIC_DIAG) in float32.
 
     Seven diagnostic columns cost ~46 KB each in float64 and pushed a 50 s sim2 run past the 2 MB budget; seven
@@ -106,7 +101,7 @@ def _timeseries_bytes(result: RunResult) -> bytes:
         arrays.append(pa.Array.from_buffers(kind, len(x), [None, pa.py_buffer(x)]))  # no validity: no nulls
     sink = pa.BufferOutputStream()
     pq.write_table(pa.table(arrays, names=cols), sink, **PARQUET)
-    return sink.getvalue().to_pybytes()
+    return memoryview(sink.getvalue())  # the file's bytes, not copied again
 
 
 class StoreError(ValueError):
@@ -285,7 +280,9 @@ def commit_run(
     return final, True
 
 
-_Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml: the same text, ~10x faster
+class _Dumper(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):  # libyaml: the same text, ~10x faster
+    def ignore_aliases(self, data: Any) -> bool:
+        return True  # an object met twice is written out twice: no &id001 anchors, whole or a section at a time
 
 
 def _yaml_text(obj: Any) -> str:
@@ -294,24 +291,37 @@ def _yaml_text(obj: Any) -> str:
 
 _YAML_SECTIONS: dict[tuple[str, str], str] = {}  # (repr of a key, repr of its value) -> its YAML, per process
 _YAML_SECTIONS_MAX = 512
+_SCALARS = (str, int, float, bool, type(None))
+
+
+def _plain(v: Any) -> bool:
+    """Only dicts, lists and scalars of exactly these types, whose repr is their YAML's identity (a subclass or a
+    DictConfig is dumped every time: the safe dumper may refuse it)."""
+    t = type(v)
+    if t is dict:
+        return all(type(k) in _SCALARS and _plain(x) for k, x in v.items())
+    if t is list:
+        return all(_plain(x) for x in v)
+    return t in _SCALARS
 
 
 def _config_yaml(config: dict[str, Any]) -> str:
-    """_yaml_text(config) as its top-level entries dumped one by one (block style: the same text,
-    tests/test_store.py), each kept per process under its key and the repr of its value (exact for the plain
-    types of a config, and type-distinguishing: 1, 1.0, '1' and True differ), so that a sweep dumps only the
-    sections its runs change (YAML's representer is ~0.7 ms a config)."""
+    """_yaml_text(config) as its top-level entries dumped one by one (block style without anchors: the same
+    text, tests/test_store.py), each plain one kept per process under its key and the repr of its value (exact
+    for plain types, and type-distinguishing: 1, 1.0, '1' and True differ), so that a sweep dumps only the
+    sections its runs change (YAML's representer is pure Python)."""
     if not config:
         return _yaml_text(config)
     parts = []
     for k, v in config.items():
-        key = (repr(k), repr(v))
-        text = _YAML_SECTIONS.get(key)
+        key = (repr(k), repr(v)) if type(k) in _SCALARS and _plain(v) else None
+        text = _YAML_SECTIONS.get(key) if key else None
         if text is None:
             text = _yaml_text({k: v})
-            if len(_YAML_SECTIONS) >= _YAML_SECTIONS_MAX:
-                _YAML_SECTIONS.clear()
-            _YAML_SECTIONS[key] = text
+            if key:
+                if len(_YAML_SECTIONS) >= _YAML_SECTIONS_MAX:
+                    _YAML_SECTIONS.clear()
+                _YAML_SECTIONS[key] = text
         parts.append(text)
     return "".join(parts)
 
@@ -320,9 +330,9 @@ def _write_files(tmp: Path, config, overrides, meta, status, log, result) -> dic
     """The run's files in tmp, status.json last; -> {name: (size, sha256)} of the bytes written (the manifest's)."""
     written: dict[str, tuple[int, str]] = {}
 
-    def put(name: str, data: bytes) -> None:
+    def put(name: str, data: bytes | memoryview) -> None:
         (tmp / name).write_bytes(data)
-        written[name] = (len(data), hashlib.sha256(data).hexdigest())
+        written[name] = (memoryview(data).nbytes, hashlib.sha256(data).hexdigest())
 
     put("config.yaml", (_config_yaml(config) if isinstance(config, dict) else _yaml_text(config)).encode())
     put("overrides.yaml", _yaml_text(overrides).encode())
@@ -350,7 +360,7 @@ def recover(root: Path, run_id: str) -> None:
 
 
 def _read_json(path: Path) -> Any:
-    return json.loads(path.read_text())
+    return json.loads(path.read_text(encoding="utf-8"))
 
 
 def is_run_dir(path: Path) -> bool:
@@ -406,7 +416,7 @@ def _read(path: Path, hashes: bool) -> StoredRun:
             parts[key] = {}
             problem = problem or f"{name} is {'missing' if not (path / name).exists() else 'unreadable'}"
     try:
-        parts["overrides"] = yaml_load((path / "overrides.yaml").read_text()) or {}
+        parts["overrides"] = yaml_load((path / "overrides.yaml").read_text(encoding="utf-8")) or {}
     except (OSError, yaml.YAMLError):
         parts["overrides"] = {}
     if isinstance(parts["overrides"], list):  # a bare list of overrides (hand-made run directories)
@@ -500,7 +510,7 @@ def load_run(path: str | Path) -> RunResult:
         raise StoreError(f"run {run.run_id} is damaged: {run.status['reason']} (icelab check lists damaged runs)")
     ts = path / "timeseries.parquet"
     try:
-        config = yaml_load((path / "config.yaml").read_text()) or {}
+        config = yaml_load((path / "config.yaml").read_text(encoding="utf-8")) or {}
         frame = pd.read_parquet(ts) if ts.is_file() else pd.DataFrame()
     except Exception as exc:  # a legacy run without a manifest can still be damaged
         why = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__

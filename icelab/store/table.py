@@ -23,7 +23,7 @@ _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 def _config(run: StoredRun) -> dict[str, Any]:
     try:
-        return flatten(yaml.load((run.path / "config.yaml").read_text(), Loader=_Loader) or {})
+        return flatten(yaml.load((run.path / "config.yaml").read_text(encoding="utf-8"), Loader=_Loader) or {})
     except (OSError, yaml.YAMLError):
         return {}
 
