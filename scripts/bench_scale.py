@@ -154,17 +154,19 @@ def bench_serial(n_runs: int, duration_s: float = SERIAL_S, repeats: int = 5) ->
     }
 
 
-def bench_pool(n_runs: int, duration_s: float = SERIAL_S) -> dict:
+def bench_pool(n_runs: int, duration_s: float = SERIAL_S, repeats: int = 3) -> dict:
     """The default process pool with 1 and 2 workers on one sweep through run_sweep (what `icelab run -m` calls),
-    worker start-up included."""
+    worker start-up included. The two are flown in turn `repeats` times; each figure is the median over the
+    repeats, each ratio the median of the repeats' ratios (`ratio_2_over_1_each` lists them)."""
     import icelab.batch.experiment as experiment
     from icelab.batch.executors import process_pool
     from icelab.batch.experiment import run_sweep
 
     jobs = _jobs(n_runs, duration_s)
-    out: dict = {"n_runs": n_runs, "duration_s": duration_s}
+    out: dict = {"n_runs": n_runs, "duration_s": duration_s, "repeats": repeats}
     batch = experiment.run_batch
-    for workers in (1, 2):
+
+    def one(workers: int) -> dict:
         done: list[float] = []
 
         def timed_batch(*a, on_record=None, _done=done, **k):  # when each run is recorded
@@ -184,15 +186,23 @@ def bench_pool(n_runs: int, duration_s: float = SERIAL_S) -> dict:
                 wall = time.perf_counter() - t0
         finally:
             experiment.run_batch = batch
-        out[f"workers_{workers}"] = {
+        return {
             "wall_s": wall,
             "runs_per_s": n_runs / wall,
             "first_run_s": done[0] - t0,  # start-up: the pool, its workers' imports and the first run
             "steady_runs_per_s": (len(done) - 1) / (done[-1] - done[0]),  # from the first recorded run to the last
             "statuses": sorted({r.status for r in rep.records}),
         }
-    out["ratio_2_over_1"] = out["workers_2"]["runs_per_s"] / out["workers_1"]["runs_per_s"]
-    out["steady_ratio_2_over_1"] = out["workers_2"]["steady_runs_per_s"] / out["workers_1"]["steady_runs_per_s"]
+
+    flown = [(one(1), one(2)) for _ in range(repeats)]
+    for w in (1, 2):
+        runs = [pair[w - 1] for pair in flown]
+        out[f"workers_{w}"] = {k: statistics.median(r[k] for r in runs) for k in runs[0] if k != "statuses"}
+        out[f"workers_{w}"]["statuses"] = sorted({s for r in runs for s in r["statuses"]})
+    ratios = [b["runs_per_s"] / a["runs_per_s"] for a, b in flown]
+    out["ratio_2_over_1"] = statistics.median(ratios)
+    out["ratio_2_over_1_each"] = ratios
+    out["steady_ratio_2_over_1"] = statistics.median(b["steady_runs_per_s"] / a["steady_runs_per_s"] for a, b in flown)
     with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:  # one worker's start: spawn to a first run
         t0 = time.perf_counter()
         run_sweep("sim1", ["start"], _jobs(1, 0.05), Path(root), jobs=1, executor=process_pool(1))
