@@ -305,12 +305,12 @@ def _plain(v: Any) -> bool:
     return t in _SCALARS
 
 
-def _config_yaml(config: dict[str, Any]) -> str:
+def _config_yaml(config: Any) -> str:
     """_yaml_text(config) as its top-level entries dumped one by one (block style without anchors: the same
     text, tests/test_store.py), each plain one kept per process under its key and the repr of its value (exact
     for plain types, and type-distinguishing: 1, 1.0, '1' and True differ), so that a sweep dumps only the
     sections its runs change (YAML's representer is pure Python)."""
-    if not config:
+    if not isinstance(config, dict) or not config:
         return _yaml_text(config)
     parts = []
     for k, v in config.items():
@@ -334,7 +334,7 @@ def _write_files(tmp: Path, config, overrides, meta, status, log, result) -> dic
         (tmp / name).write_bytes(data)
         written[name] = (memoryview(data).nbytes, hashlib.sha256(data).hexdigest())
 
-    put("config.yaml", (_config_yaml(config) if isinstance(config, dict) else _yaml_text(config)).encode())
+    put("config.yaml", _config_yaml(config).encode())
     put("overrides.yaml", _yaml_text(overrides).encode())
     put("meta.json", _json_text(meta).encode())
     put("metrics.json", _json_text(result.metrics if result is not None else {}).encode())
