@@ -122,8 +122,9 @@ def _lambda_loop(n, cs, nw):
 def _ctrl_loop(n, x, xdot, x1c, x1cd, cs0, ctrl, prm, C, Jc, learn, u, sig, wk, x2c):
     """The controller section of a step (as timed by ctrl_time_us), from the controller state cs0."""
     cs = cs0.copy()
-    for _ in range(n):
+    for i in range(n):
         cs[:] = cs0
+        cs[control_nb.CS.step] = cs0[control_nb.CS.step] + i  # lambda_min every N-th call, as in a run
         control_nb.rate_command_nb(x, xdot, x1c, x1cd, ctrl.cp, x2c)
         if ctrl.kind == control_nb.KIND_INDIPI:
             control_nb.indipi_step_nb(cs, x, xdot, x2c, ctrl.cp, prm, ctrl.ak, C, Jc, ctrl.shared, u)

@@ -194,3 +194,20 @@ def test_row_correlations_and_row_means_are_the_one_dimensional_ones_to_the_bit(
         assert np.mean(x**2, axis=1)[i] == np.mean(x[i] ** 2)
     assert critic_diag._clean(np.array([[1.0, np.nan], [np.inf, -0.0]])) == [[1.0, None], [None, -0.0]]
     assert critic_diag._clean(np.float64(np.nan)) is None and critic_diag._clean(2.5) == 2.5
+
+
+def test_weight_panels_of_a_run_that_does_not_learn_draw_without_a_log_axis_warning(sim1_short):
+    import warnings
+
+    lam_panel = lambda fig: next(ax for ax in fig.axes if "lambda" in ax.get_title())  # noqa: E731
+    assert lam_panel(critic_plots.plot_weight_panels(sim1_short)).get_yscale() == "log"  # a learning run
+
+    frozen = simulate(make_cfg("proportional", 0.2))  # P stays 0: lambda_min is 0 at every row
+    assert not (np.abs(frozen["lambda_min_P"]) > 0).any()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # matplotlib's "no positive values ... cannot be log-scaled"
+        fig = critic_plots.plot_weight_panels(frozen)
+        fig.canvas.draw()
+    panel = lam_panel(fig)
+    assert panel.get_yscale() == "linear"
+    assert any("P = 0" in t.get_text() for t in panel.texts)

@@ -50,12 +50,20 @@ def plot_weight_panels(run: RunResult) -> Figure | None:
         ax.set_title(col, fontsize=9)
         ax.set_ylabel("(-)")
     ax = axes[len(cols)]
+    shown = []
     if "lambda_min_P" in run.data and np.isfinite(run["lambda_min_P"]).any():
-        ax.plot(*decimate(run.t, np.abs(run["lambda_min_P"])), color="black", linewidth=1.0, label="|raw|")
+        shown.append(np.abs(run["lambda_min_P"]))
+        ax.plot(*decimate(run.t, shown[-1]), color="black", linewidth=1.0, label="|raw|")
     norm = _normalised_lambda(run)
     if norm is not None:
-        ax.plot(*decimate(run.t, np.abs(norm)), color="#d62728", linewidth=1.0, label="|normalised|")
-    ax.set_yscale("log")
+        shown.append(np.abs(norm))
+        ax.plot(*decimate(run.t, shown[-1]), color="#d62728", linewidth=1.0, label="|normalised|")
+    if any((v > 0).any() for v in shown):  # NaN compares False
+        ax.set_yscale("log")
+    else:  # a run that does not learn keeps P = 0: a log axis would be empty (and matplotlib warns)
+        zero = bool(shown) and all((v[np.isfinite(v)] == 0).all() for v in shown)
+        note = "lambda_min = 0 over the run (P = 0)" if zero else "no lambda_min to show"
+        ax.text(0.5, 0.5, note, ha="center", va="center", transform=ax.transAxes)
     ax.set_title(r"$|\lambda_{min}|$ of P and of $D^{-1/2} P D^{-1/2}$", fontsize=9)
     for extra in axes[n:]:
         fig.delaxes(extra)
