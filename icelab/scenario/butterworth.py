@@ -73,6 +73,14 @@ def _lfilter_zi(b: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 def sosfilt_zi(sos: np.ndarray) -> np.ndarray:
     """(n_sections, 2) initial states of the cascade's step response (scipy.signal.sosfilt_zi)."""
+    sos = np.ascontiguousarray(sos, dtype=np.float64)
+    return _sosfilt_zi(sos.shape, sos.tobytes())
+
+
+@functools.lru_cache(maxsize=32)
+def _sosfilt_zi(shape: tuple[int, ...], sos_bytes: bytes) -> np.ndarray:
+    """sosfilt_zi once per filter in a process (a run's chatter metric filters three rates); read-only."""
+    sos = np.frombuffer(sos_bytes).reshape(shape)
     zi, scale = np.empty((sos.shape[0], 2)), 1.0
     for s in range(sos.shape[0]):
         b, a = sos[s, :3], sos[s, 3:]
@@ -80,6 +88,7 @@ def sosfilt_zi(sos: np.ndarray) -> np.ndarray:
             raise ValueError("second-order sections need a0 = 1")
         zi[s] = scale * _lfilter_zi(b, a)
         scale *= np.sum(b) / np.sum(a)
+    zi.flags.writeable = False
     return zi
 
 
