@@ -304,6 +304,11 @@ def test_claim8_a_completed_run_fails_and_a_short_one_cannot_tell():
     assert verdict(8, world(**{"sim2_db56.4": run(t_end=5.0)})).verdict == "not reproduced"
 
 
+def test_claim8_a_divergence_without_a_time_never_collapses_in_time():
+    v = verdict(8, world(**{"sim2_db56.4": run("diverged", t_fail=None)}))
+    assert v.verdict == "not reproduced" and v.margin == float("-inf")
+
+
 def test_claim8_is_vacuous_when_delta_bar_17_8_collapses_as_fast():
     assert verdict(8, world(**{"sim2_db17.8": run("diverged", t_fail=4.0)})).vacuous is True
     assert verdict(8, world(**{"sim2_db17.8": run("diverged", t_fail=5.0 + EPS)})).vacuous is False

@@ -79,3 +79,12 @@ def test_a_sensitive_value_beyond_the_loose_tolerance_passes_within_the_rounding
     assert beta_rows(1.3) == []  # 30 % off: beyond 5 %, inside [0.8 x, 1.4 x]
     assert len(beta_rows(1.45)) == 1 and "spread" in beta_rows(1.45)[0][4]
     assert len(beta_rows(0.75)) == 1
+
+
+def test_drift_reports_a_number_that_became_nan(golden):
+    g = copy.deepcopy(golden)
+    g["runs"]["sim1_adp"]["rms_mu_err_deg"] = 1.0
+    now = copy.deepcopy(g)
+    now["runs"]["sim1_adp"]["rms_mu_err_deg"] = float("nan")
+    assert drift(g, g) == []
+    assert [(r[0], r[1]) for r in drift(g, now)] == [("sim1_adp", "rms_mu_err_deg")]

@@ -28,6 +28,11 @@ def test_settling_time_none_when_still_moving():
     assert settling_time(t, W, 0.05) is None or settling_time(t, W, 0.05) > 9.0
 
 
+def test_settling_time_counts_a_weight_on_the_band_edge_as_inside():
+    # 1.0625 - 1.0 = 0.0625 = 2**-4 = band * |W_final|, all exact in binary floating point
+    assert settling_time(np.array([0.0, 0.1]), np.array([[1.0625], [1.0]]), 0.0625) == 0.0
+
+
 def test_tracking_errors_rms_and_max():
     n = 100
     data = {}

@@ -45,6 +45,14 @@ def test_compare_and_verdict_below_and_above_the_baseline():
     assert F.verdict(base + adp)["indipi-wls"]["n_compared"] == 0  # no wls points at all
 
 
+def test_verdict_is_neither_below_nor_above_everywhere_when_the_adp_crosses_the_baseline():
+    base = [P("indipi-pinv", g, r, c) for g, r, c in ((2, 1.0, 1.0), (10, 0.1, 10.0))]  # cost = 1 / rms
+    adp = [P("adp", 3, 0.5, 1.0), P("adp", 5, 0.2, 10.0)]  # half the baseline's cost, then twice it
+    v = F.verdict(base + adp)["indipi-pinv"]
+    assert v["n_compared"] == 2 and v["ratio_min"] == pytest.approx(0.5) and v["ratio_max"] == pytest.approx(2.0)
+    assert v["below_everywhere"] is False and v["above_everywhere"] is False
+
+
 def test_learned_share_pairs_adp_and_proportional_at_the_same_lambda():
     pts = [P("adp", 3, 0.2, 1.0), P("proportional", 3, 0.4, 4.0), P("adp", 5, 0.1, 2.0)]
     (share,) = F.learned_share(pts)
@@ -64,6 +72,10 @@ def test_point_combined_rms_is_the_rms_of_the_three_axes():
     p = F.point("adp", 3.0, 0, {**m, "effector_cost_integral": 7.0})
     assert p.rms_deg["combined"] == pytest.approx(math.sqrt(3.0)) and p.cost == 7.0
     assert F.point("adp", 3.0, 0, None).status == "missing"
+
+
+def test_a_completed_point_of_zero_cost_is_not_ok():
+    assert P("adp", 3, 0.1, 1.0).ok and not P("adp", 3, 0.1, 0.0).ok
 
 
 @dataclass(frozen=True)

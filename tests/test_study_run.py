@@ -42,6 +42,11 @@ def test_seeds_change_every_run_and_nothing_else(tmp_path):
     assert all(b[k].config["sim"]["seed"] == 1 for k in PAPER_RUNS)
 
 
+def test_the_controller_runs_fly_on_the_first_seed():
+    plan = study.plan_study(seeds=(0, 1), frontier_seeds=(), extra=SHORT, readings=[])
+    assert plan.controllers and all(s.config["sim"]["seed"] == 0 for s in plan.controllers.values())
+
+
 @pytest.fixture(scope="module")
 def small_study(tmp_path_factory):
     root = tmp_path_factory.mktemp("study")
@@ -78,6 +83,30 @@ def test_the_default_column_equals_the_seed_verdicts(small_study):
         if m["default"]:
             seeds = [s for s in d["seed_verdicts"] if s["claim"] == m["claim"]]
             assert m["reproduced"] == sum(s["verdict"] == "reproduced" for s in seeds)
+
+
+def _seed_verdicts(data, seed):
+    return [(r["claim"], r["verdict"], r["margin"]) for r in data["seed_verdicts"] if r["seed"] == seed]
+
+
+def test_the_preregistered_verdicts_are_the_first_seeds(small_study):
+    _, first, _ = small_study
+    d = first.data
+    pre = [(v["id"], v["verdict"], v["margin"]) for v in d["preregistered"]]
+    assert pre == _seed_verdicts(d, 0) and pre != _seed_verdicts(d, 1)  # the seeds differ: this tells them apart
+
+
+def test_seeds_given_out_of_order_label_the_first_seeds_verdicts_as_seed_0(small_study, tmp_path):
+    from icelab.study import findings
+
+    root, first, _ = small_study
+    readings = [reading("indipi_K_rate"), reading("convergence")]
+    kw = dict(seeds=(1, 0), frontier_seeds=(0,), extra=SHORT, executor=SerialExecutor(), readings=readings)
+    d = study.run_study(root / "runs", tmp_path / "reports", **kw).data  # every run comes back from the store
+    assert "pre-registered criteria on seed 0:" in findings.headline(d)
+    assert "pre-registered (seed 0)" in findings.seeds(d)
+    assert d["preregistered"] == first.data["preregistered"] and d["seeds"] == [0, 1]
+    assert d["n_reused"] == d["n_runs"]
 
 
 def test_the_paper_report_draws_the_study(small_study, tmp_path):

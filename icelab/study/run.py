@@ -38,7 +38,7 @@ class StudyPlan:
     options: dict[Cell, dict[str, str]]  # cell -> claim options
     points: dict[tuple[str, float, int], Any]  # (family, gain, seed) -> RunSpec
     defaults: dict[tuple[str, str], bool]  # (reading, value) -> is the default
-    seeds: tuple[int, ...]
+    seeds: tuple[int, ...]  # ascending: the first is the pre-registered seed
     frontier_seeds: tuple[int, ...]
     controllers: dict[str, Any] = field(default_factory=dict)  # icelab.study.controllers.RUNS key -> RunSpec
 
@@ -106,7 +106,7 @@ def plan_study(
         first = min(seeds)
         controllers = {k: spec(exp, [*over, f"seed={first}", *extra]) for k, (exp, over) in controller_runs.items()}
         composer.save()
-    return StudyPlan(cells, options, points, defaults, tuple(seeds), tuple(frontier_seeds), controllers)
+    return StudyPlan(cells, options, points, defaults, tuple(sorted(seeds)), tuple(frontier_seeds), controllers)
 
 
 @dataclass
