@@ -64,6 +64,8 @@ def test_one_run_is_stored_and_summarised(cli, tmp_path):
         "host",
         "python",
         "packages",
+        "platform",
+        "cpu",
         "config_hash",
         "started_at",
         "ended_at",

@@ -40,8 +40,10 @@ def test_the_kept_study_is_the_golden_physics(kept):
         assert m["status"] == g["status"], key
         rel = golden.SENSITIVE_REL if key in golden.SENSITIVE else golden.REL  # the golden record's own tolerances
         for name in golden.METRICS:
-            if name in m:
-                assert m[name] == pytest.approx(g[name], rel=rel), (key, name, REGEN)
+            if name in m:  # golden.drift's rule: within tolerance, or inside the run's widened rounding spread
+                band = (g.get("spread") or {}).get(name)
+                near = m[name] == pytest.approx(g[name], rel=rel) or golden.in_spread(band, m[name])
+                assert near, (key, name, m[name], g[name], band, REGEN)
     verdicts = {v["id"]: v["verdict"] for v in kept["preregistered"]}
     assert verdicts == {v["id"]: v["verdict"] for v in gold["verdicts"]["per_weight"]}, REGEN
 

@@ -42,6 +42,33 @@ def git_state() -> dict[str, Any]:
     return {"git_commit": commit, "git_dirty": bool(status) if status is not None else None}
 
 
+SIMD_FLAGS = ("avx512f", "avx2", "fma", "sse4_2", "asimd", "sve")  # the ones numba's and BLAS's code paths follow
+
+
+def cpu_from_cpuinfo(text: str) -> str:
+    """'<model name> (<SIMD flags>)' from the text of /proc/cpuinfo; '' when it names no model."""
+    fields: dict[str, str] = {}
+    for line in text.splitlines():
+        key, sep, value = line.partition(":")
+        if sep and key.strip() not in fields:
+            fields[key.strip()] = value.strip()
+    model = fields.get("model name") or fields.get("Model") or fields.get("CPU part", "")
+    flags = set((fields.get("flags") or fields.get("Features", "")).split())
+    simd = [f for f in SIMD_FLAGS if f in flags]
+    return f"{model} ({' '.join(simd)})" if model and simd else model
+
+
+@functools.lru_cache(maxsize=1)
+def cpu() -> str:
+    """The processor, for meta.json: runs agree bit for bit on one CPU and library set, to rounding across CPUs
+    (README, Reproducibility)."""
+    try:
+        described = cpu_from_cpuinfo(Path("/proc/cpuinfo").read_text(errors="replace"))
+    except OSError:
+        described = ""
+    return described or platform.processor() or platform.machine()
+
+
 @functools.lru_cache(maxsize=1)
 def environment() -> dict[str, Any]:
     versions = {}
@@ -55,6 +82,7 @@ def environment() -> dict[str, Any]:
         **git_state(),
         "python": sys.version.split()[0],
         "platform": platform.platform(),
+        "cpu": cpu(),
         "packages": versions,
     }
 

@@ -44,6 +44,18 @@ def headline(data: Mapping[str, Any]) -> str:
     )
 
 
+def machine(data: Mapping[str, Any]) -> str:
+    m = data.get("machine")
+    if not m:
+        return "The study data does not say which machine made it (written before icelab recorded it).\n"
+    versions = ", ".join(f"{k} {v}" for k, v in m["packages"].items())
+    return (
+        f"Generated on {m['cpu'] or 'an unnamed CPU'}, {m['platform']}, Python {m['python']}, {versions}. "
+        "Another CPU or library set gives the same numbers to rounding; the rounding-sensitive runs "
+        "(README, Reproducibility) move within their rounding spread.\n"
+    )
+
+
 def seeds(data: Mapping[str, Any]) -> str:
     rows = [[str(r["id"]), r["preregistered"], r["fraction"], r["margin"]] for r in S.seed_rows(data)]
     header = ["claim", f"pre-registered (seed {data['seeds'][0]})", "reproduced over seeds", "margin median [min, max]"]
@@ -254,6 +266,7 @@ RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "ablation-bias": ablation_bias,
     "critic-table": critic_table,
     "remark8": remark8,
+    "machine": machine,
     "k-scaling": k_scaling,
     "filter-k": filter_k,
     "delta-origin": delta_origin,

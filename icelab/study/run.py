@@ -235,6 +235,16 @@ def _clean(obj: Any) -> Any:
     return obj
 
 
+def study_machine() -> dict[str, Any]:
+    """Where the study ran (this process's machine; each run's meta.json names its own): runs agree bit for bit
+    on one CPU and library set, to rounding elsewhere (README, Reproducibility)."""
+    from icelab.store.provenance import environment
+
+    env = environment()
+    versions = {k: v for k, v in env["packages"].items() if k in ("numpy", "scipy", "numba")}
+    return {"cpu": env["cpu"], "platform": env["platform"], "python": env["python"], "packages": versions}
+
+
 def run_study(
     runs_dir: Path,
     reports_dir: Path,
@@ -273,4 +283,5 @@ def run_study(
     data["n_reused"] = sum(r.reused for r in report.records)
     data["n_failed"] = sum(r.status == "failed" for r in report.records)
     data["wall_s"] = round(time.perf_counter() - t0, 1)
+    data["machine"] = study_machine()
     return StudyResult(write_study(data, Path(reports_dir) / "study"), data)

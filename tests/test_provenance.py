@@ -1,0 +1,32 @@
+"""What meta.json says about the machine: the CPU, read from /proc/cpuinfo (README, Reproducibility)."""
+
+from icelab.store.provenance import cpu, cpu_from_cpuinfo
+from icelab.study.findings import machine
+
+X86 = """processor\t: 0
+vendor_id\t: AuthenticAMD
+model name\t: AMD EPYC 7B13
+flags\t\t: fpu sse4_1 sse4_2 fma avx avx2 bmi2
+
+processor\t: 1
+model name\t: AMD EPYC 7B13
+flags\t\t: fpu sse4_1 sse4_2 fma avx avx2 bmi2
+"""
+
+
+def test_the_cpu_is_its_model_and_the_simd_flags_code_paths_follow():
+    assert cpu_from_cpuinfo(X86) == "AMD EPYC 7B13 (avx2 fma sse4_2)"
+    assert cpu_from_cpuinfo(X86.replace("avx2", "avx2 avx512f")) == "AMD EPYC 7B13 (avx512f avx2 fma sse4_2)"
+
+
+def test_a_cpuinfo_without_a_model_names_none_and_the_process_still_names_one():
+    assert cpu_from_cpuinfo("processor\t: 0\nflags\t: avx2\n") == ""
+    assert cpu_from_cpuinfo("") == ""
+    assert cpu()  # platform's processor or machine where /proc/cpuinfo names no model
+
+
+def test_the_study_says_which_machine_generated_it():
+    m = {"cpu": "AMD EPYC 7B13 (avx2 fma)", "platform": "Linux-x86_64", "python": "3.11.7", "packages": {"numpy": "2"}}
+    text = machine({"machine": m})
+    assert text.startswith("Generated on AMD EPYC 7B13 (avx2 fma), Linux-x86_64, Python 3.11.7, numpy 2.")
+    assert "does not say" in machine({})
