@@ -58,10 +58,16 @@ def simulate(
 
 def load_runs(store: str | Path = "runs", config: str = "varying") -> pd.DataFrame:
     """Every stored run as a row: run_id, name, experiment, status, overrides, the config values that vary
-    between runs (dotted keys; ``config="all"`` for every key), scalar metrics, started_at, wall_s, path."""
+    between runs (dotted keys; ``config="all"`` for every key), scalar metrics, started_at, wall_s, path.
+    A store without runs gives an empty frame; a directory that does not exist raises FileNotFoundError (a file:
+    NotADirectoryError), as `icelab list DIR` refuses it."""
     from icelab.store.table import runs_frame
 
-    return runs_frame(store, config=config)
+    path = Path(store)
+    if not path.is_dir():
+        error = NotADirectoryError if path.exists() else FileNotFoundError
+        raise error(f"no run store {path}" + (" (it is a file)" if path.exists() else ""))
+    return runs_frame(path, config=config)
 
 
 def load_run(run: str | Path, store: str | Path = "runs") -> RunResult:

@@ -106,6 +106,9 @@ def test_a_diverged_single_run_exits_1(cli, fake_sim):
         ["show-config", "sim1", "sim.seed=x"],
         ["trim", "trim.V_fpss=1"],
         ["show", "no-such-run"],
+        ["run", "sim1", "--jobs", "0"],  # Typer/Click usage errors too
+        ["run", "sim1", "--job", "2"],
+        ["report", "runs/sweeps/nonexistent"],
     ],
 )
 def test_bad_input_is_one_line_exit_2_nothing_written(cli, tmp_path, args):
@@ -170,6 +173,19 @@ def test_list_and_show(cli, tmp_path):
     assert "rms_alpha_err_deg" in shown.stdout
     body = json.loads(cli("show", run_id, "--json").stdout)
     assert body["status"]["status"] == "completed" and body["meta"]["seed"] == 4
+
+
+def test_load_runs_refuses_a_missing_store_as_list_does(cli, tmp_path):
+    import icelab
+
+    with pytest.raises(FileNotFoundError, match=r"^no run store .*nonexistent_dir$"):
+        icelab.load_runs(tmp_path / "nonexistent_dir")
+    assert cli("list", tmp_path / "nonexistent_dir").stderr.startswith("error: no run store")
+    (tmp_path / "afile").write_text("")
+    with pytest.raises(NotADirectoryError, match="it is a file"):
+        icelab.load_runs(tmp_path / "afile")
+    (tmp_path / "empty").mkdir()
+    assert icelab.load_runs(tmp_path / "empty").empty  # a store without runs is still an empty table
 
 
 def test_trim_json_has_exactly_the_documented_keys(cli):

@@ -42,6 +42,8 @@ def test_short_help_version_and_completion():
         ("delta_bbar=17.8", "did you mean delta_bar"),
         ("sim.duration=10", "did you mean sim.duration_s"),
         ("+controller.adp.delta_barr=1", "controller.adp.delta_bar?"),
+        ("controler=adp", "did you mean controller=, "),  # a group's typo names the group form first
+        ("sensor=imu", "did you mean sensors=, "),
     ],
 )
 def test_unknown_keys_get_a_did_you_mean(override, suggestion):
@@ -52,6 +54,36 @@ def test_unknown_keys_get_a_did_you_mean(override, suggestion):
 def test_unknown_options_get_a_suggestion():
     res = _invoke("run", "sim1", "--jbos", "2")
     assert res.exit_code == 2 and "--jobs" in res.output
+
+
+@pytest.mark.parametrize(
+    ("argv", "line"),
+    [
+        (["run", "sim1", "--jobs", "0"], "error: --jobs: must be >= 1"),
+        (["run", "sim1", "--job", "2"], "error: no such option --job (did you mean --jobs?)"),
+        (["serve", "--port", "x"], "error: --port: must be a valid integer"),
+        (["rn"], "error: no such command 'rn' (did you mean run?)"),
+        (["report"], "error: missing argument 'RUN|SWEEP_DIR'"),
+    ],
+)
+def test_usage_errors_are_one_line_like_other_bad_input(argv, line):
+    res = _invoke(*argv)
+    assert (res.exit_code, res.stdout, res.stderr) == (2, "", line + "\n")
+
+
+def test_no_arguments_still_print_the_help():
+    res = _invoke()
+    assert "Usage: icelab" in res.output and "Commands" in res.output
+
+
+def test_a_path_that_is_no_sweep_folder_or_run_is_named(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    res = _invoke("report", "runs/sweeps/nonexistent")
+    assert res.exit_code == 2 and "no such sweep folder or run: runs/sweeps/nonexistent" in res.stderr, res.stderr
+    (tmp_path / "runs" / "sweeps" / "empty").mkdir(parents=True)
+    res = _invoke("report", "runs/sweeps/empty")
+    assert res.exit_code == 2 and "runs/sweeps/empty is neither a sweep folder" in res.stderr, res.stderr
+    assert not (tmp_path / "reports").exists()
 
 
 @pytest.mark.parametrize("command", ["run", "show-config"])

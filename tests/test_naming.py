@@ -22,6 +22,7 @@ def test_names_carry_the_settings_that_differ_from_the_preset():
     assert run_name(_id("sim2", ["seed=2", "delta_bar=56.4"])) == "sim2-adp-db56.4-seed2"  # config order
     many = ["seed=2", "delta_bar=1", "sim.duration_s=3", "controller.adp.K=9"]
     assert run_name(_id("sim2", many)) == "sim2-adp-K9-db1-T3-+1"
+    assert run_name(_id("sim1", ["controller=indipi", "sensors=imu"])).startswith("sim1-indipi-kind_imu-gyronoise0.004")
 
 
 def test_the_hash_is_the_config_hash_whatever_the_name():
@@ -34,6 +35,9 @@ def test_values_and_keys_as_file_name_text():
     assert format_value(-0.5) == "m0.5" and format_value(False) == "off"
     assert format_value("/data/my tables.npz") == "my_tables"
     assert abbreviate("controller.adp.lam_per_s") == "lam" and abbreviate("trim.V_fps") == "V"
+    assert abbreviate("sensors.gyro_noise_dps_rthz") == "gyronoise"  # a compound unit goes as a whole
+    assert abbreviate("aircraft.autothrottle_gain_lbf_per_fps") == "autothrottlegain"
+    assert abbreviate("command.alpha_noise_sample_s") == "alphanoisesample"  # only unit words are stripped
     assert settings_tag({"a": {"b": 1}}, None) == ""
     assert settings_tag({"a": {"b": 1, "c": "x y"}}, {"a": {"b": 1, "c": "z"}}) == "c_x_y"
 

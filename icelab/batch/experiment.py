@@ -24,7 +24,7 @@ def headline(metrics: dict[str, Any], n: int = 3) -> str:
 
 
 COMPILE_NOTICE = (
-    "compiling the fast engine (numba, about 30 s of CPU): this happens once, later runs load it from the cache"
+    "compiling the fast engine (numba, about a minute of CPU): this happens once, later runs load it from the cache"
 )
 
 

@@ -7,6 +7,7 @@ Heavy modules (numpy, the simulator) are imported inside the commands, so `--hel
 from __future__ import annotations
 
 import json
+import os
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -16,6 +17,7 @@ from typing import TypeVar
 import typer
 
 from icelab.batch.executors import EXECUTORS
+from icelab.cli.usage import OneLineUsage
 
 RUNS_DIR = Path("runs")  # default run store, relative to the current directory
 REPORTS_DIR = Path("reports")  # default report directory (icelab.report), relative to the current directory
@@ -27,6 +29,7 @@ def _examples(*lines: str) -> str:
 
 
 app = typer.Typer(
+    cls=OneLineUsage,
     name="icelab",
     help="icelab: the ICE tailless aircraft, NDI + critic-only ADP (He et al., Drones 2023), sweeps, runs.",
     no_args_is_help=True,
@@ -460,10 +463,10 @@ def report(
     """Write an HTML page: one run, runs overlaid for comparison, or a sweep; then update the index."""
     from icelab.report import report as write_report
     from icelab.report import write_runs_page
-    from icelab.store import StoreError, ensure_writable, load_run, resolve_run
+    from icelab.store import StoreError, ensure_writable, load_run
 
     with _bad_input(), _unreadable("cannot report"):
-        paths = [Path(r) if Path(r, "sweep.yaml").exists() else resolve_run(r, directory) for r in refs]
+        paths = [_report_target(r, directory) for r in refs]
         paths = list(dict.fromkeys(paths))  # a run named twice is one run
         if len(paths) > 1 and any(Path(p, "sweep.yaml").exists() for p in paths):
             raise StoreError("a sweep directory is reported on its own: icelab report SWEEP_DIR")
@@ -477,6 +480,23 @@ def report(
         pages.append(write_runs_page(directory, out))  # every stored run, linked from the index
     for page in pages:
         typer.echo(str(page))
+
+
+def _report_target(ref: str, directory: Path) -> Path:
+    """A sweep directory, or a run (resolve_run). A path (it has a slash) is taken as it is: one that is neither
+    a sweep nor a run directory is an error that says so, not a search of the store for a run by that name."""
+    from icelab.store import StoreError, resolve_run
+    from icelab.store.runs import is_run_dir
+
+    path = Path(ref)
+    if (path / "sweep.yaml").exists():
+        return path
+    if "/" in ref or (os.sep != "/" and os.sep in ref):
+        if not path.exists():
+            raise StoreError(f"no such sweep folder or run: {ref}")
+        if not is_run_dir(path):
+            raise StoreError(f"{ref} is neither a sweep folder (no sweep.yaml) nor a run directory")
+    return resolve_run(ref, directory)
 
 
 @contextmanager

@@ -1,5 +1,5 @@
 """`icelab warmup`: compile the fast engine's numba kernels into numba's on-disk cache, so that the first run
-after an install does not spend ~30 s compiling (make install runs it once)."""
+after an install does not spend about a minute compiling (make install runs it once)."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ def warmup(say: Callable[[str], None] = lambda _m: None) -> dict[str, float]:
     from icelab.sim.loop import simulate
 
     if compile_pending():
-        say("compiling the fast engine (numba, about 30 s of CPU, once; later runs load it from the cache) ...")
+        say("compiling the fast engine (numba, about a minute of CPU, once; later runs load it from the cache) ...")
     t0 = time.perf_counter()
     with compile_clock() as compile_s:
         for experiment, overrides in WARMUP_RUNS:

@@ -109,6 +109,11 @@ def register_schemas() -> None:
 _REGISTERED: list[bool] = []
 
 
+def override_groups() -> list[str]:
+    """The config groups an override can pick an option of (controller=adp): conf/'s folders but experiment."""
+    return sorted(p.name for p in conf_dir().iterdir() if p.is_dir() and p.name != "experiment")
+
+
 def conf_dir() -> Path:
     """The config tree in use (see the module docstring for the search order)."""
     env = os.environ.get("ICELAB_CONF_DIR")
@@ -211,7 +216,7 @@ def _translate(exc: Exception, parsed: Sequence[Override]) -> ConfigError:
         o = _failed_override(parsed, getattr(cause, "full_key", None))
         first = str(cause).strip().splitlines()[0] if str(cause).strip() else type(cause).__name__
         if o is not None and o.type == OverrideType.CHANGE and isinstance(cause, ConfigAttributeError | ConfigKeyError):
-            hint = did_you_mean(o.key_or_group, config_keys())
+            hint = did_you_mean(o.key_or_group, config_keys(), groups=override_groups())
             return ConfigError(f"unknown config key {o.key_or_group!r} ({first}){hint}")
         if o is not None:
             return ConfigError(f"bad value in {o.input_line}: {first}")
@@ -330,7 +335,7 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
         from omegaconf.errors import ConfigAttributeError, ConfigKeyError
 
         unknown = isinstance(exc, ConfigKeyError | ConfigAttributeError) and isinstance(exc.key, str)
-        hint = did_you_mean(exc.key, config_keys()) if unknown else ""
+        hint = did_you_mean(exc.key, config_keys(), groups=override_groups()) if unknown else ""
         raise ConfigError(one_line(exc) + hint) from None
     check_numbers(plain)
     for key in POSITIVE:

@@ -194,7 +194,7 @@ def disturbance_table(dist_cfg: Any, d_fn, t_grid: np.ndarray, dt: float) -> np.
 
 def compile_pending() -> bool:
     """True when the loop kernel is neither compiled in this process nor in numba's cache: the next fast run
-    compiles it (about 30 s CPU, once)."""
+    compiles it (about a minute of CPU, once)."""
     if run_loop_nb.signatures:
         return False
     cache = getattr(run_loop_nb, "_cache", None)

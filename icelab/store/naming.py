@@ -35,7 +35,9 @@ ABBREV = {
     "aircraft.aero_db": "aero",
 }
 NOT_SHOWN = ("experiment", "controller.name", "hydra", "out", "output_dir")  # in the name already, or paths
-_UNIT = re.compile(r"_(per_s|s|deg|dps|rps2|rps|fps|ft|ft2|lbf|slugft2|deg2s|lbf_per_fps)$")
+# A unit suffix: one or more unit words at the end, so compound units go too (gyro_noise_dps_rthz -> gyronoise,
+# autothrottle_gain_lbf_per_fps -> autothrottlegain).
+_UNIT = re.compile(r"(?:_(?:per_s|per_fps|rthz|slugft2|deg2s|rps2|rps|dps|fps|ft2|ft|lbf|deg|s))+$")
 _HASH = re.compile(rf"-[0-9a-f]{{{HASH_LEN}}}$")
 
 
