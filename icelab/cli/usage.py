@@ -1,5 +1,9 @@
 """Typer's and Click's usage errors (an unknown option, a bad --jobs, a missing argument) in the project's one
-line: ``error: ...`` on stderr, exit code 2. Help pages are untouched."""
+line: ``error: ...`` on stderr, exit code 2. Help pages are untouched.
+
+The errors are told by their class names (UsageError, NoSuchOption, ...), not imported: Typer vendors Click
+in a private module (typer._click, since 0.2x) and older Typer uses Click itself, which icelab does not
+depend on. The error raised is the same object, shown as its one line."""
 
 from __future__ import annotations
 
@@ -10,11 +14,6 @@ from contextlib import contextmanager
 
 import typer
 from typer.core import TyperGroup
-
-try:  # typer >= 0.2x vendors Click as typer._click; older typer uses Click itself
-    from typer._click import exceptions as _click_errors
-except ImportError:  # pragma: no cover
-    from click import exceptions as _click_errors
 
 
 class OneLineUsage(TyperGroup):
@@ -30,35 +29,33 @@ class OneLineUsage(TyperGroup):
             return super().invoke(ctx)
 
 
-class _UsageLine(_click_errors.UsageError):
-    """A usage error shown as its one line (still a UsageError to Click's own handlers)."""
-
-    def show(self, file=None) -> None:
-        typer.echo(f"error: {self.message}", err=True)
+def _is(exc: BaseException, name: str) -> bool:
+    """exc is a Click exception of that class (or a subclass), whichever Click Typer runs on."""
+    return any(c.__name__ == name for c in type(exc).__mro__)
 
 
 @contextmanager
 def _usage_in_one_line() -> Iterator[None]:
     try:
         yield
-    except (_UsageLine, *_NO_ARGS_IS_HELP):  # already one line; `icelab` alone prints its help
+    except Exception as exc:
+        if _is(exc, "UsageError") and not _is(exc, "NoArgsIsHelpError") and not hasattr(exc, "one_line"):
+            exc.one_line = line = usage_line(exc)  # type: ignore[attr-defined]  # shown once, by the outermost
+            exc.show = lambda file=None: typer.echo(f"error: {line}", err=True)  # type: ignore[attr-defined]
         raise
-    except _click_errors.UsageError as exc:
-        raise _UsageLine(usage_line(exc), exc.ctx) from None
 
 
-_NO_ARGS_IS_HELP = tuple(getattr(_click_errors, n) for n in ("NoArgsIsHelpError",) if hasattr(_click_errors, n))
 _BOUNDS = {"greater than or equal to": ">=", "less than or equal to": "<=", "greater than": ">", "less than": "<"}
 
 
 def usage_line(exc: Exception) -> str:
     """Click's message for a usage error in the project's words: ``--jobs: must be >= 1``,
     ``no such option --job (did you mean --jobs?)``, ``no such command 'rn' (did you mean run?)``."""
-    if isinstance(exc, _click_errors.NoSuchOption):
+    if _is(exc, "NoSuchOption"):
         options = list(exc.possibilities or [])
         near = difflib.get_close_matches(exc.option_name, options, n=3, cutoff=0.75) or options[:1]
         return f"no such option {exc.option_name}" + (f" (did you mean {', '.join(near)}?)" if near else "")
-    bad_value = isinstance(exc, _click_errors.BadParameter) and not isinstance(exc, _click_errors.MissingParameter)
+    bad_value = _is(exc, "BadParameter") and not _is(exc, "MissingParameter")
     if bad_value and exc.param is not None:
         opts = [o for o in getattr(exc.param, "opts", []) if o.startswith("--")] or [exc.param.human_readable_name]
         text = exc.message
