@@ -33,6 +33,10 @@ ABBREV = {
     "interpolation.plant": "plant",
     "interpolation.controller": "ctrlinterp",
     "aircraft.aero_db": "aero",
+    "sensors.kind": "sensors",  # a scenario group's kind names its group (sensors_imu, not kind_imu)
+    "faults.kind": "fault",
+    "command.kind": "cmd",
+    "disturbance.kind": "dist",
 }
 NOT_SHOWN = ("experiment", "controller.name", "hydra", "out", "output_dir")  # in the name already, or paths
 # A unit suffix: one or more unit words at the end, so compound units go too (gyro_noise_dps_rthz -> gyronoise,
