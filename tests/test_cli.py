@@ -171,6 +171,10 @@ def test_list_and_show(cli, tmp_path):
     shown = cli("show", run_id[:12])
     assert shown.exit_code == 0 and run_id in shown.stdout and "config_hash" in shown.stdout
     assert "rms_alpha_err_deg" in shown.stdout
+    metric = {line.split()[0]: line for line in shown.stdout.split("\nmetrics\n")[1].splitlines()}
+    assert "regressor_corr               7x7 table (--json)" in metric["regressor_corr"]  # nested: its shape
+    assert metric["W_dot_split"].endswith("entries: measured, model_error, W_change, split_residual} (--json)")
+    assert max(map(len, metric.values())) < 120
     body = json.loads(cli("show", run_id, "--json").stdout)
     assert body["status"]["status"] == "completed" and body["meta"]["seed"] == 4
 

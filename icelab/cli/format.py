@@ -121,6 +121,8 @@ def describe_run(run: StoredRun) -> str:
         "config_hash",
         "host",
         "python",
+        "platform",
+        "cpu",
         "started_at",
         "ended_at",
         "wall_s",
@@ -130,9 +132,24 @@ def describe_run(run: StoredRun) -> str:
     lines.append(f"  {'packages':15s} " + " ".join(f"{k}={v}" for k, v in (m.get("packages") or {}).items()))
     lines += ["", "metrics"]
     for key, value in run.metrics.items():
-        text = _fmt(value) if not isinstance(value, list | dict) else json.dumps(value)
-        lines.append(f"  {key:28s} {text}")
+        lines.append(f"  {key:28s} {_metric_text(value)}")
     return "\n".join(lines)
+
+
+def _metric_text(value: Any) -> str:
+    """A metric on one line: a number to 4 digits, a flat list of numbers likewise, anything nested by its
+    shape (the numbers are in `icelab show --json` and metrics.json)."""
+    if isinstance(value, dict):
+        return f"{{{len(value)} entries: {', '.join(map(str, value))}}} (--json)"
+    if isinstance(value, list) and value and all(isinstance(v, list) for v in value):
+        return f"{len(value)}x{len(value[0])} table (--json)"
+    if isinstance(value, list):
+        return "[" + ", ".join(_fmt(float(v)) if _number(v) else json.dumps(v) for v in value) + "]"
+    return _fmt(value)
+
+
+def _number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
 
 
 def describe_trim(tp: dict[str, Any]) -> str:
