@@ -60,7 +60,7 @@ def cpu_from_cpuinfo(text: str) -> str:
 
 @functools.lru_cache(maxsize=1)
 def cpu() -> str:
-    """The processor, for meta.json: runs agree bit for bit on one CPU and library set, to rounding across CPUs
+    """The processor, for meta.json: runs agree bit for bit on one CPU and library set, closely across CPUs
     (README, Reproducibility)."""
     try:
         described = cpu_from_cpuinfo(Path("/proc/cpuinfo").read_text(errors="replace"))

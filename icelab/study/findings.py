@@ -51,8 +51,8 @@ def machine(data: Mapping[str, Any]) -> str:
     versions = ", ".join(f"{k} {v}" for k, v in m["packages"].items())
     return (
         f"Generated on {m['cpu'] or 'an unnamed CPU'}, {m['platform']}, Python {m['python']}, {versions}. "
-        "Another CPU or library set gives the same numbers to rounding; the rounding-sensitive runs "
-        "(README, Reproducibility) move within their rounding spread.\n"
+        "Another CPU or library set gives numbers that agree closely, not bit for bit; the rounding-sensitive "
+        "runs (README, Reproducibility) move within their rounding spread.\n"
     )
 
 

@@ -237,7 +237,7 @@ def _clean(obj: Any) -> Any:
 
 def study_machine() -> dict[str, Any]:
     """Where the study ran (this process's machine; each run's meta.json names its own): runs agree bit for bit
-    on one CPU and library set, to rounding elsewhere (README, Reproducibility)."""
+    on one CPU and library set, closely elsewhere (README, Reproducibility)."""
     from icelab.store.provenance import environment
 
     env = environment()
