@@ -40,7 +40,7 @@ def _usage_in_one_line() -> Iterator[None]:
         yield
     except Exception as exc:
         if _is(exc, "UsageError") and not _is(exc, "NoArgsIsHelpError") and not hasattr(exc, "one_line"):
-            exc.one_line = line = usage_line(exc)  # type: ignore[attr-defined]  # shown once, by the outermost
+            exc.one_line = line = usage_line(exc)  # type: ignore[attr-defined]  # worded once, where first caught
             exc.show = lambda file=None: typer.echo(f"error: {line}", err=True)  # type: ignore[attr-defined]
         raise
 
