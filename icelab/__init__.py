@@ -61,13 +61,12 @@ def load_runs(store: str | Path = "runs", config: str = "varying") -> pd.DataFra
     between runs (dotted keys; ``config="all"`` for every key), scalar metrics, started_at, wall_s, path.
     A store without runs gives an empty frame; a directory that does not exist raises FileNotFoundError (a file:
     NotADirectoryError), as `icelab list DIR` refuses it."""
+    from icelab.store.runs import not_a_store
     from icelab.store.table import runs_frame
 
-    path = Path(store)
-    if not path.is_dir():
-        error = NotADirectoryError if path.exists() else FileNotFoundError
-        raise error(f"no run store {path}" + (" (it is a file)" if path.exists() else ""))
-    return runs_frame(path, config=config)
+    if error := not_a_store(Path(store)):
+        raise error
+    return runs_frame(store, config=config)
 
 
 def load_run(run: str | Path, store: str | Path = "runs") -> RunResult:

@@ -267,10 +267,12 @@ def list_(
 ) -> None:
     """A table of the stored runs: id, experiment, overrides, status, headline metrics, date."""
     from icelab.cli.format import runs_table, select_runs
+    from icelab.store.runs import not_a_store
     from icelab.text_table import terminal_width
 
-    if directory.exists() and not directory.is_dir() or not directory.exists() and directory != RUNS_DIR:
-        _err(f"no run store {directory}" + (" (it is a file)" if directory.exists() else ""))
+    error = not_a_store(directory)
+    if error and not (isinstance(error, FileNotFoundError) and directory == RUNS_DIR):  # no runs yet: an empty list
+        _err(str(error))
         raise typer.Exit(EXIT_BAD_INPUT)
     with _bad_input():
         if as_json or as_csv:
@@ -520,9 +522,10 @@ def check(
 ) -> None:
     """Verify every run against its manifest; list damaged runs, interrupted swaps and leftovers."""
     from icelab.store.check import check_store, format_check
+    from icelab.store.runs import not_a_store
 
-    if not directory.is_dir():
-        _err(f"no run store {directory}" + (" (it is a file)" if directory.exists() else ""))
+    if error := not_a_store(directory):
+        _err(str(error))
         raise typer.Exit(EXIT_BAD_INPUT)
     n_runs, findings = check_store(directory, repair=repair)
     typer.echo(format_check(directory, n_runs, findings))

@@ -363,6 +363,17 @@ def _read_json(path: Path) -> Any:
     return json.loads(path.read_text(encoding="utf-8"))
 
 
+def not_a_store(path: Path) -> OSError | None:
+    """Why path cannot be a run store, as the error to raise (FileNotFoundError: missing, NotADirectoryError:
+    a file), or None for a directory."""
+    path = Path(path)
+    if path.is_dir():
+        return None
+    if path.exists():
+        return NotADirectoryError(f"no run store {path} (it is a file)")
+    return FileNotFoundError(f"no run store {path}")
+
+
 def is_run_dir(path: Path) -> bool:
     """A directory that holds (or held) a run: not hidden, not sweeps/, with a run file in it."""
     path = Path(path)
