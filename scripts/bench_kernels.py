@@ -15,6 +15,7 @@ import numpy as np
 from icelab import layout, schema
 from icelab.aero.kernels import evaluate, njit
 from icelab.config import Config
+from icelab.control import critic
 from icelab.dynamics.plant import moment_model, plant_derivative
 from icelab.fast import control_nb, plant_nb
 from icelab.fast.aero_values import fast_args
@@ -105,7 +106,13 @@ def _critic_loop(n, cs0, Y, cp, S, qm, c1, sk):
     for _ in range(n):
         cs[:] = cs0
         Y[0] += 1e-12
-        control_nb.critic_step_nb(cs, Y, 1.0, cp, S, qm, c1, sk, y, r)
+        nw = Y.shape[0]
+        P = cs[control_nb.CS.P : control_nb.CS.P + nw * nw].reshape((nw, nw))
+        Q, W = cs[control_nb.CS.Q : control_nb.CS.Q + nw], cs[control_nb.CS.W : control_nb.CS.W + nw]
+        K = cs[control_nb.CS.K : control_nb.CS.K + nw]
+        critic.critic_update(
+            P, Q, W, K, Y, 1.0, cp[control_nb.CPA.k_filter_per_s], cp[control_nb.CPA.h_s], S, qm, c1, sk, y, r
+        )
     return cs[0]
 
 
@@ -114,7 +121,7 @@ def _lambda_loop(n, cs, nw):
     acc = 0.0
     for _ in range(n):
         cs[control_nb.CS.P] += 1e-12
-        acc += control_nb.lambda_min_nb(cs, nw)
+        acc += critic.lambda_min_sym(cs[control_nb.CS.P : control_nb.CS.P + nw * nw].reshape((nw, nw)))
     return acc
 
 

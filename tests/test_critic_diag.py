@@ -149,7 +149,7 @@ def test_W_dot_split_is_the_forward_filtered_definition(sim1_short):
     psi, gm = critic_diag.regressors(basis, e, edm)
     _, gd = critic_diag.regressors(basis, e, critic_diag.measured_edot(r.data, cfg))
     h, k = float(cfg.sim.dt_s), float(a.k_filter_per_s)
-    decay, gain = float(np.exp(-k * h)), h * float(critic_diag.C._phi(np.array(k * h)))
+    decay, gain = float(np.exp(-k * h)), h * critic_diag.C.phi(k * h)
     K = np.asarray(r.metrics["K_eff"])
     args = (r.data, -a.v_per_s * psi + gd, gm - gd, cfg, K, decay, gain)
     got, want = critic_diag._split(*args), _forward_split_terms(*args)

@@ -1,11 +1,13 @@
-"""The fast critic's W step by its power series (icelab.fast.control_nb.critic_series_nb) against the eigen-solve
-of the reference (critic_eigen_nb, as icelab.control.critic.critic_step): the same u = e^{-S h} c - h phi(S h) b
+"""The critic's W step by its power series (icelab.control.critic.weight_series) against its eigen-solve
+(weight_eigen): the same u = e^{-S h} c - h phi(S h) b
 to rounding wherever the series is used, and the series declines where it would not be exact."""
 
 import numpy as np
 import pytest
 
-from icelab.fast.control_nb import SERIES_MAX_NORM, critic_eigen_nb, critic_series_nb
+from icelab.control.critic import SERIES_MAX_NORM
+from icelab.control.critic import weight_eigen as critic_eigen_nb
+from icelab.control.critic import weight_series as critic_series_nb
 
 H = 0.01
 

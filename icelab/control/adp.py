@@ -9,7 +9,8 @@ Per step (h = dt, inputs held over the step):
    linearised about the current positions with G_delta. Lambda, eq. (31): delta_bar^T R delta_bar + e^T Q e +
    delta^T R delta. The delta of both is `regressor_input`: the policy's own unclipped delta (`policy`, Remark 5),
    the command sent (`applied`, clipped to the position limits) or the measured positions (`position`).
-4. Critic: exact filter/update step (icelab.control.critic), skipped when learn = False.
+4. Critic: exact filter/update step (icelab.control.critic, the compiled law both engines call), skipped when
+   learn = False.
 5. x2_d <- x2_d + h lambda (x2_c - x2): eq. (16) integrated exactly for x2_c, x2 held over the step.
 The command sent is clip(delta_origin + delta) to the position limits.
 """
@@ -157,7 +158,8 @@ class ADPController:
             state = state._replace(x2_d=x2 - e0)
         e = x2 - state.x2_d
         W = state.critic.W
-        delta_u = C.policy(prm.basis, e, W, G_u, np.diag(1.0 / prm.R_diag))
+        psi, grad = prm.basis.psi_grad(e)
+        delta_u = -0.5 * (1.0 / prm.R_diag) * (G_u.T @ (grad @ W))  # eq. (29)
         delta_total_deg = prm.delta_origin_deg + delta_u / prm.unit_per_deg
         cmd = np.minimum(np.maximum(delta_total_deg, prm.lo_deg), prm.hi_deg)
         crit = state.critic
@@ -170,9 +172,10 @@ class ADPController:
         g2 = g2_pos + G_deg @ (delta_in_deg - pos)
         x2_d_dot = prm.lam_per_s * (x2_c - x2)
         e_dot = _f2(x2, prm.plant) + g2 - x2_d_dot
-        Lam = C.running_cost(e, np.diag(prm.Q_diag), delta_in_u, np.diag(prm.R_diag), prm.delta_bar)
+        Lam = C.running_cost_diag(e, prm.Q_diag, np.ascontiguousarray(delta_in_u), prm.R_diag, prm.delta_bar)
         if prm.learn:
-            Y = C.regressor(prm.basis, e, e_dot, prm.v_per_s)
+            Y = np.empty(prm.basis.n_features)
+            C.regressor_into(psi, grad, e_dot, prm.v_per_s, Y)  # eq. (32)
             cprm = C.CriticParams(k_per_s=prm.critic.k_per_s, K_diag=state.K_diag, h_s=prm.critic.h_s)
             crit, W_dot = C.critic_step(crit, Y, Lam, cprm)
         x2_d = state.x2_d + prm.critic.h_s * prm.lam_per_s * (x2_c - x2)  # eq. (16), as h lam (x2_c - x2)

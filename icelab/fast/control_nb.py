@@ -1,8 +1,10 @@
 """Compiled controllers on flat arrays: the NDI outer loop, the ADP / proportional rate loop with the critic
 update, and INDIPI with the pseudo-inverse allocator (rpi and wls: icelab.fast.allocation_nb).
 
-The readable definitions are icelab.control.{ndi, adp, critic, indipi, allocation}; these kernels do the same
-arithmetic (closed forms replace a few 3x3 inverses and solves, so results agree to rounding, not bitwise).
+The critic's per-step law (basis, regressor, cost, filter and weight step, lambda_min) is icelab.control.critic's
+compiled functions, called here. The readable definitions of the rest are icelab.control.{ndi, adp, indipi,
+allocation}; these kernels do the same arithmetic (closed forms replace a few 3x3 inverses and solves, so results
+agree to rounding, not bitwise).
 `pack_controller` reads the frozen parameters of a controller built by `make_controller`, so both engines fly
 exactly the same parameters. Every vector is laid out as icelab.layout declares it:
 
@@ -21,7 +23,7 @@ import numpy as np
 from icelab import layout, schema
 from icelab.aero.kernels import njit
 from icelab.choices import K_SCALINGS, REGRESSOR_INPUTS, W0_CONVENTIONS
-from icelab.control import allocation
+from icelab.control import allocation, critic
 from icelab.fast.allocation_nb import rpi_nb, wls_nb
 from icelab.fast.plant_nb import PL, X, aero_nb, qbar_nb
 
@@ -146,135 +148,6 @@ def moment_model_nb(x, prm, ak, C, Jc, g2, G, have):
 
 
 @njit(cache=True)
-def psi_grad_nb(E, z, psi, grad):
-    """Psi_j(z) = prod_i z_i^E[j, i] and grad[i, j] = d Psi_j / d z_i (icelab.control.critic)."""
-    for j in range(E.shape[0]):
-        p = 1.0
-        for i in range(3):
-            p *= z[i] ** E[j, i]
-        psi[j] = p
-        for i in range(3):
-            if E[j, i] > 0:
-                g = float(E[j, i])
-                for k in range(3):
-                    g *= z[k] ** (E[j, k] - 1 if k == i else E[j, k])
-                grad[i, j] = g
-            else:
-                grad[i, j] = 0.0
-
-
-@njit(cache=True)
-def phi_nb(x):
-    """(1 - e^-x)/x, finite at 0."""
-    return 1.0 - 0.5 * x if abs(x) < 1e-8 else -math.expm1(-x) / x
-
-
-@njit(cache=True)
-def critic_step_nb(cs, Y, Lam, cp, S, qm, c1, sk, y, r):
-    """icelab.control.critic.critic_step in place on cs (P, Q, W): exact filter, exact W step; nw = len(Y).
-    The W step is the series of critic_series_nb where ||S h|| is small, else the eigen-solve of the reference.
-
-    S (nw, nw), qm, c1, sk, y, r (nw): scratch."""
-    h, k, nw = cp[CPA.h_s], cp[CPA.k_filter_per_s], Y.shape[0]
-    decay = math.exp(-k * h)
-    gain = h * phi_nb(k * h)
-    P = cs[CS.P : CS.P + nw * nw].reshape((nw, nw))
-    Q, W = cs[CS.Q : CS.Q + nw], cs[CS.W : CS.W + nw]
-    for i in range(nw):
-        sk[i] = math.sqrt(cs[CS.K + i])
-    for i in range(nw):
-        q1 = decay * Q[i] + gain * Y[i] * Lam
-        qm[i] = sk[i] * (0.5 * (Q[i] + q1))
-        Q[i] = q1
-        for j in range(nw):
-            p1 = decay * P[i, j] + gain * (Y[i] * Y[j])
-            S[i, j] = sk[i] * (0.5 * (P[i, j] + p1)) * sk[j]
-            P[i, j] = p1
-    for i in range(nw):  # symmetrise as the reference does: 0.5 (S + S^T)
-        for j in range(i + 1, nw):
-            v = 0.5 * (S[i, j] + S[j, i])
-            S[i, j] = v
-            S[j, i] = v
-    for i in range(nw):
-        c1[i] = W[i] / sk[i]
-    if not critic_series_nb(S, h, c1, qm, y, r):
-        critic_eigen_nb(S, h, c1, qm, y)
-    for i in range(nw):
-        W[i] = sk[i] * c1[i]
-
-
-SERIES_MAX_NORM = 0.5  # ||S h||_inf up to which critic_series_nb sums the series (else the eigen-solve)
-SERIES_TOL = 2.0**-55  # truncation bound, relative to |c| + h |b| (below the rounding of the sum)
-
-
-@njit(cache=True)
-def critic_series_nb(S, h, c, b, y, r):
-    """u(h) = e^{-S h} c - h phi(S h) b into c, as the power series sum_k (-S h)^k d_k, d_k = c / k! - h b /
-    (k+1)! (Horner), when theta = ||S h||_inf <= SERIES_MAX_NORM; False (c untouched) otherwise. Summed to the
-    first m whose remainder bound theta^(m+1) / (m+1)! / (1 - theta) is below SERIES_TOL: the eigen-solve's u
-    to rounding, at a fraction of its cost (the paper's runs keep theta near 1e-7). y, r: scratch (nw,)."""
-    nw = c.shape[0]
-    theta = 0.0
-    for i in range(nw):
-        row = 0.0
-        for j in range(nw):
-            row += abs(S[i, j])
-        if not row * h <= SERIES_MAX_NORM:  # NaN too
-            return False
-        theta = max(theta, row * h)
-    m, bound, fact = 0, theta, 1.0  # bound = theta^(m+1) / (m+1)!, fact = (m+1)!
-    while bound > SERIES_TOL * (1.0 - theta):
-        m += 1
-        bound *= theta / (m + 1)
-        fact *= m
-    fact *= m + 1
-    f_k, f_k1 = fact / (m + 1), fact  # k!, (k+1)! for k = m: exact (m <= 17)
-    for i in range(nw):
-        y[i] = c[i] / f_k - h * b[i] / f_k1
-    for k in range(m - 1, -1, -1):
-        f_k, f_k1 = f_k / (k + 1), f_k
-        for i in range(nw):
-            acc = 0.0
-            for j in range(nw):
-                acc += S[i, j] * y[j]
-            r[i] = c[i] / f_k - h * b[i] / f_k1 - h * acc
-        y[:] = r
-    c[:] = y
-    return True
-
-
-@njit(cache=True)
-def critic_eigen_nb(S, h, c, b, ck):
-    """u(h) into c in S's eigenbasis (icelab.control.critic.critic_step): c_i e^{-s_i h} - b_i h phi(s_i h).
-    ck: scratch."""
-    nw = c.shape[0]
-    s, V = np.linalg.eigh(S)
-    for i in range(nw):
-        ci, bi = 0.0, 0.0
-        for j in range(nw):
-            ci += V[j, i] * c[j]
-            bi += V[j, i] * b[j]
-        si = max(s[i], 0.0)
-        ck[i] = ci * math.exp(-si * h) - bi * h * phi_nb(si * h)
-    for i in range(nw):
-        acc = 0.0
-        for j in range(nw):
-            acc += V[i, j] * ck[j]
-        c[i] = acc
-
-
-@njit(cache=True)
-def lambda_min_nb(cs, nw):
-    """Smallest eigenvalue of the symmetrised filter matrix P."""
-    P = cs[CS.P : CS.P + nw * nw].reshape((nw, nw))
-    Ps = np.empty((nw, nw))
-    for i in range(nw):
-        for j in range(nw):
-            Ps[i, j] = 0.5 * (P[i, j] + P[j, i])
-    return np.linalg.eigvalsh(Ps)[0]
-
-
-@njit(cache=True)
 def gain_scale_nb(mode, W, cp, E, out):
     """icelab.control.adp.gain_scale: the multiplier of each weight's K (mode: a K_SCALINGS index)."""
     nw = E.shape[0]
@@ -342,7 +215,7 @@ def adp_work_nb(nw):
     return (
         (v3, np.empty((3, NE)), np.empty((3, NE)), np.empty(3), vw, np.empty((3, nw)), np.empty(3)),
         (ve, np.empty(NE), np.empty(NE), np.empty(3), np.empty(nw)),
-        (np.empty((nw, nw)), np.empty(nw), np.empty(nw), np.empty(nw), np.empty(nw), np.empty(nw)),
+        critic.critic_work(nw),
     )
 
 
@@ -363,7 +236,7 @@ def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, have, learn, u, sig, wk):
         adp_first_step_nb(cs, x, G_u, cp, E, prm)
     for i in range(3):
         e[i] = x[XP + i] - cs[CS.x2_d_rps + i]
-    psi_grad_nb(E, e, psi, grad)
+    critic.psi_grad(E, e, psi, grad)
     W = cs[CS.W : CS.W + nw]
     gW[:] = 0.0
     for i in range(3):
@@ -380,17 +253,24 @@ def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, have, learn, u, sig, wk):
             d_deg = u[j] if regin == REG_APPLIED else x[XD + j]
             step[j], delta_in[j] = d_deg - x[XD + j], (d_deg - cp[CPA.delta_origin_deg + j]) * unit
     e_dot_model_nb(x, x2c, g2_pos, G_deg, step, prm, cp, e_dot)
-    Lam = running_cost_nb(e, delta_in, cp)
+    Lam = critic.running_cost_diag(
+        e,
+        cp[CPA.Q_diag : CPA.Q_diag + 3],
+        delta_in,
+        cp[CPA.R_diag : CPA.R_diag + NE],
+        cp[CPA.delta_bar : CPA.delta_bar + NE],
+    )
     if learn:
-        for j in range(nw):  # eq. (32)
-            Y[j] = -cp[CPA.v_per_s] * psi[j] + (grad[0, j] * e_dot[0] + grad[1, j] * e_dot[1] + grad[2, j] * e_dot[2])
-        critic_step_nb(cs, Y, Lam, cp, *crit_wk)
+        critic.regressor_into(psi, grad, e_dot, cp[CPA.v_per_s], Y)  # eq. (32)
+        P = cs[CS.P : CS.P + nw * nw].reshape((nw, nw))
+        Q, W, K = cs[CS.Q : CS.Q + nw], cs[CS.W : CS.W + nw], cs[CS.K : CS.K + nw]
+        critic.critic_update(P, Q, W, K, Y, Lam, cp[CPA.k_filter_per_s], cp[CPA.h_s], *crit_wk)
     for i in range(3):
         sig[SIG_E + i] = e[i]
         sig[SIG_EDM + i] = e_dot[i]
         cs[CS.x2_d_rps + i] += cp[CPA.h_s] * cp[CPA.lam_per_s] * (x2c[i] - x[XP + i])
     if (learn or first) and cs[CS.step] % cp[CPA.lambda_min_every_steps] == 0.0:
-        cs[CS.lambda_min_P] = lambda_min_nb(cs, nw)
+        cs[CS.lambda_min_P] = critic.lambda_min_sym(cs[CS.P : CS.P + nw * nw].reshape((nw, nw)))
     cs[CS.step] += 1.0
     for i in range(7):
         sig[SIG_W + i] = cs[CS.W + i]
@@ -414,19 +294,6 @@ def e_dot_model_nb(x, x2c, g2_pos, G_deg, step, prm, cp, e_dot):
             g2 += G_deg[i, j] * step[j]
         f2 = -(Ji[3 * i] * w0 + Ji[3 * i + 1] * w1 + Ji[3 * i + 2] * w2)
         e_dot[i] = f2 + g2 - cp[CPA.lam_per_s] * (x2c[i] - x[XP + i])
-
-
-@njit(cache=True)
-def running_cost_nb(e, delta_u, cp):
-    """Lambda = delta_bar^T R delta_bar + e^T Q e + delta^T R delta, eq. (31)."""
-    lam = 0.0
-    for j in range(NE):
-        lam += cp[CPA.delta_bar + j] * cp[CPA.R_diag + j] * cp[CPA.delta_bar + j]
-    for i in range(3):
-        lam += e[i] * cp[CPA.Q_diag + i] * e[i]
-    for j in range(NE):
-        lam += delta_u[j] * cp[CPA.R_diag + j] * delta_u[j]
-    return lam
 
 
 GRAM_COND_MIN = 1e-6  # det(G) / trace(G)^3 <= lambda_min / lambda_max of G = B B^T: below, use the SVD

@@ -159,7 +159,7 @@ def lambda_min_norm_series(data: dict[str, np.ndarray], cfg) -> np.ndarray:
     psi, gm = regressors(_basis(cfg), e, edm)
     Y = -float(a.v_per_s) * psi + gm
     h, k = float(cfg.sim.dt_s), float(a.k_filter_per_s)
-    decay, gain = float(np.exp(-k * h)), h * float(C._phi(np.array(k * h)))
+    decay, gain = float(np.exp(-k * h)), h * C.phi(k * h)
     P, out = np.zeros((Y.shape[1],) * 2), np.empty(len(Y))
     for i, y in enumerate(Y):
         P = decay * P + gain * np.outer(y, y)
@@ -193,7 +193,7 @@ def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[st
     with np.errstate(invalid="ignore", divide="ignore"):
         out["regressor_corr"] = _clean(np.corrcoef(Y.T))
     h, k = float(cfg.sim.dt_s), float(a.k_filter_per_s)
-    decay, gain = float(np.exp(-k * h)), h * float(C._phi(np.array(k * h)))
+    decay, gain = float(np.exp(-k * h)), h * C.phi(k * h)
     if critic_gain is not None:
         out["K_eff"] = _clean(critic_gain)
     if not (cfg.controller.name == "adp" and a.learn):  # P stays 0 without learning
