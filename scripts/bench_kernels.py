@@ -155,7 +155,7 @@ def kernel_split(controller: str = "adp", duration_s: float = 50.0, repeats: int
     cfg = Config()  # sim1 as scripts/bench.py builds it: cubic plant, linear controller model, no disturbance
     cfg.experiment, cfg.controller.name, cfg.sim.duration_s = "sim1", controller, duration_s
     s = setup_run(cfg)
-    run, plant, ctrl = kernel_inputs(s)
+    run, plant, ctrl, _ = kernel_inputs(s)
     rows, k_end, _, _ = fast_loop(s)
     step = min(_timed(lambda _n: fast_loop(s), 0) for _ in range(repeats)) / k_end * 1e6
     ctrl_mean = float(np.mean(rows[:k_end, schema.TIMESERIES_COLUMNS.index("ctrl_time_us")]))

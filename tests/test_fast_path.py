@@ -199,3 +199,30 @@ def test_lambda_min_is_computed_every_n_steps_and_held_in_between(engine):
 def test_lambda_min_every_steps_must_be_a_positive_integer(bad):
     with pytest.raises(ValueError, match="controller.adp.lambda_min_every_steps must be an integer >= 1"):
         setup_run(make_cfg("adp", 0.1, **{"controller.adp.lambda_min_every_steps": bad}))
+
+
+SCENARIOS = {
+    "imu": {"sensors.kind": "imu", "sensors.delay_steps": 1, "sensors.gyro_noise_dps_rthz": 0.004},
+    "imu-unsync": {"sensors.kind": "imu", "sensors.sync_actuators": False, "sensors.gyro_bias_dps": 0.1},
+    "imu-delay3-noisy-airdata": {"sensors.kind": "imu", "sensors.delay_steps": 3, "sensors.airdata_noise_deg": 0.05},
+    "stuck": {"faults.kind": "stuck", "faults.t_s": 1.0},
+    "hardover-known": {"faults.kind": "stuck", "faults.t_s": 1.0, "faults.position_deg": 10.0,
+                       "faults.controller_knows": True},
+    "loe": {"faults.kind": "loe", "faults.t_s": 1.0, "faults.factor": 0.3},
+    "loe-known": {"faults.kind": "loe", "faults.t_s": 1.0, "faults.factor": 0.3, "faults.controller_knows": True},
+    "floating-rudder": {"faults.kind": "floating", "faults.t_s": 1.0, "faults.effector": "ssd_l"},
+    "imu-and-stuck": {"sensors.kind": "imu", "faults.kind": "stuck", "faults.t_s": 1.0},
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("controller", ["adp", "indipi"])
+@pytest.mark.parametrize("scenario", list(SCENARIOS))
+def test_fast_engine_flies_sensors_and_faults_as_the_reference(controller, scenario, caplog):
+    """Sensors and faults on the compiled engine (no handover), the reference loop's time series to RTOL. Both
+    call the same compiled sensor step and fault law (icelab.scenario); the rest agrees as above."""
+    over = {"disturbance.kind": "sinusoidal", "command.mu_amp_deg": 20.0, **SCENARIOS[scenario]}
+    with caplog.at_level(logging.WARNING):
+        fast, ref = _pair(controller, **over)
+    assert "reference engine" not in caplog.text
+    assert (fast.metrics["engine_used"], ref.metrics["engine_used"]) == ("fast", "reference")
+    _assert_same(fast, ref)

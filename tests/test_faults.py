@@ -63,11 +63,11 @@ def test_floating_surface_is_the_aero_at_zero_deflection_and_drop_column_keeps_t
 
 def test_stuck_effector_does_not_move_and_the_fault_is_recorded(caplog):
     """A 2 s run, elevon_l stuck from 0.5 s: its position is exactly constant from then on; the metrics carry
-    the fault and the engine handover (the fast engine was asked for)."""
+    the fault; the fast engine flies it (no handover)."""
     over = {"faults.kind": "stuck", "faults.effector": "elevon_l", "faults.t_s": 0.5, "command.mu_amp_deg": 20.0}
     with caplog.at_level(logging.WARNING):
         r = simulate(make_cfg("indipi", 2.0, **over))
-    assert "reference engine" in caplog.text
+    assert "reference engine" not in caplog.text
     t, pos = r.data["t_s"], r.data["delta_elevon_l_deg"]
     after = t >= 0.5 - 1e-9
     assert np.all(pos[after] == pos[after][0]) and np.ptp(pos[~after]) > 0.0
@@ -75,7 +75,7 @@ def test_stuck_effector_does_not_move_and_the_fault_is_recorded(caplog):
     m = r.metrics
     assert (m["fault_kind"], m["fault_effector"], m["fault_t_s"]) == ("stuck", "elevon_l", 0.5)
     assert m["fault_effector_travel_deg"] == 0.0
-    assert m["engine_used"] == "reference" and "fault" in m["engine_handover"]
+    assert m["engine_used"] == "fast" and m["engine_handover"] == ""
 
 
 def test_hard_over_jumps_to_the_position_and_stays():

@@ -22,7 +22,9 @@ def test_names_carry_the_settings_that_differ_from_the_preset():
     assert run_name(_id("sim2", ["seed=2", "delta_bar=56.4"])) == "sim2-adp-db56.4-seed2"  # config order
     many = ["seed=2", "delta_bar=1", "sim.duration_s=3", "controller.adp.K=9"]
     assert run_name(_id("sim2", many)) == "sim2-adp-K9-db1-T3-+1"
-    assert run_name(_id("sim1", ["controller=indipi", "sensors=imu"])).startswith("sim1-indipi-sensors_imu-gyronoise0.004")
+    assert run_name(_id("sim1", ["controller=indipi", "sensors=imu"])).startswith(
+        "sim1-indipi-sensors_imu-gyronoise0.004"
+    )
     assert run_name(_id("sim1", ["faults=elevon_stuck"])).startswith("sim1-adp-fault_stuck")
     assert run_name(_id("sim1", ["command=mu_step"])).startswith("sim1-adp-cmd_step")
 

@@ -42,7 +42,7 @@ def test_filter_is_the_exact_second_order_step_response():
 def test_filtered_angular_acceleration_of_a_ramp_is_its_slope():
     """q = a t (rad/s): after the transient (2 s, e^(-55)) the backward difference of the filtered q is a (1e-9)."""
     model = S.make_sensors(QUIET, 200, DT, seed=0)
-    st, a = S.sensors_reset(), 0.3
+    st, a = S.sensors_reset(model), 0.3
     for k in range(200):
         seen, st = S.measure(model, st, k, _meas(a * k * DT))
     assert seen.xdot[7] == pytest.approx(a, abs=1e-9)
@@ -53,20 +53,21 @@ def test_delay_and_synchronised_positions():
     """delay 3: the controller sees the sample of step k - 3; delta_sync is the filtered position (None without
     sync), which lags a position step exactly like the filtered rate lags a rate step."""
     model = S.make_sensors({**QUIET, "delay_steps": 3}, 20, DT, seed=0)
-    st = S.sensors_reset()
+    st = S.sensors_reset(model)
     seen_q = []
     for k in range(10):
         seen, st = S.measure(model, st, k, _meas(float(k), pos0=float(k >= 5), qdot=float(k)))
         seen_q.append(seen.x[7])
     assert seen_q == [0, 0, 0, 0, 1, 2, 3, 4, 5, 6]
     model = S.make_sensors({**QUIET}, 20, DT, seed=0)
-    st, ys = S.sensors_reset(), []
+    st, ys = S.sensors_reset(model), []
     for k in range(8):
         seen, st = S.measure(model, st, k, _meas(float(k >= 3), pos0=float(k >= 3)))
-        ys.append((st.rates[0][1], seen.delta_sync_deg[0]))
+        ys.append((st.filt[0][1], seen.delta_sync_deg[0]))  # filt columns: p, q, r, then the positions
     np.testing.assert_allclose([y[0] for y in ys], [y[1] for y in ys], rtol=0, atol=0)
     assert 0 < ys[3][1] < 1
-    seen, _ = S.measure(S.make_sensors({**QUIET, "sync_actuators": False}, 2, DT, 0), S.sensors_reset(), 0, _meas(0.0))
+    unsynced = S.make_sensors({**QUIET, "sync_actuators": False}, 2, DT, 0)
+    seen, _ = S.measure(unsynced, S.sensors_reset(unsynced), 0, _meas(0.0))
     assert seen.delta_sync_deg is None
 
 
@@ -116,4 +117,4 @@ def test_imu_run_is_reproducible_from_its_seed():
     c = simulate(make_cfg("indipi", 0.5, **over, **{"sim.seed": 1}))
     np.testing.assert_array_equal(a.data["q_dps"], b.data["q_dps"])
     assert not np.array_equal(a.data["q_dps"], c.data["q_dps"])
-    assert a.metrics["sensors_kind"] == "imu" and a.metrics["engine_used"] == "reference"
+    assert a.metrics["sensors_kind"] == "imu" and a.metrics["engine_used"] == "fast"

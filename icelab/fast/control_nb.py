@@ -25,7 +25,7 @@ from icelab.aero.kernels import njit
 from icelab.choices import K_SCALINGS, REGRESSOR_INPUTS, W0_CONVENTIONS
 from icelab.control import allocation, critic
 from icelab.fast.allocation_nb import rpi_nb, wls_nb
-from icelab.fast.plant_nb import PL, X, aero_nb, qbar_nb
+from icelab.fast.plant_nb import FW, PL, X, aero_nb, qbar_nb
 
 NE, NW = schema.N_EFF, layout.NW
 KIND_ADP, KIND_PROPORTIONAL, KIND_INDIPI = 0, 1, 2
@@ -130,11 +130,17 @@ def rate_command_nb(x, xdot, x1c, x1cd, cp, out):
 
 
 @njit(cache=True)
-def moment_model_nb(x, prm, ak, C, Jc, g2, G, have):
+def moment_model_nb(x, prm, ak, C, Jc, g2, G, have, fw=None):
     """icelab.dynamics.plant.moment_model: g2 = J^-1 M_a (rad/s^2), G = d g2 / d delta (3 x 11, per deg).
 
-    have: C and Jc already hold this model's evaluation at x (the plant's, when the controller uses it)."""
-    qbar = qbar_nb(x) if have else aero_nb(x, prm, ak, C, Jc, True)
+    have: C and Jc already hold this model's evaluation at x (the plant's, when the controller uses it; its
+    fault's scaled increment included, not a dropped column). fw: the controller model's fault (aero_nb)."""
+    if have:
+        qbar = qbar_nb(x)
+        if fw is not None and fw[0][FW.drop] != 0.0:
+            Jc[:, int(fw[0][FW.index])] = 0.0
+    else:
+        qbar = aero_nb(x, prm, ak, C, Jc, True, fw)
     qS = qbar * prm[PL.S_ft2]
     s0, s1, s2 = qS * prm[PL.span_ft], qS * prm[PL.mac_ft], qS * prm[PL.span_ft]
     Ji = prm[PL.J_inv : PL.J_inv + 9]
@@ -220,13 +226,14 @@ def adp_work_nb(nw):
 
 
 @njit(cache=True)
-def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, have, learn, u, sig, wk):
+def adp_step_nb(cs, x, x2c, cp, E, prm, ak, C, Jc, have, learn, u, sig, wk, fw=None):
     """icelab.control.adp.ADPController.step: command u (deg); W, lambda_min and diagnostics into sig.
 
-    have: C, Jc hold the model at x already (matched interpolation: the plant's evaluation). wk: adp_work_nb."""
+    have: C, Jc hold the model at x already (matched interpolation: the plant's evaluation). wk: adp_work_nb.
+    fw: the controller model's fault (moment_model_nb)."""
     nw = E.shape[0]
     (g2_pos, G_deg, G_u, e, psi, grad, gW), (delta_u, step, delta_in, e_dot, Y), crit_wk = wk
-    moment_model_nb(x, prm, ak, C, Jc, g2_pos, G_deg, have)
+    moment_model_nb(x, prm, ak, C, Jc, g2_pos, G_deg, have, fw)
     unit = cp[CPA.unit_per_deg]
     for i in range(3):
         for j in range(NE):
@@ -329,10 +336,12 @@ def min_norm_step_nb(B, r, out):
 
 
 @njit(cache=True)
-def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
+def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u, fw=None, delta_0=None):
     """icelab.control.indipi.INDIPIController.step with the allocator coded in cp (icelab.control.allocation).
 
-    have: C, Jc hold the model at x already (sim1: INDIPI uses the plant's model, evaluated for the plant)."""
+    have: C, Jc hold the model at x already (sim1: INDIPI uses the plant's model, evaluated for the plant).
+    fw: the controller model's fault (moment_model_nb). delta_0: the increment's base (the synchronised
+    filtered positions, Measurement.delta_sync_deg), None for the measured positions."""
     nu = np.empty(3)
     for i in range(3):
         nu[i] = cp[CPI.K_rate_per_s + i] * (x2c[i] - x[XP + i])
@@ -341,8 +350,9 @@ def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
         for i in range(3):
             nu[i] = nu[i] + (x2c[i] - cs[CS.prev_x2_c_rps + i]) / cp[CPI.dt_s]
     g2, B = np.empty(3), np.empty((3, NE))
-    moment_model_nb(x, prm, ak, C, Jc, g2, B, have)
+    moment_model_nb(x, prm, ak, C, Jc, g2, B, have, fw)
     pos = x[XD : XD + NE]
+    base = pos if delta_0 is None else delta_0
     d_nu = np.empty(3)
     for i in range(3):
         d_nu[i] = nu[i] - xdot[XP + i]
@@ -355,17 +365,17 @@ def indipi_step_nb(cs, x, xdot, x2c, cp, prm, ak, C, Jc, have, u):
     code = cp[CPI.allocator]
     aR = cp[CPI.alloc_R_deg : CPI.alloc_R_deg + NE]
     if code == ALLOC_RPI:
-        rpi_nb(B, d_nu, pos, lo, hi, aR, u)
+        rpi_nb(B, d_nu, base, lo, hi, aR, u)
     elif code == ALLOC_WLS:
         dp = cp[CPI.alloc_delta_p_deg : CPI.alloc_delta_p_deg + NE]
-        wls_nb(B, d_nu, pos, lo, hi, aR, dp, cp[CPI.wls_gamma], cp[CPI.wls_axis_weight], u)
+        wls_nb(B, d_nu, base, lo, hi, aR, dp, cp[CPI.wls_gamma], cp[CPI.wls_axis_weight], u)
     elif not min_norm_step_nb(B, d_nu, u):  # u = B^T (B B^T)^-1 d_nu, the pseudo-inverse's step
         Bp = np.linalg.pinv(B, rcond=1e-10)  # a near rank-deficient B: the SVD with the reference's rcond
         for j in range(NE):
             u[j] = Bp[j, 0] * d_nu[0] + Bp[j, 1] * d_nu[1] + Bp[j, 2] * d_nu[2]
     if code == ALLOC_PINV:
         for j in range(NE):
-            u[j] = min(max(pos[j] + u[j], lo[j]), hi[j])
+            u[j] = min(max(base[j] + u[j], lo[j]), hi[j])
     cs[CS.prev_cmd_deg : CS.prev_cmd_deg + NE] = u
     cs[CS.prev_x2_c_rps : CS.prev_x2_c_rps + 3] = x2c
     cs[CS.started] = 1.0

@@ -1,9 +1,11 @@
 """The fast engine: the whole closed loop of icelab.sim.loop as one compiled kernel (`sim.engine: fast`).
 
-Per step, as in the reference loop: the plant derivative at x (the measurement, and k1's rigid part), the
-controller, the row, RK4 with k1 reused, then the divergence test of `loss_of_control` (a reason code; the
-message is formatted by the reference function from the returned state). Commands are the reference arrays;
-the disturbance is tabulated at t, t + dt/2 and t + dt of every step before the run.
+Per step, as in the reference loop: a fault engaged at its first step, the plant derivative at x (the
+measurement, and k1's rigid part), the sensors (icelab.scenario.sensors.sensor_step, the law the reference
+loop calls too) when they are not ideal, the controller, the row, RK4 with k1 reused, then the divergence
+test of `loss_of_control` (a code; the message is formatted by the reference function from the returned
+state). Commands are the reference arrays; the disturbance is tabulated at t, t + dt/2 and t + dt of every
+step before the run.
 
 ctrl_time_us is measured per step inside the kernel with the CPU's time-stamp counter (icelab.fast.timing);
 it covers the controller section only (NDI, moment model, control law, critic update / allocation).
@@ -21,11 +23,13 @@ from icelab.aero.kernels import njit
 from icelab.fast import control_nb as cn
 from icelab.fast import options
 from icelab.fast.aero_values import fast_args
-from icelab.fast.plant_nb import X, actuators_nb, pack_plant, plant_deriv_nb
+from icelab.fast.plant_nb import FW, PL, X, actuators_nb, fault_work, pack_plant, plant_deriv_nb
 from icelab.fast.timing import cycles, cycles_per_us
+from icelab.scenario import faults
+from icelab.scenario.sensors import sensor_step
 
 NE, NS = schema.N_EFF, schema.N_STATE
-XD, XP = X.act_pos_deg, X.p_rps
+XD, XP, XR = X.act_pos_deg, X.p_rps, X.act_rate_dps
 T, SIG = layout.SIM.at, layout.SIG
 SIG_STATE, SIG_X1C, SIG_X2C = layout.SIG_STATE, layout.SIG_X1C, cn.SIG_X2C
 SIG_M, SIG_D = layout.SIGNALS.block(schema.TS_MOMENT), layout.SIGNALS.block(schema.TS_DISTURBANCE)
@@ -34,7 +38,6 @@ RECORD_SRC, RECORD_SCALE, N_COLUMNS = layout.RECORD_SRC, layout.RECORD_SCALE, la
 N_SIG = layout.SIGNALS.size
 HOLD = layout.THRUST_MODES.index("hold")
 RAD2DEG = 180.0 / np.pi
-REASONS = ("", "non-finite state", "alpha", "beta", "body rate", "airspeed or altitude")
 
 
 class RunInputs(NamedTuple):
@@ -62,6 +65,23 @@ class ControllerInputs(NamedTuple):
     shared: bool  # the controller's aero model is the plant's: its Jacobian at x comes with the measurement
 
 
+class ScenarioInputs(NamedTuple):
+    """Sensors and faults (icelab.scenario): what the controller measures and the actuator fault, if any."""
+
+    sensed: bool  # sensors other than ideal: the controller sees sensor_step's output, not the truth
+    noise: np.ndarray  # (n, N_RIGID) noise on the sampled rigid states ((1, N_RIGID) zeros when not sensed)
+    delay_steps: int
+    Phi: np.ndarray  # (2, 2), gam (2,): the rate and position filter's exact step
+    gam: np.ndarray
+    sync: bool  # INDIPI's delta_0 is the filtered position
+    fault_kind: int  # icelab.scenario.faults.NONE | STUCK | SCALED
+    fault_index: int
+    fault_k_start: int
+    fault_position_deg: float  # stuck: where it jams (NaN: where it is)
+    fault_factor: float  # scaled: the increment's factor k
+    fault_known: bool  # the controller's model carries the fault from k_start
+
+
 class Outputs(NamedTuple):
     rows: np.ndarray  # (n, N_COLUMNS), schema.TIMESERIES_COLUMNS
     x_fail: np.ndarray  # the state that failed loss_of_control
@@ -70,7 +90,7 @@ class Outputs(NamedTuple):
 
 @njit(cache=True)
 def loss_code_nb(x, sp):
-    """icelab.sim.loop.loss_of_control as a code (index into REASONS)."""
+    """icelab.sim.loop.loss_of_control as a code: 0 healthy, else the first failing test, in its order."""
     for i in range(x.shape[0]):
         if not np.isfinite(x[i]):
             return 1
@@ -103,17 +123,18 @@ def stage_nb(x, h, k, out):
 
 
 @njit(cache=True)
-def run_loop_nb(run, plant, ctrl, out):
+def run_loop_nb(run, plant, ctrl, out, scen):
     """Fly len(run.t_grid) steps from run.x0, writing out.rows and out.cs; returns (k_end, reason code).
 
     Each step writes its signals (icelab.layout.SIGNALS) and the row follows from them by the layout's record
-    map, as in the reference loop."""
-    sp, prm, akp, cp, E, akc = run.sp, plant.prm, plant.ak, ctrl.cp, ctrl.E, ctrl.ak
+    map, as in the reference loop. scen: sensors and faults (ScenarioInputs)."""
+    sp, akp, cp, E, akc = run.sp, plant.ak, ctrl.cp, ctrl.E, ctrl.ak
     kind, rows, cs, D = ctrl.kind, out.rows, out.cs, run.D
     dt, cyc_per_us = sp[T.dt_s], sp[T.cycles_per_us]
     origin = sp[T.cost_origin_deg : T.cost_origin_deg + NE]
     n = run.t_grid.shape[0]
     x = run.x0.copy()
+    prm = plant.prm.copy()  # a stuck fault collapses one actuator's limits from its first step
     C, Jc, Fv, Mb = np.zeros(6), np.zeros((6, NE)), np.zeros(3), np.zeros(3)
     xdot, k1, k2, k3, k4, xs = (
         np.zeros(NS),
@@ -126,18 +147,31 @@ def run_loop_nb(run, plant, ctrl, out):
     u, x2c, sig = np.zeros(NE), np.zeros(3), np.full(N_SIG, np.nan)
     wk = cn.adp_work_nb(E.shape[0])
     learn = kind == cn.KIND_ADP and cp[cn.CPA.learn] != 0.0  # adp.learn=false freezes W, as in the reference
-    share = ctrl.shared  # the measurement's evaluation then carries the Jacobian for the controller
+    fwp = fault_work(scen.fault_index, scen.fault_factor)  # the plant's aero fault, then the controller's
+    fwc = fault_work(scen.fault_index, scen.fault_factor)
+    hx, hxd = np.zeros((scen.delay_steps + 1, NS)), np.zeros((scen.delay_steps + 1, NS))
+    filt, started, x_seen, xdot_seen = np.zeros((2, 3 + NE)), np.zeros(1), np.zeros(NS), np.zeros(NS)
+    share0 = ctrl.shared and not scen.sensed  # the measurement's evaluation then carries the controller's Jacobian
     for k in range(n):
         t = run.t_grid[k]
+        if k == scen.fault_k_start and scen.fault_kind != faults.NONE:
+            engage_nb(scen, x, prm, fwp[0], fwc[0])
+        share = share0 and fwp[0][FW.mode] == fwc[0][FW.mode]  # a fault the controller does not know: its own
         thrust = thrust_nb(x, sp)
         d0, dh, d1 = D[k, 0], D[k, 1], D[k, 2]
-        plant_deriv_nb(x, x[XD : XD + NE], thrust, d0, prm, akp, C, Jc, Fv, Mb, xdot, share)
+        plant_deriv_nb(x, x[XD : XD + NE], thrust, d0, prm, akp, C, Jc, Fv, Mb, xdot, share, fwp)
+        xm, xdm, delta_0 = x, xdot, x[XD : XD + NE]
+        if scen.sensed:
+            nk = scen.noise[k]
+            sync = sensor_step(nk, scen.delay_steps, scen.Phi, scen.gam, dt, k, x, xdot, hx, hxd, filt, started,
+                               x_seen, xdot_seen)  # fmt: skip
+            xm, xdm, delta_0 = x_seen, xdot_seen, sync if scen.sync else x_seen[XD : XD + NE]
         c0 = cycles()
-        cn.rate_command_nb(x, xdot, run.x1_c[k], run.x1_c_dot[k], cp, x2c)
+        cn.rate_command_nb(xm, xdm, run.x1_c[k], run.x1_c_dot[k], cp, x2c)
         if kind == cn.KIND_INDIPI:
-            cn.indipi_step_nb(cs, x, xdot, x2c, cp, prm, akc, C, Jc, share, u)
+            cn.indipi_step_nb(cs, xm, xdm, x2c, cp, prm, akc, C, Jc, share, u, fwc, delta_0)
         else:
-            cn.adp_step_nb(cs, x, x2c, cp, E, prm, akc, C, Jc, share, learn, u, sig, wk)
+            cn.adp_step_nb(cs, xm, x2c, cp, E, prm, akc, C, Jc, share, learn, u, sig, wk, fwc)
         c1 = cycles()
         sig[SIG.t_s] = t
         for i in range(NS):
@@ -163,11 +197,11 @@ def run_loop_nb(run, plant, ctrl, out):
         k1[:XD] = xdot[:XD]
         actuators_nb(x, u, prm, k1)
         stage_nb(x, 0.5 * dt, k1, xs)
-        plant_deriv_nb(xs, u, thrust, dh, prm, akp, C, Jc, Fv, Mb, k2)
+        plant_deriv_nb(xs, u, thrust, dh, prm, akp, C, Jc, Fv, Mb, k2, False, fwp)
         stage_nb(x, 0.5 * dt, k2, xs)
-        plant_deriv_nb(xs, u, thrust, dh, prm, akp, C, Jc, Fv, Mb, k3)
+        plant_deriv_nb(xs, u, thrust, dh, prm, akp, C, Jc, Fv, Mb, k3, False, fwp)
         stage_nb(x, dt, k3, xs)
-        plant_deriv_nb(xs, u, thrust, d1, prm, akp, C, Jc, Fv, Mb, k4)
+        plant_deriv_nb(xs, u, thrust, d1, prm, akp, C, Jc, Fv, Mb, k4, False, fwp)
         h6 = dt / 6.0
         for i in range(NS):
             xs[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -177,6 +211,26 @@ def run_loop_nb(run, plant, ctrl, out):
             return k + 1, code
         x[:] = xs
     return n, 0
+
+
+@njit(cache=True)
+def engage_nb(scen, x, prm, fs_plant, fs_ctrl):
+    """icelab.scenario.faults.engage at the fault's first step: a stuck actuator jams (at its position or at
+    fault_position_deg) with its limits collapsed; a scaled increment switches on in the plant's aero; the
+    controller's model carries the fault when it knows (stuck: its Jacobian column dropped)."""
+    i = scen.fault_index
+    if scen.fault_kind == faults.STUCK:
+        if not np.isnan(scen.fault_position_deg):
+            x[XD + i] = scen.fault_position_deg
+        x[XR + i] = 0.0
+        prm[PL.act_lo_deg + i] = x[XD + i]
+        prm[PL.act_hi_deg + i] = x[XD + i]
+        if scen.fault_known:
+            fs_ctrl[FW.drop] = 1.0
+    else:
+        fs_plant[FW.mode] = faults.SCALED
+        if scen.fault_known:
+            fs_ctrl[FW.mode] = faults.SCALED
 
 
 def disturbance_table(dist_cfg: Any, d_fn, t_grid: np.ndarray, dt: float) -> np.ndarray:
@@ -207,7 +261,31 @@ def fast_loop(s) -> tuple[np.ndarray, int, int, np.ndarray]:
     return fast_run(s)[:4]
 
 
-def kernel_inputs(s) -> tuple[RunInputs, PlantInputs, ControllerInputs]:
+def scenario_inputs(s) -> ScenarioInputs:
+    """The sensors and the fault of a RunSetup (icelab.scenario.sensors.SensorModel, faults.Fault) for the kernel."""
+    sen, f = s.sensors, s.fault
+    if sen is None:
+        noise, delay, Phi, gam, sync = np.zeros((1, schema.N_RIGID)), 0, np.eye(2), np.zeros(2), False
+    else:
+        noise, delay, Phi, gam, sync = sen.noise, sen.delay_steps, sen.Phi, sen.gam, sen.sync_actuators
+    kind = faults.NONE if f is None else (faults.STUCK if f.kind == "stuck" else faults.SCALED)
+    return ScenarioInputs(
+        sensed=sen is not None,
+        noise=np.ascontiguousarray(noise, dtype=float),
+        delay_steps=int(delay),
+        Phi=np.ascontiguousarray(Phi, dtype=float),
+        gam=np.ascontiguousarray(gam, dtype=float),
+        sync=bool(sync),
+        fault_kind=kind,
+        fault_index=0 if f is None else int(f.index),
+        fault_k_start=-1 if f is None else int(f.k_start),
+        fault_position_deg=np.nan if f is None or f.position_deg is None else float(f.position_deg),
+        fault_factor=1.0 if f is None else float(f.factor),
+        fault_known=False if f is None else bool(f.controller_knows),
+    )
+
+
+def kernel_inputs(s) -> tuple[RunInputs, PlantInputs, ControllerInputs, ScenarioInputs]:
     """The packed inputs of run_loop_nb for a RunSetup: everything of the run that reaches the kernel."""
     cfg, plant, tp = s.cfg, s.plant, s.tp
     options.refuse(cfg)
@@ -239,14 +317,14 @@ def kernel_inputs(s) -> tuple[RunInputs, PlantInputs, ControllerInputs]:
         sp=sp,
     )
     ctrl = ControllerInputs(kind=kind, cp=cp, E=E, ak=fast_args(s.ctrl.prm.aero), shared=s.ctrl.prm.aero is plant.aero)
-    return run, PlantInputs(prm=_packed_plant(plant), ak=fast_args(plant.aero)), ctrl
+    return run, PlantInputs(prm=_packed_plant(plant), ak=fast_args(plant.aero)), ctrl, scenario_inputs(s)
 
 
 def fast_run(s) -> tuple[np.ndarray, int, int, np.ndarray, np.ndarray]:
     """fast_loop and the controller's final state cs (icelab.layout.CTRL_STATE)."""
-    run, plant, ctrl = kernel_inputs(s)
+    run, plant, ctrl, scen = kernel_inputs(s)
     out = Outputs(rows=np.full((s.n, N_COLUMNS), np.nan), x_fail=np.zeros(NS), cs=np.zeros(layout.CTRL_STATE.size))
-    k_end, code = run_loop_nb(run, plant, ctrl, out)
+    k_end, code = run_loop_nb(run, plant, ctrl, out, scen)
     return out.rows, int(k_end), int(code), out.x_fail, out.cs
 
 

@@ -54,8 +54,9 @@ _PRINTED = {**_ADP, "controller__adp__W0_bandwidth_rps": 0.0}
 _EXPLICIT = {"initial__mode": "explicit"}
 _SINE = {"disturbance__kind": "sinusoidal"}
 _STEP = {"command__kind": "step", "command__t0_s": 0.0}
-_SCENARIO = "sensor and fault models run on the reference engine only (icelab.scenario)"
-_ONLY_WITH_KIND = "read only when the group's kind is not the default, which the fast engine refuses"
+_STUCK = {"faults__kind": "stuck", "faults__t_s": 0.05}
+_LOE = {"faults__kind": "loe", "faults__t_s": 0.05}
+_IMU = {"sensors__kind": "imu"}
 
 ROUTES: dict[str, Route] = {
     "experiment": setup("the run's label"),
@@ -135,26 +136,28 @@ ROUTES: dict[str, Route] = {
     "command.shape_omega_rps": packed("RunInputs.x1_c, x1_c_dot", **_STEP),
     "command.shape_zeta": packed("RunInputs.x1_c, x1_c_dot", **_STEP),
     "command.turn_alpha_zero_lift_deg": packed("RunInputs.x1_c", alt=1.0, command__kind="turn", command__t0_s=0.0),
-    # Faults and sensors (icelab.scenario): the reference engine only; the kind is refused, the rest is read
-    # only when the kind is not the default.
-    "faults.kind": refused(_SCENARIO, accepts=("none",), alt="stuck"),
-    **{f"faults.{k}": setup(_ONLY_WITH_KIND) for k in ("effector", "t_s", "factor", "controller_knows")},
-    "faults.position_deg": setup(_ONLY_WITH_KIND, alt=5.0),
-    "sensors.kind": refused(_SCENARIO, accepts=("ideal",), alt="imu"),
+    # Faults and sensors (icelab.scenario): ScenarioInputs of the kernel (icelab.fast.loop_nb.scenario_inputs).
+    "faults.kind": packed("ScenarioInputs.fault_kind", alt="stuck"),
+    "faults.effector": packed("ScenarioInputs.fault_index", alt="elevon_r", **_STUCK),
+    "faults.t_s": packed("ScenarioInputs.fault_k_start", alt=0.1, faults__kind="stuck"),
+    "faults.factor": packed("ScenarioInputs.fault_factor", alt=0.3, **_LOE),
+    "faults.controller_knows": packed("ScenarioInputs.fault_known", **_STUCK),
+    "faults.position_deg": packed("ScenarioInputs.fault_position_deg", alt=5.0, **_STUCK),
+    "sensors.kind": packed("ScenarioInputs.sensed, noise", alt="imu"),
     **{
-        f"sensors.{k}": setup(_ONLY_WITH_KIND)
+        f"sensors.{k}": packed("ScenarioInputs.noise", **_IMU)
         for k in (
             "gyro_noise_dps_rthz",
             "gyro_bias_dps",
-            "delay_steps",
-            "accel_filter_omega_rps",
-            "accel_filter_zeta",
-            "sync_actuators",
             "attitude_noise_deg",
             "airdata_noise_deg",
             "airspeed_noise_fps",
         )
     },  # fmt: skip
+    "sensors.delay_steps": packed("ScenarioInputs.delay_steps", **_IMU),
+    "sensors.accel_filter_omega_rps": packed("ScenarioInputs.Phi, gam", **_IMU),
+    "sensors.accel_filter_zeta": packed("ScenarioInputs.Phi, gam", **_IMU),
+    "sensors.sync_actuators": packed("ScenarioInputs.sync", **_IMU),
     "sim.dt_s": packed("SIM.dt_s, the time grid"),
     "sim.duration_s": packed("the time grid's length"),
     "sim.seed": packed("RunInputs.x1_c (the alpha command noise)"),

@@ -8,6 +8,7 @@ declare (offsets PL.<name>, X.<name>).
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -16,8 +17,9 @@ from icelab.aero.kernels import njit
 from icelab.aircraft.atmosphere import H_TROPOPAUSE_FT, LAPSE_R_PER_FT, RHO0_SLUGFT3, T0_R
 from icelab.aircraft.params import G0_FPS2
 from icelab.fast.aero_values import evaluate_jac8, evaluate_values, evaluate_values8
+from icelab.scenario import faults
 
-NE = schema.N_EFF
+NE, NS = schema.N_EFF, schema.N_STATE
 PL, X = layout.PLANT.at, layout.STATE.at
 RAD2DEG = 57.29577951308232
 
@@ -50,9 +52,41 @@ def density_nb(h):
 
 
 @njit(cache=True)
-def aero_nb(x, prm, ak, C, Jc, want_jac):
+def aero_nb(x, prm, ak, C, Jc, want_jac, fw=None):
     """Coefficients at the state x (deflections = actuator positions), dC/ddelta into Jc if want_jac;
-    returns q_bar. ak: the model's icelab.fast.aero_values.fast_args (kernel_args and padded coefficients)."""
+    returns q_bar. ak: the model's icelab.fast.aero_values.fast_args (kernel_args and padded coefficients).
+    fw: None (a healthy model) or a fault's work (fault_work): its scaled increment (icelab.scenario.faults,
+    loe and floating) and its dropped Jacobian column (a stuck effector the controller knows of)."""
+    qbar = healthy_aero_nb(x, prm, ak, C, Jc, want_jac)
+    if fw is not None:
+        fs, xz, C0, J0 = fw
+        i = int(fs[FW.index])
+        if fs[FW.mode] == faults.SCALED:
+            xz[:] = x
+            xz[X.act_pos_deg + i] = 0.0
+            healthy_aero_nb(xz, prm, ak, C0, J0, want_jac)
+            faults.scale_increment(C, Jc, C0, J0, i, fs[FW.factor], want_jac)
+        if want_jac and fs[FW.drop] != 0.0:
+            Jc[:, i] = 0.0
+    return qbar
+
+
+FaultWorkFields = namedtuple("FaultWorkFields", "mode index factor drop")
+FW = FaultWorkFields(0, 1, 2, 3)  # fault_work's first array: mode (faults.NONE | SCALED), index, factor, drop
+
+
+@njit(cache=True)
+def fault_work(index, factor):
+    """(flags, scratch state, C0 (6,), J0 (6, 11)) of one model's fault: inactive until the loop sets its mode
+    (scaled increment) or drop (a dropped Jacobian column) at the fault's first step."""
+    fs = np.zeros(4)
+    fs[FW.index], fs[FW.factor] = index, factor
+    return fs, np.empty(NS), np.empty(6), np.empty((6, NE))
+
+
+@njit(cache=True)
+def healthy_aero_nb(x, prm, ak, C, Jc, want_jac):
+    """aero_nb of the model itself (no fault)."""
     al, be, dl, ph, qh, rh = aero_inputs_nb(x, prm)
     k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8 = ak
     if want_jac:
@@ -159,10 +193,10 @@ def actuators_nb(x, u, prm, out):
 
 
 @njit(cache=True)
-def plant_deriv_nb(x, u, thrust, d, prm, ak, C, Jc, Fv, Mb, out, want_jac=False):
+def plant_deriv_nb(x, u, thrust, d, prm, ak, C, Jc, Fv, Mb, out, want_jac=False, fw=None):
     """plant_derivative (icelab.dynamics.plant) into out; C (and Jc if want_jac) hold the coefficients at x.
-    ak: icelab.fast.aero_values.fast_args of the plant's model."""
-    qbar = aero_nb(x, prm, ak, C, Jc, want_jac)
+    ak: icelab.fast.aero_values.fast_args of the plant's model; fw: its fault (aero_nb)."""
+    qbar = aero_nb(x, prm, ak, C, Jc, want_jac, fw)
     forces_moments_nb(x, thrust, prm, C, qbar, Fv, Mb)
     rigid_nb(x, Fv, Mb, d, prm, out)
     actuators_nb(x, u, prm, out)

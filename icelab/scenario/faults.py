@@ -26,10 +26,28 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from icelab import choices, schema
+from icelab.aero.kernels import njit
 from icelab.cfgutil import coerce
 from icelab.config import FaultConfig
 
 KINDS = choices.FAULT_KINDS
+NONE, STUCK, SCALED = 0, 1, 2  # a fault's effect on the plant: none, a jammed actuator, a scaled increment
+
+
+@njit(cache=True)
+def scale_increment(C, J, C0, J0, index, factor, want_jac):
+    """In place: C = C0 + k (C - C0) and, if want_jac, J = (1 - k) J0 + k J with column `index` k J[:, index]
+    (C0, J0: the same state with effector `index` at zero deflection; k = factor). The one law of loe and
+    floating, for FaultedAero and the compiled engine."""
+    k = factor
+    for c in range(C.shape[0]):
+        C[c] = C0[c] + k * (C[c] - C0[c])
+    if want_jac:
+        for c in range(J.shape[0]):
+            Ji = k * J[c, index]
+            for j in range(J.shape[1]):
+                J[c, j] = (1.0 - k) * J0[c, j] + k * J[c, j]
+            J[c, index] = Ji
 
 
 class FaultedAero:
@@ -43,17 +61,15 @@ class FaultedAero:
 
     def coefficients_and_jacobian(self, alpha_deg, beta_deg, delta_deg, p_hat=0.0, q_hat=0.0, r_hat=0.0):
         C, J = self.aero.coefficients_and_jacobian(alpha_deg, beta_deg, delta_deg, p_hat, q_hat, r_hat)
+        C, J = np.array(C, dtype=float), np.array(J, dtype=float)
         if self.factor != 1.0:
             d0 = np.array(delta_deg, dtype=float)
             d0[self.index] = 0.0
             C0, J0 = self.aero.coefficients_and_jacobian(alpha_deg, beta_deg, d0, p_hat, q_hat, r_hat)
-            k = self.factor
-            C = C0 + k * (C - C0)
-            Ji = k * J[:, self.index]
-            J = (1.0 - k) * J0 + k * J
-            J[:, self.index] = Ji  # C0 does not depend on delta_i
+            scale_increment(
+                C, J, np.asarray(C0, dtype=float), np.asarray(J0, dtype=float), self.index, self.factor, True
+            )
         if self.drop_column:
-            J = J.copy()
             J[:, self.index] = 0.0
         return C, J
 

@@ -23,14 +23,16 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from icelab import choices, schema
+from icelab.aero.kernels import njit
 from icelab.cfgutil import coerce
 from icelab.config import SensorConfig
 from icelab.control.base import Measurement
 
 KINDS = choices.SENSOR_KINDS
+RATE0, POS0 = schema.IDX["p_rps"], schema.ACT_POS.start
 SENSOR_STREAM = 0x5E45  # the second word of the sensor noise seed (the command noise uses the seed alone)
 DEG = np.pi / 180.0
-I_RATES = slice(6, 9)
+I_RATES = slice(schema.IDX["p_rps"], schema.IDX["p_rps"] + 3)
 
 
 def second_order_zoh(omega_rps: float, zeta: float, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -54,9 +56,13 @@ class SensorModel(NamedTuple):
 
 
 class SensorState(NamedTuple):
-    history: tuple  # the last delay_steps + 1 samples (x, xdot), newest last
-    rates: np.ndarray | None  # (2, 3): filter state [y; y_dot] of p, q, r
-    pos: np.ndarray | None  # (2, 11): the same filter on the actuator positions
+    """The sensors' memory: the last delay_steps + 1 samples (ring buffers of x and xdot, slot k mod (D + 1)),
+    the filter state [y; y_dot] of p, q, r and the 11 positions (2, 3 + 11), and whether it has started."""
+
+    hist_x: np.ndarray
+    hist_xdot: np.ndarray
+    filt: np.ndarray
+    started: np.ndarray  # (1,): 0 before the first sample
 
 
 def make_sensors(sensor_cfg: Any, n_steps: int, dt_s: float, seed: int) -> SensorModel | None:
@@ -84,28 +90,49 @@ def make_sensors(sensor_cfg: Any, n_steps: int, dt_s: float, seed: int) -> Senso
     return SensorModel(noise, int(cfg.delay_steps), Phi, gam, bool(cfg.sync_actuators), float(dt_s))
 
 
-def sensors_reset() -> SensorState:
-    return SensorState(history=(), rates=None, pos=None)
+def sensors_reset(model: SensorModel) -> SensorState:
+    d = model.delay_steps + 1
+    z = np.zeros
+    return SensorState(z((d, schema.N_STATE)), z((d, schema.N_STATE)), z((2, 3 + schema.N_EFF)), z(1))
 
 
-def _filter(Phi: np.ndarray, gam: np.ndarray, state: np.ndarray | None, u: np.ndarray) -> np.ndarray:
-    """One ZOH step of the filter state (2, m) with input u (m,); at rest at u on the first call."""
-    if state is None:
-        return np.vstack([u, np.zeros_like(u)])
-    return Phi @ state + np.outer(gam, u)
+@njit(cache=True)
+def sensor_step(noise_k, delay_steps, Phi, gam, dt_s, k, x, xdot, hist_x, hist_xdot, filt, started, x_seen, xdot_seen):
+    """What the controller sees at step k (module doc, steps 1-3), in place: x_seen, xdot_seen (N_STATE,) and
+    the filtered positions (the sync_actuators delta_0) as the return value's view of filt[0, 3:]; updates the
+    ring buffers, filt and started. noise_k: this step's noise on the rigid states."""
+    d = delay_steps + 1
+    slot = k % d
+    for i in range(x.shape[0]):
+        hist_x[slot, i] = x[i] + noise_k[i] if i < noise_k.shape[0] else x[i]
+        hist_xdot[slot, i] = xdot[i]
+    seen = max(k - delay_steps, 0) % d
+    for i in range(x.shape[0]):
+        x_seen[i] = hist_x[seen, i]
+        xdot_seen[i] = hist_xdot[seen, i]
+    m = filt.shape[1]
+    for j in range(m):
+        u = x_seen[RATE0 + j] if j < 3 else x_seen[POS0 + j - 3]
+        y0, y1 = filt[0, j], filt[1, j]
+        if started[0] == 0.0:  # the filter starts at rest at the first sample
+            n0, n1 = u, 0.0
+        else:
+            n0 = Phi[0, 0] * y0 + Phi[0, 1] * y1 + gam[0] * u
+            n1 = Phi[1, 0] * y0 + Phi[1, 1] * y1 + gam[1] * u
+        if j < 3:  # the angular acceleration seen: the backward difference of the filtered rate
+            xdot_seen[RATE0 + j] = 0.0 if started[0] == 0.0 else (n0 - y0) / dt_s
+        filt[0, j], filt[1, j] = n0, n1
+    started[0] = 1.0
+    return filt[0, 3:]
 
 
 def measure(model: SensorModel, state: SensorState, k: int, meas: Measurement) -> tuple[Measurement, SensorState]:
-    """(what the controller sees at step k, the next sensor state) from the true measurement."""
-    x = np.array(meas.x, dtype=float)
-    x[: schema.N_RIGID] += model.noise[k]
-    history = (*state.history, (x, meas.xdot))[-(model.delay_steps + 1) :]
-    x_seen, xdot_true = history[0]
-    rates = _filter(model.Phi, model.gam, state.rates, x_seen[I_RATES])
-    accel = np.zeros(3) if state.rates is None else (rates[0] - state.rates[0]) / model.dt_s
-    pos = _filter(model.Phi, model.gam, state.pos, x_seen[schema.ACT_POS])
-    xdot = np.array(xdot_true, dtype=float)
-    xdot[I_RATES] = accel
-    sync = pos[0].copy() if model.sync_actuators else None
-    seen = Measurement(x=x_seen, xdot=xdot, thrust_lbf=meas.thrust_lbf, delta_sync_deg=sync)
-    return seen, SensorState(history=history, rates=rates, pos=pos)
+    """(what the controller sees at step k, the next sensor state) from the true measurement (sensor_step)."""
+    st = SensorState(*(a.copy() for a in state))
+    x_seen, xdot_seen = np.empty(schema.N_STATE), np.empty(schema.N_STATE)
+    x = np.ascontiguousarray(meas.x, dtype=float)
+    xdot = np.ascontiguousarray(meas.xdot, dtype=float)
+    pos = sensor_step(model.noise[k], model.delay_steps, model.Phi, model.gam, model.dt_s, k, x, xdot, *st, x_seen,
+                      xdot_seen)  # fmt: skip
+    sync = pos.copy() if model.sync_actuators else None
+    return Measurement(x=x_seen, xdot=xdot_seen, thrust_lbf=meas.thrust_lbf, delta_sync_deg=sync), st

@@ -209,7 +209,7 @@ def _reference_loop(s: RunSetup, progress: Any):
     cstate = ctrl.reset()
     rows = np.full((n, len(schema.TIMESERIES_COLUMNS)), np.nan)
     status, reason, t_fail, k_end = "completed", "", None, n
-    sstate = sensors_reset()
+    sstate = sensors_reset(s.sensors) if s.sensors is not None else None
     with np.errstate(all="ignore"):
         for k in range(n):
             t = t_grid[k]
