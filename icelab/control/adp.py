@@ -25,7 +25,7 @@ import numpy as np
 from icelab import schema
 from icelab.choices import K_SCALINGS, W0_CONVENTIONS
 from icelab.control import critic as C
-from icelab.control.base import Measurement, Reference
+from icelab.control.base import EffortWeights, Measurement, Reference
 from icelab.control.ndi import NDIParams, rate_command
 from icelab.dynamics.plant import dynamic_pressure_psf, moment_model
 
@@ -129,9 +129,23 @@ def gain_scale(mode: str, W0_eff: np.ndarray, W0: np.ndarray, exponents: np.ndar
 class ADPController:
     """Controller interface (icelab.control.base) for ADP (learn=True) and proportional (learn=False)."""
 
+    compiled = True  # icelab.fast.control_nb flies this law
+
     def __init__(self, prm: ADPParams, name: str = "adp"):
         self.prm = prm
         self.name = name
+
+    @property
+    def n_features(self) -> int:
+        return self.prm.basis.n_features
+
+    @property
+    def effort(self) -> EffortWeights:
+        """The ADP's own R (per deg^2) and deflection origin."""
+        return EffortWeights(float(self.prm.R_diag[0]) * self.prm.unit_per_deg**2, self.prm.delta_origin_deg)
+
+    def learned_gain(self, state: ADPState) -> np.ndarray:
+        return state.K_diag
 
     def reset(self) -> ADPState:
         return ADPState(x2_d=None, critic=C.critic_init(self.prm.W0), K_diag=self.prm.critic.K_diag)

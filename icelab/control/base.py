@@ -31,7 +31,19 @@ class Reference(NamedTuple):
     x1_c_dot: np.ndarray
 
 
+class EffortWeights(NamedTuple):
+    """How a run's effector cost weighs the deflections: effector_cost = R_per_deg2 |delta - origin_deg|^2."""
+
+    R_per_deg2: float
+    origin_deg: np.ndarray
+
+
 class Controller(Protocol):
+    """What the loop knows of a controller. Beyond reset and step, declared fields (defaults where absent,
+    icelab.control.factory.capabilities): ``compiled`` (icelab.fast has this law, so the fast engine flies it),
+    ``n_features`` (critic weights, 0 without a critic), ``learned_gain(state)`` (the critic's learning gain per
+    weight, or None) and ``effort`` (EffortWeights of the run's effector cost)."""
+
     name: str
 
     def reset(self) -> Any:

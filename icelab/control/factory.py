@@ -8,7 +8,7 @@ Controller (icelab.control.base); ``register_controller`` adds one (README, "Ext
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -18,7 +18,7 @@ from icelab.config import Config, ControllerConfig
 from icelab.control import critic as C
 from icelab.control.adp import ADPController, ADPParams
 from icelab.control.allocation import AllocationCost, EffectorLimits, make_allocator
-from icelab.control.base import Controller
+from icelab.control.base import Controller, EffortWeights
 from icelab.control.indipi import INDIPIController, INDIPIParams
 from icelab.control.ndi import NDIParams
 
@@ -78,6 +78,7 @@ def build_indipi(cfg: Config, plant: Any, ctrl_aero: Any, trim_delta: np.ndarray
         dt_s=dt_s,
         aero=plant.aero if cfg.interpolation.indipi_uses_plant_model else ctrl_aero,
         plant=plant,
+        effort=effort_weights(ccfg, trim_delta),
     )
     return INDIPIController(prm)
 
@@ -85,6 +86,35 @@ def build_indipi(cfg: Config, plant: Any, ctrl_aero: Any, trim_delta: np.ndarray
 register_controller("adp", build_adp)
 register_controller("indipi", build_indipi)
 register_controller("proportional", build_adp)
+
+
+def effort_weights(ccfg: ControllerConfig, trim_delta: np.ndarray) -> EffortWeights:
+    """The effector cost every controller is measured by unless it declares its own: the ADP's R (per deg^2)
+    and origin (controller.adp.R, delta_units, delta_origin), the paper's comparison of effort."""
+    a = ccfg.adp
+    origin = trim_delta if a.delta_origin == "trim" else np.zeros(schema.N_EFF)
+    return EffortWeights(float(a.R) * _cost_unit(a) ** 2, np.asarray(origin, dtype=float))
+
+
+class Capabilities(NamedTuple):
+    """What the loop reads of a controller (icelab.control.base.Controller)."""
+
+    compiled: bool
+    n_features: int
+    effort: EffortWeights
+
+
+def capabilities(ctrl: Any, cfg: Config, trim_delta: np.ndarray) -> Capabilities:
+    """The declared fields of a controller, with the defaults of one that declares none (README, Extending):
+    not compiled, no critic, the ADP's effort weights."""
+    effort = getattr(ctrl, "effort", None) or effort_weights(cfg.controller, _trim_delta(trim_delta))
+    return Capabilities(bool(getattr(ctrl, "compiled", False)), int(getattr(ctrl, "n_features", 0)), effort)
+
+
+def learned_gain(ctrl: Any, state: Any) -> np.ndarray | None:
+    """The controller's learning gain per critic weight at its state, or None."""
+    fn = getattr(ctrl, "learned_gain", None)
+    return None if fn is None else fn(state)
 
 
 def _allocation_cost(ccfg: ControllerConfig, trim_delta: np.ndarray) -> AllocationCost:

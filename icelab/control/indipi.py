@@ -18,7 +18,7 @@ import numpy as np
 
 from icelab import schema
 from icelab.control.allocation import Allocator, EffectorLimits, admissible_box
-from icelab.control.base import Measurement, Reference
+from icelab.control.base import EffortWeights, Measurement, Reference
 from icelab.control.ndi import NDIParams, rate_command
 from icelab.dynamics.plant import moment_model
 
@@ -35,6 +35,7 @@ class INDIPIParams:
     dt_s: float
     aero: Any
     plant: Any
+    effort: EffortWeights  # the run's effector cost: the ADP's R and origin, so that the costs compare
 
 
 class INDIPIState(NamedTuple):
@@ -44,6 +45,15 @@ class INDIPIState(NamedTuple):
 
 class INDIPIController:
     name = "indipi"
+    compiled = True  # icelab.fast.control_nb flies this law
+    n_features = 0
+
+    @property
+    def effort(self) -> EffortWeights:
+        return self.prm.effort
+
+    def learned_gain(self, state: INDIPIState) -> None:
+        return None
 
     def __init__(self, prm: INDIPIParams):
         self.prm = prm

@@ -166,14 +166,22 @@ ROUTES: dict[str, Route] = {
 }
 
 
-def refuse(cfg: Any) -> None:
-    """Raise NotImplementedError (one line) if cfg sets an option the fast engine does not fly."""
+def refusal(cfg: Any) -> str:
+    """'' if the fast engine flies every option cfg sets, else the one-line reason it does not."""
     for path, route in ROUTES.items():
         if route.kind != "refused":
             continue
         value = _get(cfg, path)
         if value not in route.accepts and all(_get(cfg, k) == v for k, v in route.when.items()):
-            raise NotImplementedError(f"the fast engine does not fly {path}={value!r}: {route.note}")
+            return f"the fast engine does not fly {path}={value!r}: {route.note}"
+    return ""
+
+
+def refuse(cfg: Any) -> None:
+    """Raise NotImplementedError (the refusal's line) if cfg sets an option the fast engine does not fly."""
+    why = refusal(cfg)
+    if why:
+        raise NotImplementedError(why)
 
 
 def _get(cfg: Any, path: str) -> Any:

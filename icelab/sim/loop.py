@@ -12,8 +12,8 @@ import numpy as np
 from icelab import layout, schema
 from icelab.aircraft.actuators import actuator_derivative
 from icelab.choices import ENGINES
-from icelab.control.adp import ADPController
 from icelab.control.base import Measurement, Reference
+from icelab.control.factory import learned_gain
 from icelab.dynamics.plant import Plant, derivative_from_forces, forces_moments, plant_derivative
 from icelab.result import RunResult
 from icelab.scenario.metrics import scenario_metrics
@@ -82,16 +82,18 @@ class RunSetup(NamedTuple):
     x1_c_dot: np.ndarray
     d_fn: Any
     ctrl: Any
-    R_units: float  # R of effector_cost in the ADP's cost units (deg^-2 by default)
-    cost_origin: np.ndarray  # effector_cost is measured from these deflections (trim or zero), deg
+    R_units: float  # effector_cost = R_units |delta - cost_origin|^2: the controller's EffortWeights, per deg^2
+    cost_origin: np.ndarray  # deg
     max_rate: float
     fault: Any = None  # icelab.scenario.faults.Fault, or None (faults=none)
     sensors: Any = None  # icelab.scenario.sensors.SensorModel, or None (sensors=ideal: the truth)
+    compiled: bool = False  # the controller's law is in icelab.fast (icelab.control.factory.capabilities)
+    n_features: int = 0  # its critic weights (0: none)
 
 
 def setup_run(cfg: Any) -> RunSetup:
     """Plant, trim, initial state, commands, disturbance and controller of a resolved config."""
-    from icelab.control.factory import make_controller
+    from icelab.control.factory import capabilities, make_controller
     from icelab.scenario.commands import build_commands
     from icelab.scenario.disturbance import make_disturbance
     from icelab.scenario.faults import resolve_fault
@@ -108,7 +110,7 @@ def setup_run(cfg: Any) -> RunSetup:
     cmds = build_commands(cfg.command, t_grid, np.radians(tp.alpha_deg), cfg.sim.seed, a0)
     d_fn = make_disturbance(cfg.disturbance)
     ctrl = make_controller(cfg, plant, ctrl_aero, tp.delta, dt)
-    cost_scale = 1.0 if cfg.controller.adp.delta_units == "deg" else (np.pi / 180.0)
+    cap = capabilities(ctrl, cfg, tp.delta)
     fault = resolve_fault(cfg.faults, dt, n)
     sensors = make_sensors(cfg.sensors, n, dt, cfg.sim.seed)
     return RunSetup(
@@ -123,11 +125,13 @@ def setup_run(cfg: Any) -> RunSetup:
         x1_c_dot=cmds.x1_c_dot,
         d_fn=d_fn,
         ctrl=ctrl,
-        R_units=float(cfg.controller.adp.R) * cost_scale**2,
-        cost_origin=tp.delta if cfg.controller.adp.delta_origin == "trim" else np.zeros(schema.N_EFF),
+        R_units=cap.effort.R_per_deg2,
+        cost_origin=cap.effort.origin_deg,
         max_rate=cfg.sim.max_rate_dps / RAD2DEG,
         fault=fault,
         sensors=sensors,
+        compiled=cap.compiled,
+        n_features=cap.n_features,
     )
 
 
@@ -150,18 +154,20 @@ def fly(s: RunSetup, progress: Any = None) -> RunResult:
     engine = cfg.sim.engine
     handover = ""  # why the fast engine handed the run to the reference engine (recorded in the metrics)
     if engine == "fast":
+        handover = _fast_refusal(s)
+        if handover:
+            handover = f"{handover}; using the reference engine"
+            logging.getLogger(__name__).warning(handover)
+            engine = "reference"
+    if engine == "fast":
         from numba.core.errors import NumbaError
 
         from icelab.fast.loop_nb import fast_run
 
         try:
             rows, k_end, code, x_fail, cs = fast_run(s)
-            nw = s.ctrl.prm.basis.n_features if s.ctrl.name != "indipi" else 0
+            nw = s.n_features
             gain = cs[layout.CTRL_STATE.at.K : layout.CTRL_STATE.at.K + nw].copy() if nw else None
-        except NotImplementedError as exc:  # the fast engine covers the paper's controllers only
-            handover = f"{exc}; using the reference engine"
-            logging.getLogger(__name__).warning(handover)
-            engine = "reference"
         except NumbaError as exc:  # a kernel that does not compile here: the numpy reference engine instead
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             logging.getLogger(__name__).warning(
@@ -180,7 +186,7 @@ def fly(s: RunSetup, progress: Any = None) -> RunResult:
             progress(k_end, s.n)
     elif engine == "reference":
         rows, k_end, status, reason, t_fail, cstate = _reference_loop(s, progress)
-        gain = cstate.K_diag if isinstance(s.ctrl, ADPController) else None  # the critic's learning gains
+        gain = learned_gain(s.ctrl, cstate)  # the critic's learning gains
     else:
         raise ValueError(f"sim.engine must be one of {ENGINES}, not {engine!r}")
     columns = rows[:k_end].T.copy()  # one copy, a contiguous row per column (the columns are views of it)
@@ -196,6 +202,16 @@ def fly(s: RunSetup, progress: Any = None) -> RunResult:
     result.metrics = compute_metrics(result, cfg, s.tp, s.cost_origin, critic_gain=gain)
     result.metrics.update(scenario_metrics(result.data, cfg, engine, handover))
     return result
+
+
+def _fast_refusal(s: RunSetup) -> str:
+    """'' when the fast engine flies the run (a compiled controller, no refused option), else why not."""
+    from icelab.fast.control_nb import KINDS
+    from icelab.fast.options import refusal
+
+    if not s.compiled:
+        return f"the fast engine flies {', '.join(KINDS)}, not {s.ctrl.name!r}"
+    return refusal(s.cfg)
 
 
 def _reference_loop(s: RunSetup, progress: Any):
