@@ -188,6 +188,8 @@ class SimConfig:
     seed: int = 0
     max_rate_dps: float = 400.0  # |p|,|q|,|r| beyond this: diverged
     engine: str = "fast"  # fast: the compiled loop (icelab.fast) | reference: the readable Python loop
+    horizons_s: list[float] = field(default_factory=list)  # metrics also over [0, H) per H, in metrics["horizons"]
+    store_every_steps: int = 1  # the stored time series keeps every N-th step (metrics see every step)
 
 
 @dataclass

@@ -373,7 +373,7 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
 def choice_lists() -> dict[str, tuple[str, ...]]:
     """Every choice-valued key and its allowed values: icelab.choices and the two registries."""
     from icelab.control.allocation import ALLOCATORS
-    from icelab.control.factory import CONTROLLERS
+    from icelab.control.registry import CONTROLLERS
 
     return {
         "controller.name": tuple(CONTROLLERS),

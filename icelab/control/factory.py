@@ -1,8 +1,8 @@
 """make_controller: a typed Config in, a controller with frozen parameters out.
 
-CONTROLLERS is the registry of builders by ``controller.name`` (the one list of controller kinds: config
-validation and the CLI read it). A builder takes (cfg, plant, ctrl_aero, trim_delta_deg, dt_s) and returns a
-Controller (icelab.control.base); ``register_controller`` adds one (README, "Extending").
+CONTROLLERS (icelab.control.registry, re-exported here) is the registry of builders by ``controller.name``. A
+builder takes (cfg, plant, ctrl_aero, trim_delta_deg, dt_s) and returns a Controller (icelab.control.base);
+``register_controller`` adds one (README, "Extending"); build_adp and build_indipi are the built-in ones.
 """
 
 from __future__ import annotations
@@ -21,15 +21,10 @@ from icelab.control.allocation import AllocationCost, EffectorLimits, make_alloc
 from icelab.control.base import Controller, EffortWeights
 from icelab.control.indipi import INDIPIController, INDIPIParams
 from icelab.control.ndi import NDIParams
+from icelab.control.registry import CONTROLLERS, register_controller
 
 DEG = np.pi / 180.0
 Builder = Callable[[Config, Any, Any, np.ndarray, float], Controller]
-CONTROLLERS: dict[str, Builder] = {}
-
-
-def register_controller(name: str, build: Builder) -> None:
-    """Make ``controller.name=<name>`` build its controller with ``build``."""
-    CONTROLLERS[name] = build
 
 
 def make_controller(cfg: Config, plant: Any, ctrl_aero: Any, trim_delta_deg: np.ndarray, dt_s: float) -> Controller:
@@ -81,11 +76,6 @@ def build_indipi(cfg: Config, plant: Any, ctrl_aero: Any, trim_delta: np.ndarray
         effort=effort_weights(ccfg, trim_delta),
     )
     return INDIPIController(prm)
-
-
-register_controller("adp", build_adp)
-register_controller("indipi", build_indipi)
-register_controller("proportional", build_adp)
 
 
 def effort_weights(ccfg: ControllerConfig, trim_delta: np.ndarray) -> EffortWeights:
@@ -186,3 +176,8 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim_delta, dt_s,
         aero=ctrl_aero,
         plant=plant,
     )
+
+
+register_controller("adp", build_adp)
+register_controller("indipi", build_indipi)
+register_controller("proportional", build_adp)

@@ -163,6 +163,8 @@ ROUTES: dict[str, Route] = {
     "sim.seed": packed("RunInputs.x1_c (the alpha command noise)"),
     "sim.max_rate_dps": packed("SIM.max_rate_rps"),
     "sim.engine": setup("picks the engine", alt="reference"),
+    "sim.horizons_s": setup("metrics of windows [0, H) of the run (icelab.sim.metrics.horizon_metrics)", alt=[0.1]),
+    "sim.store_every_steps": setup("the recorded rows kept after the metrics (icelab.sim.loop.fly)", alt=2),
 }
 
 

@@ -4,8 +4,9 @@ or imu: the models below, applied in this order at every step k (docs/interpreta
 1. Sample: p, q, r + a constant bias b (N(0, gyro_bias_dps) per axis, drawn once) + white noise of sigma
    gyro_noise_dps_rthz / sqrt(dt) (a noise density sampled every dt); mu + N(0, attitude_noise_deg);
    alpha, beta + N(0, airdata_noise_deg); V + N(0, airspeed_noise_fps). Actuator positions, chi_dot and
-   gamma_dot are exact. Every random number comes from numpy's Generator seeded with (sim.seed, SENSOR_STREAM),
-   drawn once for the whole run, so a run is reproducible from its seed.
+   gamma_dot are exact. Every random number comes from numpy's Generator seeded with (sim.seed, SENSOR_STREAM,
+   channel), one stream per channel drawn once for the whole run: a run is reproducible from its seed, and the
+   first T seconds of a longer run see the noise of a run of T seconds (horizons are windows of one run).
 2. Delay: the controller sees the sample taken `delay_steps` steps earlier (the first sample before that).
 3. Filter: the measured rates go through w^2/(s^2 + 2 zeta w s + w^2), discretised exactly with the input
    held over each step (ZOH); the filter's state (y, y_dot) is updated with the current sample first. The
@@ -78,14 +79,17 @@ def make_sensors(sensor_cfg: Any, n_steps: int, dt_s: float, seed: int) -> Senso
         raise ValueError("sensors: noise, bias and delay_steps must be >= 0")
     if not (cfg.accel_filter_omega_rps > 0 and cfg.accel_filter_zeta > 0):
         raise ValueError("sensors.accel_filter_omega_rps and accel_filter_zeta must be > 0")
-    rng = np.random.default_rng((int(seed), SENSOR_STREAM))
-    bias = rng.normal(0.0, cfg.gyro_bias_dps, size=3) * DEG
+
+    def rng(channel: int) -> np.random.Generator:  # one stream per channel: a longer run extends each
+        return np.random.default_rng((int(seed), SENSOR_STREAM, channel))
+
+    bias = rng(0).normal(0.0, cfg.gyro_bias_dps, size=3) * DEG
     noise = np.zeros((n_steps, schema.N_RIGID))
-    noise[:, I_RATES] = bias + rng.normal(0.0, cfg.gyro_noise_dps_rthz / np.sqrt(dt_s), size=(n_steps, 3)) * DEG
+    noise[:, I_RATES] = bias + rng(1).normal(0.0, cfg.gyro_noise_dps_rthz / np.sqrt(dt_s), size=(n_steps, 3)) * DEG
     sig = {"alpha_rad": cfg.airdata_noise_deg * DEG, "beta_rad": cfg.airdata_noise_deg * DEG,
            "mu_rad": cfg.attitude_noise_deg * DEG, "V_fps": cfg.airspeed_noise_fps}  # fmt: skip
-    for name, s in sig.items():
-        noise[:, schema.IDX[name]] = rng.normal(0.0, s, size=n_steps)
+    for channel, (name, s) in enumerate(sig.items(), start=2):
+        noise[:, schema.IDX[name]] = rng(channel).normal(0.0, s, size=n_steps)
     Phi, gam = second_order_zoh(cfg.accel_filter_omega_rps, cfg.accel_filter_zeta, dt_s)
     return SensorModel(noise, int(cfg.delay_steps), Phi, gam, bool(cfg.sync_actuators), float(dt_s))
 

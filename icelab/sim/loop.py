@@ -17,7 +17,7 @@ from icelab.control.factory import learned_gain
 from icelab.dynamics.plant import Plant, derivative_from_forces, forces_moments, plant_derivative
 from icelab.result import RunResult
 from icelab.scenario.metrics import scenario_metrics
-from icelab.sim.metrics import compute_metrics
+from icelab.sim.metrics import compute_metrics, horizon_metrics
 from icelab.sim.setup import build_plant, initial_state, to_config, trim_plant
 
 RAD2DEG = 180.0 / np.pi
@@ -102,6 +102,11 @@ def setup_run(cfg: Any) -> RunSetup:
 
     cfg = to_config(cfg)
     dt, n = float(cfg.sim.dt_s), int(round(cfg.sim.duration_s / cfg.sim.dt_s))
+    every = cfg.sim.store_every_steps
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ValueError(f"sim.store_every_steps must be an integer >= 1, not {every!r}")
+    if not all(np.isfinite(h) and h > 0 for h in cfg.sim.horizons_s):
+        raise ValueError(f"sim.horizons_s must be positive times in s, not {list(cfg.sim.horizons_s)}")
     plant, ctrl_aero = build_plant(cfg)
     tp = trim_plant(plant, cfg)
     x = initial_state(cfg, tp)
@@ -201,6 +206,11 @@ def fly(s: RunSetup, progress: Any = None) -> RunResult:
     )
     result.metrics = compute_metrics(result, cfg, s.tp, s.cost_origin, critic_gain=gain)
     result.metrics.update(scenario_metrics(result.data, cfg, engine, handover))
+    if cfg.sim.horizons_s:
+        result.metrics["horizons"] = horizon_metrics(result, cfg, s.tp, s.cost_origin, gain)
+    every = int(cfg.sim.store_every_steps)
+    if every > 1:  # the record kept; the metrics above saw every step
+        result.data = {c: v[::every].copy() for c, v in result.data.items()}
     return result
 
 

@@ -184,3 +184,29 @@ def compute_metrics(result, cfg, tp, cost_origin, critic_gain=None) -> dict[str,
     m["ctrl_time_mean_us"] = float(np.mean(ct)) if len(ct) else float("nan")
     m["trim_alpha_deg"] = tp.alpha_deg
     return m
+
+
+# What a horizon window keeps of its metrics: the scalars (nested diagnostics stay with the whole run).
+def horizon_metrics(result, cfg, tp, cost_origin, critic_gain=None) -> dict[str, dict[str, Any]]:
+    """{"<H>": metrics of the run's window [0, H)} for each H of cfg.sim.horizons_s shorter than the run.
+
+    The loop is causal, so a window is the run of duration H (tests/test_horizons.py checks it against one):
+    a run that diverged after H is a completed window; one that diverged before H is its whole record."""
+    import dataclasses
+
+    out: dict[str, dict[str, Any]] = {}
+    dt, n = float(cfg.sim.dt_s), len(result.data["t_s"])
+    for H in sorted(float(h) for h in cfg.sim.horizons_s):
+        k = int(round(H / dt))
+        if not 0 < k < int(round(float(cfg.sim.duration_s) / dt)):
+            continue
+        if k >= n:  # the run ended (diverged) before H: the window is the whole run
+            window = result
+        else:
+            window = dataclasses.replace(
+                result, data={c: v[:k] for c, v in result.data.items()}, status="completed", t_fail_s=None, reason=""
+            )
+        wcfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, duration_s=H, horizons_s=[]))
+        m = compute_metrics(window, wcfg, tp, cost_origin, critic_gain)
+        out[f"{H:g}"] = {key: v for key, v in m.items() if not isinstance(v, (dict, list))}
+    return out
