@@ -1,7 +1,7 @@
 """The critic (icelab.control.critic) on linear-quadratic problems it was not written for.
 
-Source of truth: the discounted Riccati solution, scipy.linalg.solve_continuous_are(A - v/2 I, B, Q, R),
-read as quadratic-basis weights [P11, ..., Pnn, 2 P12, 2 P13, ...]. Tolerance: 2 % per weight (the issue's).
+Source of truth: the discounted Riccati solution (tests/critic_lq.py: riccati_weights, and the online learner
+learn_online). Tolerance: 2 % per weight (the issue's).
 The same code (basis, regressor with a model derivative under the policy's own input, cost with delta_bar,
 filter, exact step) runs the ADP rate loop.
 """
@@ -10,39 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.linalg as sl
+from critic_lq import DT, learn_online, riccati_weights, sine_probe
 
 from icelab.control import critic as C
-
-DT = 0.01
-
-
-def riccati_weights(A, B, Qz, R, v):
-    P = sl.solve_continuous_are(A - 0.5 * v * np.eye(len(A)), B, Qz, R)
-    n = len(A)
-    return np.array([P[i, i] for i in range(n)] + [2 * P[i, j] for i in range(n) for j in range(i + 1, n)])
-
-
-def learn_online(A, B, Qz, R, v, W0, K, k, T, x0, probe_amp):
-    """Closed loop: policy from the current W (eq. 29), probing only on the plant input, Y from the model."""
-    n, m = B.shape
-    basis = C.quadratic_basis(n)
-    prm = C.CriticParams(k_per_s=k, K_diag=np.full(basis.n_features, K), h_s=DT)
-    st = C.critic_init(np.asarray(W0, dtype=float))
-    Md = sl.expm(np.block([[A, B], [np.zeros((m, n + m))]]) * DT)  # exact zero-order-hold plant
-    Phi, Gam = Md[:n, :n], Md[:n, n:]
-    R_inv = np.linalg.inv(R)
-    x = np.asarray(x0, dtype=float)
-    freqs = np.array([[1.3, 3.7, 7.1], [2.1, 0.9, 5.3]])[:m]
-    for i in range(int(round(T / DT))):
-        u = C.policy(basis, x, st.W, B, R_inv)
-        Y = C.regressor(basis, x, A @ x + B @ u, v)
-        Lam = C.running_cost(x, Qz, u, R, np.zeros(m))
-        st, W_dot = C.critic_step(st, Y, Lam, prm)
-        probe = probe_amp * np.sin(freqs * i * DT).sum(axis=1)
-        x = Phi @ x + Gam @ (u + probe)
-        assert np.all(np.isfinite(st.W))
-    return st, W_dot
 
 
 def test_riccati_2state_paper_gain():
@@ -50,7 +20,9 @@ def test_riccati_2state_paper_gain():
     A = np.array([[0.0, 1.0], [-1.0, -0.5]])
     B = np.array([[0.0], [1.0]])
     Qz, R, v = np.eye(2), np.eye(1), 0.5
-    st, W_dot = learn_online(A, B, Qz, R, v, W0=[1.0, 1.0, 0.0], K=500.0, k=1.0, T=20.0, x0=[1, 0], probe_amp=0.5)
+    st, W_dot = learn_online(
+        A, B, Qz, R, v, W0=[1.0, 1.0, 0.0], K=500.0, k=1.0, T=20.0, x0=[1, 0], probe=sine_probe(B, 0.5)
+    )
     W_star = riccati_weights(A, B, Qz, R, v)
     np.testing.assert_allclose(st.W, W_star, rtol=0.02)
     assert np.linalg.norm(W_dot) < 1e-3
@@ -63,7 +35,8 @@ def test_riccati_3state_unstable_two_inputs():
     Qz, R, v = np.diag([2.0, 1.0, 0.5]), np.diag([1.0, 2.0]), 1.0
     W_star = riccati_weights(A, B, Qz, R, v)
     W0 = 3.0 * np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
-    st, _ = learn_online(A, B, Qz, R, v, W0=W0, K=500.0, k=1.25, T=30.0, x0=[1, -1, 0.5], probe_amp=1.0)
+    probe = sine_probe(B, 1.0)
+    st, _ = learn_online(A, B, Qz, R, v, W0=W0, K=500.0, k=1.25, T=30.0, x0=[1, -1, 0.5], probe=probe)
     np.testing.assert_allclose(st.W, W_star, rtol=0.02)
 
 
