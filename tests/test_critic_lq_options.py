@@ -10,7 +10,8 @@ Source of truth: scipy's Riccati solution (critic_lq.riccati_weights); error per
 
 - delta_bar with a bias neuron: a constant running cost c = delta_bar^T R delta_bar adds
   int_0^inf e^{-v t} c dt = c / v to the value, so W_bias -> c / v, and the policy, which sees grad V only, is
-  the Riccati one. Y_bias = -v: the fixed point is c - v W_bias = 0. v != 1 here, so c / v is not c.
+  the Riccati one. Y_bias = -v: the fixed point is c - v W_bias = 0 (held to rounding when started there).
+  v != 1 here, so c / v is not c.
 - regressor_input: on an LQ plant without limits `applied` (u clipped by a box that is never reached) is `policy`
   bit for bit. `position` (an instantaneous actuator: the position is the previous command sent) lags by a step;
   the Bellman residual is stationary in delta at the policy's delta, so the lag moves the fixed point only at
@@ -50,11 +51,11 @@ def plant():
     return surrogate_rate_plant()
 
 
-def _run(pl, W0, K, v=None, **options):
+def _run(pl, W0, K, v=None, T=T_S, **options):
     """-> the list of steps (tests/critic_lq.py: Step)."""
     v = pl.v_per_s if v is None else v
     probe = axis_probe(PROBE_RPS2)
-    return list(learn_steps(pl.A, pl.B, pl.Qz, pl.R, v, W0, K, pl.k_per_s, T_S, np.zeros(3), probe, **options))
+    return list(learn_steps(pl.A, pl.B, pl.Qz, pl.R, v, W0, K, pl.k_per_s, T, np.zeros(3), probe, **options))
 
 
 @pytest.mark.parametrize(("start", "v"), [(1.1, 0.5), (0.9, 2.0)])
@@ -67,6 +68,19 @@ def test_delta_bar_with_a_bias_neuron_reaches_riccati_and_c_over_v(plant, start,
     end = _run(plant, start * np.append(W_star, c / v), K_PAPER, v, basis=basis, delta_bar=delta_bar)[-1].critic
     assert np.all(weight_error(end.W, W_star, 3) < TOL), weight_error(end.W, W_star, 3)
     assert end.W[-1] == pytest.approx(c / v, rel=TOL)
+
+
+@pytest.mark.parametrize("v", [0.5, 2.0])
+def test_riccati_and_c_over_v_is_a_fixed_point_to_rounding(plant, v):
+    """Started on (W*, c / v) the weights stay there (1e-9; measured 1e-10), every sample's residual being 0."""
+    delta_bar = np.full(plant.B.shape[1], DELTA_BAR)
+    c = float(delta_bar @ plant.R @ delta_bar)
+    W_star = riccati_weights(plant.A, plant.B, plant.Qz, plant.R, v)
+    W0 = np.append(W_star, c / v)
+    steps = _run(plant, W0, K_PAPER, v, T=2.0, basis=with_bias(C.quadratic_basis(3)), delta_bar=delta_bar)
+    W = np.array([s.critic.W for s in steps])
+    assert np.abs(W[:, [0, 1, 2, 6]] / W0[[0, 1, 2, 6]] - 1).max() < 1e-9
+    assert max(weight_error(w, W_star, 3).max() for w in W) < 1e-9
 
 
 def test_regressor_inputs_reduce_to_the_policys_delta_without_limits(plant):

@@ -57,7 +57,9 @@ def _exact_step(st: C.CriticState, Y, Lam, h) -> C.CriticState:
 
 def _frozen_step(st: C.CriticState, Y, Lam, h, end_value: bool) -> C.CriticState:
     """An independent step (expm of the affine W system) with P, Q frozen at their average or end value."""
-    st1, _ = C.critic_step(st, Y, Lam, C.CriticParams(K_FILTER, K_DIAG, h))  # P1, Q1: the exact filter
+    st1, _ = C.critic_step(
+        st, Y, Lam, C.CriticParams(k_per_s=K_FILTER, K_diag=K_DIAG, h_s=h)
+    )  # P1, Q1: the exact filter
     Pf, Qf = (st1.P, st1.Q) if end_value else (0.5 * (st.P + st1.P), 0.5 * (st.Q + st1.Q))
     M = np.zeros((L + 1, L + 1))
     M[:L, :L], M[:L, L] = -K_DIAG[:, None] * Pf, -K_DIAG * Qf
@@ -82,7 +84,7 @@ def _orders(errors: list[float]) -> np.ndarray:
 
 
 def _critic(st, Y, Lam, h):
-    return C.critic_step(st, Y, Lam, C.CriticParams(K_FILTER, K_DIAG, h))[0]
+    return C.critic_step(st, Y, Lam, C.CriticParams(k_per_s=K_FILTER, K_diag=K_DIAG, h_s=h))[0]
 
 
 @pytest.mark.parametrize(("error", "order"), [(_global_error, 2.0), (_local_error, 3.0)])
