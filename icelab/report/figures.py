@@ -34,6 +34,7 @@ CYCLE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e37
 COMMAND_STYLE = {"color": "black", "linestyle": "--", "linewidth": 1.0}
 LIMIT_STYLE = {"color": "#e07b00", "linestyle": ":", "linewidth": 1.3}
 FAIL_STYLE = {"color": "#b00020", "linestyle": "-.", "linewidth": 1.0}
+ONSET_STYLE = {"color": "#6a1b9a", "linestyle": (0, (6, 2, 1, 2, 1, 2)), "linewidth": 1.1}
 
 RC = {
     "svg.fonttype": "none",  # text stays text: small SVGs, the browser draws the glyphs
@@ -150,11 +151,38 @@ def decimate(t: np.ndarray, y: np.ndarray, max_points: int = MAX_PLOT_POINTS) ->
     return t[idx], y[idx]
 
 
+def run_stability(run: RunResult) -> dict:
+    """The run's stability metrics (icelab.sim.stability): the stored ones, or for a run stored before they
+    existed, computed from its time series ({} without one)."""
+    if "stability" in run.metrics:
+        return run.metrics
+    t = run.data.get("t_s", np.zeros(0))
+    if len(t) < 2 or not all(f"{a}_dps" in run.data for a in "pqr"):
+        return {}
+    from icelab.sim.stability import stability_metrics
+
+    return stability_metrics(run.data, float(t[1] - t[0]), run.status)
+
+
+def onset_text(m: dict) -> str:
+    """'limit cycle onset 118.6 s, 6.2 Hz (p)', or '' without an onset."""
+    if m.get("stability_onset_s") is None:
+        return ""
+    freq = m.get("limit_cycle_freq_hz")
+    hz = f", {freq:.1f} Hz" if freq is not None else ""
+    return f"limit cycle onset {m['stability_onset_s']:.1f} s{hz} ({m.get('limit_cycle_axis')})"
+
+
 def mark_failure(ax, run: RunResult, color: str, label: str = "") -> None:
-    """A vertical line where a diverged run lost control, and a dotted one where an actuator fault began."""
+    """A vertical line where a diverged run lost control, a dash-dot-dot one at a limit-cycle onset
+    (icelab.sim.stability) and a dotted one where an actuator fault began."""
     if run.status == "diverged" and run.t_fail_s is not None and math.isfinite(run.t_fail_s):
         text = f"diverged {mpl_text(label)} (t = {run.t_fail_s:g} s)".replace("  ", " ")
         ax.axvline(run.t_fail_s, **{**FAIL_STYLE, "color": color}, label=text)
+    m = run_stability(run)
+    if onset := onset_text(m):
+        style = ONSET_STYLE if not label else {**ONSET_STYLE, "color": color}
+        ax.axvline(m["stability_onset_s"], **style, label=f"{mpl_text(label)} {onset}".strip())
     fault = (run.config or {}).get("faults") or {}
     if fault.get("kind", "none") != "none" and fault.get("t_s") is not None:
         text = f"{fault['kind']} {mpl_text(str(fault.get('effector', '')))} (t = {float(fault['t_s']):g} s)"

@@ -55,8 +55,8 @@ def experiment_of(runs: Sequence[RunResult]) -> str:
 
 
 def banner(run: RunResult, label: str, href: str = "") -> dict[str, str]:
-    """Status banner data; ``href`` links the label (e.g. to the run's own page)."""
-    return {**tables.status_info(run), "label": label, "href": href}
+    """Status banner data with the stability verdict; ``href`` links the label (e.g. to the run's own page)."""
+    return {**tables.status_info(run), **tables.stability_info(run), "label": label, "href": href}
 
 
 def overrides_text(meta: Mapping[str, Any] | None) -> str:

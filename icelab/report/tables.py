@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from icelab.report.figures import as_runs, run_label
+from icelab.report.figures import as_runs, onset_text, run_label, run_stability
 from icelab.result import RunResult
 
 
@@ -48,6 +48,22 @@ def status_info(run: RunResult) -> dict[str, str]:
     else:
         text = "failed" + (f": {run.reason}" if run.reason else "")
     return {"status": run.status, "text": text, "css": "ok" if run.status == "completed" else "bad"}
+
+
+def stability_info(run: RunResult) -> dict[str, str]:
+    """Banner data of the run's stability verdict (icelab.sim.stability): ``stability`` (one line),
+    ``stability_verdict`` and ``stability_css`` (lc when a limit cycle was found); empty text without data."""
+    m = run_stability(run)
+    verdict = str(m.get("stability", ""))
+    if not verdict:
+        return {"stability": "", "stability_verdict": "", "stability_css": ""}
+    text = "stability: " + ("" if verdict == "limit_cycle" else verdict)
+    if m.get("stability_onset_s") is not None:
+        amp = m.get("limit_cycle_amp_dps")
+        text += ("; " if verdict != "limit_cycle" else "") + onset_text(m)
+        text += f", amplitude {amp:.3g} deg/s" if amp is not None else ""
+    css = "lc" if m.get("stability_onset_s") is not None else ""
+    return {"stability": text, "stability_verdict": verdict, "stability_css": css}
 
 
 def has_data(run: RunResult) -> bool:

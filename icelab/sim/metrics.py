@@ -18,7 +18,9 @@ Definitions (also in docs/interpretation.md, "Experiments and metrics"):
   controller.adp.converge_band (5 %) of its final value (band floor: that fraction of ||W_final||);
   converged = the run completed and settled within the first 80 % of the run; the time and size of the
   largest ||dW/dt||. The "shared" reading (W_settle_time_shared_s, W_converged_shared) uses one band for
-  every weight, converge_band * max_i |W_i,final|, as a plot with one axis for all weights shows them.
+  every weight, converge_band * max_i |W_i,final|, as a plot with one axis for all weights shows them;
+- stability (icelab.sim.stability): the verdict stable / limit_cycle / diverged, stability_onset_s,
+  limit_cycle_axis, limit_cycle_freq_hz, limit_cycle_amp_dps and stability_onset_<p|q|r>_s (None where none).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from icelab import schema
+from icelab.sim.stability import stability_metrics
 
 AT_LIMIT_TOL_DEG = 0.05
 ACTIVE_DEG, ACTIVE_FRACTION = 1.0, 0.10
@@ -168,6 +171,7 @@ def compute_metrics(result, cfg, tp, cost_origin, critic_gain=None) -> dict[str,
         "t_end_s": float(data["t_s"][-1] + dt) if len(data["t_s"]) else 0.0,
     }
     m["t_fail_s"] = result.t_fail_s
+    m.update(stability_metrics(data, dt, result.status))
     m.update(tracking_metrics(data))
     m.update(effector_metrics(data, act.min_deg, act.max_deg, dt, cost_origin))
     m.update(
