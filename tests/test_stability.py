@@ -159,3 +159,19 @@ def test_sim1_over_150_s_without_the_drift_stays_stable(override):
 
     m = icelab.simulate("sim1", ["sim.duration_s=150", override]).metrics
     assert m["stability"] == "stable" and m["stability_onset_s"] is None
+
+
+def test_the_evidence_table_and_margin_name_the_runs_closest_to_the_threshold():
+    from icelab.study.stability_table import margin, table
+
+    none = {f"stability_onset_{a}_s": None for a in "pqr"}
+    calm = {"status": "completed", "stability": "stable", "stability_onset_s": None, "limit_cycle_axis": None,
+            "limit_cycle_freq_hz": None, "limit_cycle_amp_dps": None, "peak_amp_dps": 0.4, **none}  # fmt: skip
+    runs = {"calm": calm, "calmer": {**calm, "peak_amp_dps": 0.1}}
+    runs["cycle"] = {**calm, "stability": "limit_cycle", "stability_onset_s": 40.1, "limit_cycle_axis": "p",
+                     "limit_cycle_freq_hz": 4.52, "limit_cycle_amp_dps": 24.0, "stability_onset_p_s": 40.1}  # fmt: skip
+    runs["small cycle"] = {**runs["cycle"], "limit_cycle_amp_dps": 16.0}
+    text = margin(runs, 2.0)
+    assert "is 5.0 times the largest" in text and "(0.4 deg/s, calm)" in text
+    assert "(16 deg/s, small cycle) is 8.0 times" in text
+    assert "| cycle | limit_cycle | 40.1 p | 40.1 / - / - | 4.52 | 24 | 0.4 |" in table(runs)

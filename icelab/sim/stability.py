@@ -14,11 +14,9 @@ The rule (docs/interpretation.md, "Stability and limit cycles"), on the recorded
 The verdict: "diverged" for a diverged run (with the onset, if any, before it), else "limit_cycle" with an
 onset, else "stable".
 
-Thresholds from measured runs (seed 0, amplitudes as in 2.): stable runs stay at or below 0.41 deg/s (sim1 and
-sim2 at delta_bar 5.6 with all three controllers, sensors=imu with proportional, INDIPI and the bias neuron,
-six manoeuvres with proportional and INDIPI; the largest a transient of INDIPI on mu_doublet), the limit cycles
-measured reach 15 to 66 deg/s, so AMP_THRESHOLD_DPS = 2 is about 5 times the first and a seventh of the second.
-sim2's disturbance (20 rad/s, 3.2 Hz) lies in the pass band; its response stays below 0.17 deg/s.
+The thresholds were chosen from measured runs (stable and limit-cycling, with noise, sensors, disturbance and
+manoeuvres): scripts/stability_runs.py flies them and docs/interpretation.md ("Stability and limit cycles")
+shows the margin on both sides, generated.
 """
 
 from __future__ import annotations
@@ -101,6 +99,14 @@ def stability_metrics(data: dict[str, np.ndarray], dt_s: float, status: str) -> 
         out["limit_cycle_amp_dps"] = float(np.sqrt(2.0 * np.mean(seg**2)))
     out.update({f"stability_onset_{ax}_s": onsets[ax] for ax in AXES})
     return out
+
+
+def peak_amplitude_dps(data: dict[str, np.ndarray], dt_s: float) -> float:
+    """The largest windowed amplitude (rule 2) over the run and the three axes (deg/s; 0 for a short record):
+    how close a run comes to AMP_THRESHOLD_DPS."""
+    k, n = _finite_prefix(data), max(1, int(round(WINDOW_S / dt_s)))
+    amps = [window_amplitude(high_passed(data[f"{ax}_dps"][:k], dt_s, CUTOFF_HZ), n) for ax in AXES]
+    return max((float(a.max()) for a in amps if a.size), default=0.0)
 
 
 def _after(t: np.ndarray, y: np.ndarray, onset_s: float, dt_s: float) -> np.ndarray:

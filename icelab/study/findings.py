@@ -254,6 +254,20 @@ def delta_origin(data: Mapping[str, Any]) -> str:
     )
 
 
+def stability_runs(data: Mapping[str, Any]) -> str:
+    """The stability detector's runs (scripts/stability_runs.py, kept in the data as stability_runs)."""
+    from icelab.study.stability_table import table
+
+    return table(data["stability_runs"])
+
+
+def stability_margin(data: Mapping[str, Any]) -> str:
+    from icelab.sim.stability import AMP_THRESHOLD_DPS
+    from icelab.study.stability_table import margin
+
+    return margin(data["stability_runs"], AMP_THRESHOLD_DPS)
+
+
 RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "headline": headline,
     "seeds": seeds,
@@ -270,6 +284,8 @@ RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "k-scaling": k_scaling,
     "filter-k": filter_k,
     "delta-origin": delta_origin,
+    "stability-runs": stability_runs,
+    "stability-margin": stability_margin,
 }
 
 
