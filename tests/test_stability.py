@@ -175,3 +175,11 @@ def test_the_evidence_table_and_margin_name_the_runs_closest_to_the_threshold():
     assert "is 5.0 times the largest" in text and "(0.4 deg/s, calm)" in text
     assert "(16 deg/s, small cycle) is 8.0 times" in text
     assert "| cycle | limit_cycle | 40.1 p | 40.1 / - / - | 4.52 | 24 | 0.4 |" in table(runs)
+
+
+def test_a_legend_with_the_long_onset_labels_takes_fewer_columns_than_the_figure_is_wide():
+    from icelab.report.figures import legend_columns
+
+    assert legend_columns(["adp", "command", "proportional"], 9.0, 5) == 3
+    onset = "sim1:adp limit cycle onset 118.8 s, 6.2 Hz (p)"
+    assert legend_columns(["sim1:adp", "command (sim1:adp)", onset, "sim1:proportional", "command (x)"], 9.0, 5) == 3

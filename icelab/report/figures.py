@@ -97,8 +97,18 @@ def title_and_legend(fig: Figure, title: str, axes, ncols: int = 5) -> None:
     if seen:
         fig.legend(
             list(seen.values()), list(seen), loc="upper center", bbox_to_anchor=(0.5, 1 - 0.3 / h),
-            ncols=min(ncols, len(seen)), frameon=False,
+            ncols=legend_columns(list(seen), fig.get_size_inches()[0], ncols), frameon=False,
         )  # fmt: skip
+
+
+def legend_columns(labels: list[str], width_in: float, most: int) -> int:
+    """At most ``most`` columns, fewer when a row of the longest labels would be wider than the figure
+    (a legend-font character about 0.07 in, a handle and its gaps about 0.6 in)."""
+    sizes = sorted((0.07 * len(lab) + 0.6 for lab in labels), reverse=True)
+    n = min(most, len(labels))
+    while n > 1 and sum(sizes[:n]) > 0.95 * width_in:
+        n -= 1
+    return n
 
 
 def run_label(run: RunResult, index: int = 0) -> str:
