@@ -66,11 +66,14 @@ def run_paper(
     executor: Any = None,
     study: bool = False,
     seeds: Sequence[int] | None = None,
+    scenario_seeds: Sequence[int] | None = None,
     say: Callable[[str], None] | None = None,
 ) -> PaperResult:
     """Run (or reuse) the paper's runs, check the claims, and render the paper report and its pages.
     ``say`` receives one line per finished run and per step (the CLI prints them on stderr).
-    ``study``: also run the robustness study and the frontier (icelab.study.run) over ``seeds``."""
+    ``study``: also run the robustness study and the frontier (icelab.study.run) over ``seeds``, and the
+    study past the paper's setup (icelab.study.beyond: horizons over ``seeds``, commands, sensors and
+    attribution over ``scenario_seeds``, default the first three)."""
     from icelab.batch.experiment import run_keyed
     from icelab.report import report_paper, write_runs_page
 
@@ -87,7 +90,7 @@ def run_paper(
         seeds = tuple(seeds or DEFAULT_SEEDS)
         result = run_study(
             runs_dir, reports_dir, seeds=seeds, frontier_seeds=seeds[:3], jobs=jobs, force=force,
-            extra=extra, executor=executor, echo=say,
+            extra=extra, executor=executor, echo=say, scenario_seeds=scenario_seeds,
         )  # fmt: skip
     say(f"writing the paper report, its run and comparison pages into {reports_dir}/ ...")
     supplement = {key: records[key].path for key in SUPPLEMENTARY if records[key].path is not None}

@@ -12,7 +12,7 @@ UNTIMED = ("ctrl_time_mean_us",)  # wall-clock per step: differs between any two
 
 
 def _scalars(m):
-    return {k: v for k, v in m.items() if not isinstance(v, (dict, list)) and k not in UNTIMED}
+    return {k: v for k, v in m.items() if not isinstance(v, dict) and k not in UNTIMED and k != "regressor_corr"}
 
 
 @pytest.mark.parametrize(

@@ -409,7 +409,8 @@ def _stored_batch(out: Path, reports_dir: Path, again: str, call: Callable[[], T
     epilog=_examples(
         "icelab paper                  # the paper's runs (reused when stored) + reports/paper.html",
         "icelab paper --force          # rerun them all",
-        "icelab paper --study          # and the robustness study + frontier (resumable)",
+        "icelab paper --study          # and the robustness study, the frontier, horizons, commands, sensors",
+        "icelab paper --study --scenario-seeds 10   # commands, sensors and attribution over 10 seeds too",
         "icelab paper sim.duration_s=10   # a quick look (claims judged on 10 s runs)",
     )
 )
@@ -423,6 +424,9 @@ def paper(
         False, "--study", help="Also run the robustness study (claims over seeds and readings) and the frontier."
     ),
     seeds: int = typer.Option(10, "--seeds", min=1, help="With --study: seeds 0..N-1."),
+    scenario_seeds: int = typer.Option(
+        3, "--scenario-seeds", min=1, help="With --study: seeds 0..N-1 of the command, sensor and attribution runs."
+    ),
 ) -> None:
     """Reproduce the paper: sim1 (ADP, INDIPI, proportional), sim2 (delta_bar 5.6, 17.8, 56.4), claims, report."""
     from icelab.claims import format_claims, headline
@@ -432,7 +436,7 @@ def paper(
         out, reports_dir, "icelab paper --study" if study else "icelab paper",
         lambda: run_paper(
             out, reports_dir, jobs=jobs, force=force, extra=list(overrides or []), study=study,
-            seeds=range(seeds), say=_say,
+            seeds=range(seeds), scenario_seeds=range(min(scenario_seeds, seeds)), say=_say,
         ),
     )  # fmt: skip
     typer.echo(format_claims(res.claims))

@@ -30,7 +30,6 @@ from typing import Any
 import numpy as np
 
 from icelab import schema
-from icelab.sim.stability import stability_metrics
 
 AT_LIMIT_TOL_DEG = 0.05
 ACTIVE_DEG, ACTIVE_FRACTION = 1.0, 0.10
@@ -171,6 +170,8 @@ def compute_metrics(result, cfg, tp, cost_origin, critic_gain=None) -> dict[str,
         "t_end_s": float(data["t_s"][-1] + dt) if len(data["t_s"]) else 0.0,
     }
     m["t_fail_s"] = result.t_fail_s
+    from icelab.sim.stability import stability_metrics  # here: its filter is compiled (numba), claims import us
+
     m.update(stability_metrics(data, dt, result.status))
     m.update(tracking_metrics(data))
     m.update(effector_metrics(data, act.min_deg, act.max_deg, dt, cost_origin))
@@ -190,7 +191,11 @@ def compute_metrics(result, cfg, tp, cost_origin, critic_gain=None) -> dict[str,
     return m
 
 
-# What a horizon window keeps of its metrics: the scalars (nested diagnostics stay with the whole run).
+def _nested(v: Any) -> bool:
+    """A table-shaped metric (a dict, a list of lists): the whole run keeps it, a horizon window does not."""
+    return isinstance(v, dict) or (isinstance(v, list) and any(isinstance(x, (list, dict)) for x in v))
+
+
 def horizon_metrics(result, cfg, tp, cost_origin, critic_gain=None) -> dict[str, dict[str, Any]]:
     """{"<H>": metrics of the run's window [0, H)} for each H of cfg.sim.horizons_s shorter than the run.
 
@@ -212,5 +217,5 @@ def horizon_metrics(result, cfg, tp, cost_origin, critic_gain=None) -> dict[str,
             )
         wcfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, duration_s=H, horizons_s=[]))
         m = compute_metrics(window, wcfg, tp, cost_origin, critic_gain)
-        out[f"{H:g}"] = {key: v for key, v in m.items() if not isinstance(v, (dict, list))}
+        out[f"{H:g}"] = {key: v for key, v in m.items() if not _nested(v)}
     return out

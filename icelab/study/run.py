@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from icelab.schema import EFFECTORS
+from icelab.study import beyond as B
 from icelab.study import controllers as CT
 from icelab.study import frontier as F
 from icelab.study.readings import PAPER_RUNS, READINGS, Reading, Value
@@ -24,6 +25,7 @@ from icelab.study.robustness import Cell, flips, matrix_rows
 
 DEFAULT_SEEDS = tuple(range(10))
 DEFAULT_FRONTIER_SEEDS = DEFAULT_SEEDS[:3]
+DEFAULT_SCENARIO_SEEDS = DEFAULT_SEEDS[:3]  # commands, sensors and attribution (icelab.study.beyond)
 
 
 def claim_defaults() -> dict[str, Any]:
@@ -41,12 +43,15 @@ class StudyPlan:
     seeds: tuple[int, ...]  # ascending: the first is the pre-registered seed
     frontier_seeds: tuple[int, ...]
     controllers: dict[str, Any] = field(default_factory=dict)  # icelab.study.controllers.RUNS key -> RunSpec
+    beyond: dict[str, dict[tuple, Any]] = field(default_factory=dict)  # icelab.study.beyond.plan
+    scenario_seeds: tuple[int, ...] = ()
 
     @property
     def specs(self) -> list[Any]:
         unique = {s.run_id: s for run in self.cells.values() for s in run.values()}
         unique.update({s.run_id: s for s in self.points.values()})
         unique.update({s.run_id: s for s in self.controllers.values()})
+        unique.update({s.run_id: s for group in self.beyond.values() for s in group.values()})
         return list(unique.values())
 
 
@@ -56,6 +61,7 @@ def plan_study(
     extra: Sequence[str] = (),
     readings: Sequence[Reading] = READINGS,
     controller_runs: Mapping[str, tuple[str, tuple[str, ...]]] = CT.RUNS,
+    scenario_seeds: Sequence[int] | None = None,
 ) -> StudyPlan:
     """Compose every run of the study (Hydra once per experiment and group choice: composition.compose.Composer)."""
     from icelab.batch.runner import make_spec
@@ -105,8 +111,12 @@ def plan_study(
         }
         first = min(seeds)
         controllers = {k: spec(exp, [*over, f"seed={first}", *extra]) for k, (exp, over) in controller_runs.items()}
+        scen = tuple(sorted(seeds)[: len(DEFAULT_SCENARIO_SEEDS)] if scenario_seeds is None else scenario_seeds)
+        beyond = B.plan(spec, sorted(seeds), scen, extra)
         composer.save()
-    return StudyPlan(cells, options, points, defaults, tuple(sorted(seeds)), tuple(frontier_seeds), controllers)
+    return StudyPlan(
+        cells, options, points, defaults, tuple(sorted(seeds)), tuple(frontier_seeds), controllers, beyond, scen
+    )
 
 
 @dataclass
@@ -172,7 +182,16 @@ def evaluate_plan(plan: StudyPlan, records: dict[str, Any], readings: Sequence[R
             "learned": F.learned_share(mean),
         },
         **({"controllers": CT.evaluate(plan.controllers, records)} if CT.MODEL_RUN in plan.controllers else {}),
+        **({"beyond": _beyond(plan, records)} if plan.beyond else {}),
     }
+
+
+def _beyond(plan: StudyPlan, records: dict[str, Any]) -> dict[str, Any]:
+    base = {s: plan.cells[Cell("default", "default", s)] for s in plan.seeds}
+    keys = [k for k in KEY_METRICS if k not in ("W_final",)]
+    data = B.evaluate(plan.beyond, lambda spec: _metrics(records, spec), base, keys)
+    data["scenario_seeds"] = list(plan.scenario_seeds)
+    return data
 
 
 KEY_METRICS = (
@@ -257,13 +276,14 @@ def run_study(
     executor: Any = None,
     echo: Callable[[str], None] | None = None,
     readings: Sequence[Reading] = READINGS,
+    scenario_seeds: Sequence[int] | None = None,
 ) -> StudyResult:
     """Plan, run (or reuse) and evaluate the study; write its tables under reports_dir/study."""
     from icelab.batch.runner import run_batch, stored_ids
 
     say = echo or (lambda _msg: None)
     t0 = time.perf_counter()
-    plan = plan_study(seeds, frontier_seeds, extra, readings)
+    plan = plan_study(seeds, frontier_seeds, extra, readings, scenario_seeds=scenario_seeds)
     specs = plan.specs
     stored = 0 if force else len(stored_ids(Path(runs_dir), specs))
     say(f"study: {len(specs)} runs ({stored} stored, {len(specs) - stored} to run), {len(seeds)} seeds")
