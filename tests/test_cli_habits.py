@@ -63,7 +63,7 @@ def test_unknown_options_get_a_suggestion():
         (["run", "sim1", "--job", "2"], "error: no such option --job (did you mean --jobs?)"),
         (["serve", "--port", "x"], "error: --port: must be a valid integer"),
         (["rn"], "error: no such command 'rn' (did you mean run?)"),
-        (["report"], "error: missing argument 'RUN|SWEEP_DIR'"),
+        (["report"], "error: missing argument 'RUN|SWEEP_DIR' (or --last-sweep)"),
     ],
 )
 def test_usage_errors_are_one_line_like_other_bad_input(argv, line):

@@ -1,13 +1,16 @@
 """Run names: the settings that differ from the experiment's preset, and the short-name rule."""
 
+from collections import Counter
+
 import pytest
 from sweep_fakes import fake_result
 
 from icelab.batch.runner import make_spec
 from icelab.composition.compose import compose_config, to_plain
 from icelab.store import StoreError, load_run, resolve_run, write_run
-from icelab.store.naming import abbreviate, format_value, run_name, settings_tag
+from icelab.store.naming import MAX_TAG_CHARS, _fit, abbreviate, format_value, run_name, settings_tag
 from icelab.store.runs import find_finished
+from icelab.study.run import plan_study
 
 
 def _id(experiment, overrides):
@@ -21,10 +24,34 @@ def test_names_carry_the_settings_that_differ_from_the_preset():
     assert run_name(_id("sim1", ["controller=proportional"])) == "sim1-proportional"
     assert run_name(_id("sim2", ["seed=2", "delta_bar=56.4"])) == "sim2-adp-db56.4-seed2"  # config order
     many = ["seed=2", "delta_bar=1", "sim.duration_s=3", "controller.adp.K=9"]
-    assert run_name(_id("sim2", many)) == "sim2-adp-K9-db1-T3-+1"
-    assert run_name(_id("sim1", ["controller=indipi", "sensors=imu"])).startswith("sim1-indipi-sensors_imu-gyronoise0.004")
-    assert run_name(_id("sim1", ["faults=elevon_stuck"])).startswith("sim1-adp-fault_stuck")
-    assert run_name(_id("sim1", ["command=mu_step"])).startswith("sim1-adp-cmd_step")
+    assert run_name(_id("sim2", many)) == "sim2-adp-K9-db1-T3-seed2"  # every setting while the name is short
+
+
+def test_a_group_set_to_another_option_reads_as_that_option():
+    assert run_name(_id("sim1", ["controller=indipi", "sensors=imu"])) == "sim1-indipi-imu"
+    assert run_name(_id("sim1", ["sensors=imu_unsync"])) == "sim1-adp-imu_unsync"
+    assert run_name(_id("sim1", ["sensors=imu_uncalibrated"])) == "sim1-adp-imu_uncalibrated"
+    assert run_name(_id("sim1", ["sensors=imu", "sensors.delay_steps=3"])) == "sim1-adp-imu-delaysteps3"
+    assert run_name(_id("sim1", ["faults=elevon_stuck"])) == "sim1-adp-elevon_stuck"
+    assert run_name(_id("sim1", ["command=mu_step"])) == "sim1-adp-mu_step"
+    assert run_name(_id("sim2", ["disturbance=none"])) == "sim2-adp-disturbance_none"  # 'none' is in two groups
+
+
+def test_values_are_never_cut():
+    over = ["controller.adp.W0_convention=coefficient_per_deg"]
+    assert run_name(_id("sim1", over)) == "sim1-adp-W0convention_coefficient_per_deg"
+    assert format_value(0.1) == "0.1" and format_value(0.1234567) == "0.1234567"  # not 0.123457
+
+
+def test_long_tags_count_what_they_leave_out():
+    tokens = [f"key{i}_{'v' * 20}" for i in range(10)]
+    tag = _fit(tokens)
+    assert len(tag) <= MAX_TAG_CHARS and tag.endswith(f"+{10 - tag.count('key')}") and tag.startswith("key0_")
+
+
+def test_no_two_runs_of_the_study_share_a_name():
+    names = Counter(run_name(s.run_id) for s in plan_study().specs)
+    assert [n for n, c in names.items() if c > 1] == []
 
 
 def test_the_hash_is_the_config_hash_whatever_the_name():

@@ -63,14 +63,14 @@ def make_spec(experiment: str | None, overrides: Iterable[str], config: dict[str
 
 def run_tag(experiment: str | None, config: dict[str, Any]) -> str:
     """The settings that tell this run apart from its experiment's preset (icelab.store.naming)."""
-    from icelab.composition.cache import preset
+    from icelab.composition.cache import option_sections, preset, shared_option_names
     from icelab.composition.compose import ConfigError
 
     controller = (config.get("controller") or {}).get("name")
     if not isinstance(controller, str):
         return ""
     try:
-        return settings_tag(config, preset(experiment, controller))
+        return settings_tag(config, preset(experiment, controller), option_sections, shared_option_names())
     except (ConfigError, KeyError, TypeError):
         return ""
 

@@ -253,7 +253,7 @@ def show_config(
         "icelab list",
         "icelab list --where controller.name=adp --status completed --sort rms_alpha_err_deg",
         "icelab list --where delta_bar=17.8 --sort -effector_cost_integral   # '-': largest first",
-        "icelab list my_runs --csv > runs.csv",
+        "icelab list runs --csv > runs.csv",
     ),
 )
 def list_(
@@ -285,9 +285,8 @@ def list_(
 
 @app.command(
     epilog=_examples(
-        "icelab show sim1-adp-3f2a9c01d4",
-        "icelab show sim1-adp  # a unique prefix",
-        "icelab show runs/sim2-adp-0c1d2e3f4a --json",
+        "icelab show sim1-adp            # a name: the run id without its hash",
+        "icelab show sim2-adp-db56 --json  # a unique prefix of a run id",
     )
 )
 def show(
@@ -323,7 +322,7 @@ def show(
         "icelab trim",
         "icelab trim trim.V_fps=1100 trim.h_ft=15000",
         "icelab trim --json",
-        "icelab trim interpolation=matched aircraft.aero_db=my_tables.npz",
+        "icelab trim interpolation=matched   # no model mismatch (aircraft.aero_db=FILE.npz: other tables)",
     )
 )
 def trim(
@@ -452,23 +451,27 @@ def paper(
 
 @app.command(
     epilog=_examples(
-        "icelab report sim1-adp-3f2a9c01d4            # one run page",
-        "icelab report sim1-adp sim1-indipi sim1-prop  # a comparison (unique id prefixes work)",
-        "icelab report runs/sweeps/20261212-062742-sim2-4de5ef   # a sweep page",
+        "icelab report sim1-adp                 # one run page (a name: the run id without its hash)",
+        "icelab report sim1-adp sim1-indipi sim1-proportional   # a comparison (unique id prefixes work too)",
+        "icelab report --last-sweep             # the newest sweep's page (or: icelab report runs/sweeps/ID)",
     )
 )
 def report(
-    refs: list[str] = typer.Argument(..., metavar="RUN|SWEEP_DIR", help="Run ids, run dirs, or one sweep dir."),
+    refs: list[str] | None = typer.Argument(None, metavar="RUN|SWEEP_DIR", help="Run ids, run dirs, or one sweep dir."),
     directory: Path = typer.Option(RUNS_DIR, "--dir", "-d", help="Run store directory."),
     out: Path = typer.Option(REPORTS_DIR, "--out", "-o", help="Report directory."),
+    last_sweep: bool = typer.Option(False, "--last-sweep", help="Report the newest sweep in the store."),
 ) -> None:
     """Write an HTML page: one run, runs overlaid for comparison, or a sweep; then update the index."""
     from icelab.report import report as write_report
     from icelab.report import write_runs_page
     from icelab.store import StoreError, ensure_writable, load_run
 
+    if not refs and not last_sweep:
+        _err("missing argument 'RUN|SWEEP_DIR' (or --last-sweep)")
+        raise typer.Exit(EXIT_BAD_INPUT)
     with _bad_input(), _unreadable("cannot report"):
-        paths = [_report_target(r, directory) for r in refs]
+        paths = [_report_target(r, directory) for r in refs or []] + ([_last_sweep(directory)] if last_sweep else [])
         paths = list(dict.fromkeys(paths))  # a run named twice is one run
         if len(paths) > 1 and any(Path(p, "sweep.yaml").exists() for p in paths):
             raise StoreError("a sweep directory is reported on its own: icelab report SWEEP_DIR")
@@ -482,6 +485,16 @@ def report(
         pages.append(write_runs_page(directory, out))  # every stored run, linked from the index
     for page in pages:
         typer.echo(str(page))
+
+
+def _last_sweep(directory: Path) -> Path:
+    from icelab.store import StoreError
+    from icelab.store.sweep import list_sweeps
+
+    sweeps = list_sweeps(directory)
+    if not sweeps:
+        raise StoreError(f"no sweep in {directory}/ (icelab run EXP -m KEY=A,B makes one)")
+    return sweeps[-1]
 
 
 def _report_target(ref: str, directory: Path) -> Path:
@@ -515,7 +528,7 @@ def _unreadable(what: str) -> Iterator[None]:
         raise typer.Exit(EXIT_BAD_INPUT) from None
 
 
-@app.command(epilog=_examples("icelab check", "icelab check my_runs --repair"))
+@app.command(epilog=_examples("icelab check", "icelab check runs --repair"))
 def check(
     directory: Path = typer.Argument(RUNS_DIR, metavar="DIR", help="Run store directory."),
     repair: bool = typer.Option(False, "--repair", help="Move damaged runs aside, restore and remove leftovers."),
@@ -533,7 +546,7 @@ def check(
     raise typer.Exit(EXIT_RUNS_FAILED if unresolved else EXIT_OK)
 
 
-@app.command(epilog=_examples("icelab reports", "icelab reports --dir my_reports"))
+@app.command(epilog=_examples("icelab reports", "icelab reports --dir reports"))
 def reports(directory: Path = typer.Option(REPORTS_DIR, "--dir", "-d", help="Report directory.")) -> None:
     """List the reports in reports/: date, kind, experiment, status summary, file."""
     from icelab.report import format_reports_table, list_reports

@@ -175,3 +175,42 @@ def preset(experiment: str | None, controller: str) -> dict[str, Any] | None:
         except compose.ConfigError:
             _PRESETS[key] = None
     return _PRESETS[key]
+
+
+_SECTIONS: dict[tuple[str, str], dict[str, Any]] = {}  # (conf dir, group) -> option -> section
+
+
+def option_sections(group: str) -> dict[str, Any]:
+    """Each option file of a group -> its composed section (the default config with ``group=option``; cached).
+    Options that do not compose on their own are left out. Run names name a group by its option with them."""
+    from icelab.composition import compose
+
+    key = (str(compose.conf_dir()), group)
+    if key not in _SECTIONS:
+        out = {}
+        for name in compose.group_options(group):
+            try:
+                section = composed(None, [f"{group}={name}"]).get(group)
+            except compose.ConfigError:
+                continue
+            if isinstance(section, dict):
+                out[name] = section
+        _SECTIONS[key] = out
+    return _SECTIONS[key]
+
+
+def shared_option_names() -> frozenset[str]:
+    """Option names that more than one config group has (``none``)."""
+    from icelab.composition import compose
+
+    return _shared(str(compose.conf_dir()))
+
+
+@functools.lru_cache(maxsize=4)
+def _shared(conf: str) -> frozenset[str]:
+    from collections import Counter
+
+    from icelab.composition import compose
+
+    counts = Counter(n for g in compose.override_groups() for n in compose.group_options(g))
+    return frozenset(n for n, c in counts.items() if c > 1)
