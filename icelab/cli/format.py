@@ -10,14 +10,19 @@ from typing import Any
 
 from icelab.batch.experiment import HEADLINE
 from icelab.store import StoredRun, list_runs
+from icelab.store.naming import shorten_id
+from icelab.store.query import TABLE_DIGITS
 from icelab.text_table import table
+
+MANY = 40  # more rows than this: the count line points to --last
+ID_SHARE, ID_MIN = 0.4, 28  # a run id takes at most this share of the terminal (not below ID_MIN characters)
 
 
 def _fmt(v: Any) -> str:
     if isinstance(v, bool) or v is None:
         return str(v)
     if isinstance(v, float):
-        return f"{v:.4g}"
+        return f"{v:.{TABLE_DIGITS}g}"  # icelab list --where matches a number as shown
     return str(v)
 
 
@@ -28,9 +33,12 @@ def runs_table(
     status: Sequence[str] = (),
     sort: str | None = None,
     width: int | None = None,
+    limit: int | None = None,
+    last: int | None = None,
 ) -> str:
-    """id, experiment, overrides, status, headline metrics (and the --sort column), date; one row per run."""
-    frame = select_runs(root, where, status, sort)
+    """id, experiment, overrides, status, headline metrics (and the --sort column), date; one row per run.
+    With ``width``, an id longer than ID_SHARE of it is shortened in the middle (icelab show takes it as is)."""
+    frame = select_runs(root, where, status, sort, limit, last)
     if frame.empty:
         what = " matching" if where or status else ""
         return f"no{what} runs in {root}"
@@ -49,13 +57,14 @@ def runs_table(
     }
     if all_metrics:
         metric_cols += [k for k in frame.columns if k not in skip and k not in metric_cols and "." not in k]
-    sort_col = (sort or "").lstrip("-")
-    if sort_col and sort_col not in metric_cols:
+    sort_col = _sorted_column(sort)
+    if sort_col and sort_col not in (*metric_cols, *skip):
         metric_cols.append(sort_col)
     header = ["id", "experiment", "overrides", "status", *metric_cols, "date"]
+    id_width = None if width is None else max(ID_MIN, int(width * ID_SHARE))
     rows = [
         [
-            r["run_id"],
+            r["run_id"] if id_width is None else shorten_id(r["run_id"], id_width),
             str(r["experiment"] or "-"),
             r["overrides"] or "-",
             r["status"],
@@ -69,19 +78,43 @@ def runs_table(
     stored = list_runs(root)
     n_all = len(stored)
     count = f"{len(rows)} of {n_all} runs" if len(rows) != n_all else f"{len(rows)} runs"
+    if len(rows) > MANY and limit is None and last is None:
+        count += f" (--last {MANY // 2} shows the newest {MANY // 2})"
+    if limit is not None or last is not None:
+        matched = len(select_runs(root, where, status))
+        count += f" ({matched} match; --limit/--last shows {len(rows)})" if matched != len(rows) else ""
     n_damaged = sum(r.damaged for r in stored)
     damaged = f" ({n_damaged} damaged: icelab check {root})" if n_damaged else ""
     return text + f"\n{count} in {root}{damaged}" + _sweeps_note(root)
 
 
-def select_runs(root: Path, where: Sequence[str] = (), status: Sequence[str] = (), sort: str | None = None):
-    """The runs table (icelab.store.table) filtered and sorted; raises StoreError on an unknown key."""
-    from icelab.store.table import filter_runs, runs_frame, sort_runs
+def select_runs(
+    root: Path,
+    where: Sequence[str] = (),
+    status: Sequence[str] = (),
+    sort: str | None = None,
+    limit: int | None = None,
+    last: int | None = None,
+):
+    """The runs table (icelab.store.table) filtered, sorted and cut (icelab.store.query); raises StoreError on
+    an unknown key or status."""
+    from icelab.store.query import check_statuses, filter_runs, limit_runs, sort_runs
+    from icelab.store.table import runs_frame
 
+    check_statuses(status)
     frame = runs_frame(root)
     if frame.empty:
         return frame
-    return sort_runs(filter_runs(frame, root, where, status), sort)
+    return limit_runs(sort_runs(filter_runs(frame, root, where, status), root, sort), limit, last)
+
+
+def _sorted_column(sort: str | None) -> str:
+    """The column --sort names, as the table shows it (``date`` and ``id`` are columns already)."""
+    from icelab.config import ALIASES
+    from icelab.store.query import HEADERS
+
+    key = (sort or "").lstrip("-")
+    return "" if key in HEADERS else ALIASES.get(key, key)
 
 
 def _nan_none(v: Any) -> Any:

@@ -253,19 +253,27 @@ def show_config(
         "icelab list",
         "icelab list --where controller.name=adp --status completed --sort rms_alpha_err_deg",
         "icelab list --where delta_bar=17.8 --sort -effector_cost_integral   # '-': largest first",
+        "icelab list --where 'delta_bar>10' --where 'rms_alpha_err_deg<=0.5' --last 20 --sort date",
         "icelab list runs --csv > runs.csv",
     ),
 )
 def list_(
     directory: Path = typer.Argument(RUNS_DIR, metavar="DIR", help="Run store directory."),
     all_metrics: bool = typer.Option(False, "--all", help="Show all scalar metrics as extra columns."),
-    where: list[str] | None = typer.Option(None, "--where", "-w", help="KEY=VALUE on a config key or metric; repeat."),
-    status: list[str] | None = typer.Option(None, "--status", "-s", help="completed | diverged | failed; repeat."),
-    sort: str | None = typer.Option(None, "--sort", help="Sort by a metric or config key; -KEY sorts descending."),
+    where: list[str] | None = typer.Option(
+        None, "--where", "-w", help="KEY=VALUE (or != < <= > >=) on a config key, metric or header; repeat."
+    ),
+    status: list[str] | None = typer.Option(
+        None, "--status", "-s", help="completed | diverged | failed | damaged; repeat."
+    ),
+    sort: str | None = typer.Option(None, "--sort", help="Sort by a header, metric or config key; -KEY descending."),
+    limit: int | None = typer.Option(None, "--limit", help="Show the first N runs (after --sort)."),
+    last: int | None = typer.Option(None, "--last", help="Show the last N runs (the newest, unless --sort)."),
     as_json: bool = typer.Option(False, "--json", help="JSON records: config values that vary, all metrics."),
     as_csv: bool = typer.Option(False, "--csv", help="CSV: the same columns as --json."),
 ) -> None:
-    """A table of the stored runs: id, experiment, overrides, status, headline metrics, date."""
+    """A table of the stored runs: id, experiment, overrides, status, headline metrics, date (oldest first).
+    A number in --where matches as the table shows it; a shortened id (start…end) works in show and report."""
     from icelab.cli.format import runs_table, select_runs
     from icelab.store.runs import not_a_store
     from icelab.text_table import terminal_width
@@ -276,11 +284,12 @@ def list_(
         raise typer.Exit(EXIT_BAD_INPUT)
     with _bad_input():
         if as_json or as_csv:
-            frame = select_runs(directory, where or [], status or [], sort)
+            frame = select_runs(directory, where or [], status or [], sort, limit, last)
             text = frame.to_csv(index=False) if as_csv else frame.to_json(orient="records", indent=1)
             typer.echo(text.rstrip("\n"))
             return
-        typer.echo(runs_table(directory, all_metrics, where or [], status or [], sort, terminal_width()))
+        table = runs_table(directory, all_metrics, where or [], status or [], sort, terminal_width(), limit, last)
+        typer.echo(table)
 
 
 @app.command(

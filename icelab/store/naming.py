@@ -149,3 +149,16 @@ def _numeric(value: Any) -> bool:
 def run_name(run_id: str) -> str:
     """A run id without its hash: ``sim2-adp-db5.6-3f2a9c01d4`` -> ``sim2-adp-db5.6``."""
     return _HASH.sub("", run_id)
+
+
+ELLIPSIS = "\u2026"
+
+
+def shorten_id(run_id: str, width: int) -> str:
+    """A run id in at most ``width`` characters: its start, an ellipsis, its end with the hash
+    (``sim2-adp-Kscaling_none-W0b…seed5-3f2a9c01d4``). resolve_run takes it back."""
+    if len(run_id) <= width:
+        return run_id
+    keep = max(width - 1, HASH_LEN + 2)
+    tail = min(len(run_id) // 2, HASH_LEN + 1 + max(0, keep - HASH_LEN - 1) // 3)
+    return run_id[: keep - tail] + ELLIPSIS + run_id[-tail:]

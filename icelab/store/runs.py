@@ -490,8 +490,9 @@ def list_runs(root: Path) -> list[StoredRun]:
 
 
 def resolve_run(ref: str | Path, root: Path = Path("runs")) -> Path:
-    """A run directory from a path, an exact run id, an exact name (the id without its hash), or a unique
-    id prefix under root. Raises StoreError, listing the candidates when several match."""
+    """A run directory from a path, an exact run id, an exact name (the id without its hash), a unique id
+    prefix, or an id shortened by icelab list (``start…end``) under root. Raises StoreError, listing the
+    candidates when several match."""
     path = Path(ref)
     if is_run_dir(path):
         return path
@@ -499,7 +500,8 @@ def resolve_run(ref: str | Path, root: Path = Path("runs")) -> Path:
         return Path(root) / str(ref)
     runs = list_runs(root)
     named = [r for r in runs if run_name(r.run_id) == str(ref)]
-    for matches in (named, [r for r in runs if r.run_id.startswith(str(ref))]):
+    head, cut, tail = str(ref).partition("\u2026")  # an id as icelab list shortens it: start...end
+    for matches in (named, [r for r in runs if r.run_id.startswith(head) and (not cut or r.run_id.endswith(tail))]):
         if len(matches) == 1:
             return matches[0].path
         if matches:

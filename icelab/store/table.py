@@ -4,8 +4,6 @@ the runs page."""
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -13,8 +11,7 @@ import pandas as pd
 import yaml
 
 from icelab.store.naming import flatten, run_name
-from icelab.store.runs import StoredRun, StoreError, list_runs
-from icelab.suggest import did_you_mean
+from icelab.store.runs import StoredRun, list_runs
 
 FIXED = ("run_id", "name", "experiment", "status", "reason", "overrides")
 TAIL = ("started_at", "wall_s", "compile_s", "path")
@@ -62,64 +59,3 @@ def runs_frame(root: str | Path, config: str = "varying") -> pd.DataFrame:
         rows.append(row)
     columns = [*FIXED, *keys, *metric_keys, *TAIL]
     return pd.DataFrame(rows, columns=list(dict.fromkeys(columns)))
-
-
-def _parse(text: str) -> Any:
-    low = text.lower()
-    if low in ("true", "false"):
-        return low == "true"
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
-def _matches(cell: Any, want: Any) -> bool:
-    if isinstance(want, bool) or isinstance(cell, bool):
-        return str(cell).lower() == str(want).lower()
-    if isinstance(want, float):
-        try:
-            return math.isclose(float(cell), want, rel_tol=1e-12, abs_tol=0.0)
-        except (TypeError, ValueError):
-            return False
-    return str(cell) == want
-
-
-def filter_runs(
-    frame: pd.DataFrame, root: str | Path, where: Sequence[str] = (), status: Sequence[str] = ()
-) -> pd.DataFrame:
-    """Rows whose config values equal every ``key=value`` of ``where`` (dotted keys, or the short names of the
-    overrides: delta_bar, seed) and whose status is one of ``status``. Raises StoreError on an unknown key."""
-    from icelab.config import ALIASES
-
-    keep = pd.Series(True, index=frame.index)
-    full: pd.DataFrame | None = None
-    for cond in where:
-        key, sep, value = cond.partition("=")
-        key = ALIASES.get(key.strip(), key.strip())
-        if not sep or not key:
-            raise StoreError(f"--where needs KEY=VALUE (got {cond!r})")
-        if key not in frame.columns:
-            full = runs_frame(root, config="all") if full is None else full
-            if key not in full.columns:
-                hint = did_you_mean(key, [*full.columns, *ALIASES])
-                raise StoreError(f"--where {key}: no such config key or metric{hint}")
-            column = full[key]
-        else:
-            column = frame[key]
-        want = _parse(value.strip())
-        keep &= column.map(lambda c, w=want: _matches(c, w))
-    if status:
-        keep &= frame["status"].isin(list(status))
-    return frame[keep]
-
-
-def sort_runs(frame: pd.DataFrame, by: str | None) -> pd.DataFrame:
-    """Sorted by a column (a metric, a config key, ...), ascending; ``-name`` sorts descending. NaN last."""
-    if not by:
-        return frame
-    descending = by.startswith("-")
-    key = by.lstrip("-")
-    if key not in frame.columns:
-        raise StoreError(f"--sort {key}: no such column{did_you_mean(key, frame.columns)}")
-    return frame.sort_values(key, ascending=not descending, na_position="last", kind="stable")
