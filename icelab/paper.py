@@ -89,8 +89,35 @@ def run_paper(
             runs_dir, reports_dir, seeds=seeds, frontier_seeds=seeds[:3], jobs=jobs, force=force,
             extra=extra, executor=executor, echo=say,
         )  # fmt: skip
+    study_data = result.data if result else stored_study(Path(reports_dir), metrics, say)
     say(f"writing the paper report, its run and comparison pages into {reports_dir}/ ...")
     supplement = {key: records[key].path for key in SUPPLEMENTARY if records[key].path is not None}
-    pages = report_paper(run_dirs, claims, reports_dir, supplementary=supplement, study=result.data if result else None)
+    pages = report_paper(run_dirs, claims, reports_dir, supplementary=supplement, study=study_data)
     pages.insert(-1, write_runs_page(runs_dir, reports_dir))  # every stored run, linked from the index
     return PaperResult(claims=claims, pages=pages, records=records, study=result)
+
+
+def stored_study(reports_dir: Path, metrics: dict[str, Any], say: Callable[[str], None]) -> dict[str, Any] | None:
+    """The study an earlier `icelab paper --study` wrote (reports_dir/study/study.json), kept in the paper page
+    when it was made from these very paper runs (the same key metrics); else None, and one line says why the
+    page leaves it out and how to bring it back."""
+    import json
+
+    from icelab.study.run import runs_differ
+
+    path = reports_dir / "study" / "study.json"
+    if not path.is_file():
+        return None
+    again = "`icelab paper --study` (stored runs are reused) brings it back"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        say(f"paper.html leaves out the study section: {path} does not read ({type(exc).__name__}); {again}")
+        return None
+    plain = {k: None if m.get("status") == "failed" else m for k, m in metrics.items()}
+    differ = runs_differ(data, plain) if isinstance(data, dict) else list(PAPER_JOBS)
+    if differ:
+        say(f"paper.html leaves out the study section: {path} was made from other runs ({', '.join(differ)}); {again}")
+        return None
+    say(f"the study section comes from {path} (made from these paper runs; `icelab paper --study` reruns it)")
+    return data

@@ -340,6 +340,14 @@ def test_paper_study_flag_runs_the_study_and_prints_it(tmp_path):
     assert {k: v for k, v in again.items() if k not in ("wall_s", "n_reused")} == {
         k: v for k, v in study.items() if k not in ("wall_s", "n_reused")
     }
+    # `icelab paper` after the study keeps its section while the paper runs are the study's; other runs drop it
+    plain = CliRunner().invoke(app, ["paper", "sim.duration_s=0.2", "--out", out, "--reports", rep])
+    assert plain.exit_code == 0 and "the study section comes from" in plain.output, plain.output
+    assert 'id="study-frontier"' in (rep / "paper.html").read_text()
+    other = CliRunner().invoke(app, ["paper", "sim.duration_s=0.3", "--out", out, "--reports", rep])
+    assert other.exit_code == 0 and 'id="study-frontier"' not in (rep / "paper.html").read_text()
+    line = next(x for x in other.output.splitlines() if "leaves out the study section" in x)
+    assert "made from other runs (sim1_adp, " in line and "icelab paper --study" in line
 
 
 def test_scenarios_command_runs_reuses_and_reports(tmp_path, monkeypatch):

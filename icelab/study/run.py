@@ -197,6 +197,13 @@ def _key_metrics(m: dict[str, Any] | None) -> dict[str, Any] | None:
     return None if m is None else {k: m.get(k) for k in KEY_METRICS}
 
 
+def runs_differ(data: Mapping[str, Any], metrics: Mapping[str, dict[str, Any] | None]) -> list[str]:
+    """The paper runs (icelab.claims.RUNS keys) whose key metrics in a stored study's data are not those of
+    ``metrics`` (key -> the run's metrics, None for a failed run): a study made from other runs."""
+    stored = data.get("runs") or {}
+    return [k for k in PAPER_RUNS if stored.get(k) != _clean(_key_metrics(metrics.get(k)))]
+
+
 def write_study(data: dict[str, Any], out_dir: Path) -> Path:
     """study.json and the three CSV tables, each written whole then renamed (never half-written)."""
     import pandas as pd
