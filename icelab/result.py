@@ -66,3 +66,19 @@ class RunResult:
     @classmethod
     def from_frame(cls, frame: pd.DataFrame, **kw: Any) -> RunResult:
         return cls(data={c: frame[c].to_numpy(dtype=float) for c in frame.columns}, **kw)
+
+
+def metric_shape(value: Any) -> str | None:
+    """A nested metric by its shape (``7x7 table``, ``{17 entries: a, b, ...}``); None for a number or a flat
+    list, which are shown as they are (icelab show, the report tables)."""
+    if isinstance(value, dict):
+        keys = ", ".join(map(str, list(value)[:SHAPE_KEYS])) + (", ..." if len(value) > SHAPE_KEYS else "")
+        return f"{{{len(value)} entries: {keys}}}"
+    if isinstance(value, list | tuple) and value and all(isinstance(v, list | tuple) for v in value):
+        return f"{len(value)}x{len(value[0])} table"
+    if isinstance(value, list | tuple) and any(isinstance(v, dict) for v in value):
+        return f"list of {len(value)}"
+    return None
+
+
+SHAPE_KEYS = 6  # a dict's keys named in its shape

@@ -258,3 +258,36 @@ def test_runs_page_script_is_blocked_without_its_hash(driver, tmp_path, monkeypa
     _click(driver, "run")
     _click(driver, "run")
     assert _column(driver, "run") == before
+
+
+def test_the_paper_page_does_not_scroll_sideways_at_1400_px(driver, tmp_path):
+    """Nine runs and nested metrics (a 7x7 table, a dict of 17-digit floats): the Metrics table prints shapes
+    and scrolls inside its column; the page itself is no wider than the window."""
+    import numpy as np
+
+    keys = ["sim1_adp", "sim1_indipi", "sim1_proportional", "sim2_db5.6", "sim2_db17.8", "sim2_db56.4"]
+    keys += ["sim1_adp_printed_W0", "sim1_proportional_printed_W0", "sim1_indipi_K3"]
+    runs = {}
+    for i, key in enumerate(keys):
+        run = synth_run("adp", n=300, seed=i)
+        run.metrics["regressor_corr"] = np.random.default_rng(i).uniform(-1, 1, (7, 7)).tolist()
+        run.metrics["W_dot_split"] = {k: 1 / 3 + i for k in ("measured", "model_error", "W_change", "residual")}
+        runs[key] = run
+    page = render_paper_report(runs, [], tmp_path / "paper.html")
+    driver.set_window_size(1400, 1800)
+    try:
+        driver.get(page.as_uri())
+        got = driver.execute_script(
+            """
+            const next = document.querySelector('#metrics').nextElementSibling;
+            const table = next.tagName === 'TABLE' ? next : next.querySelector('table');
+            const row = [...table.rows].find(r => r.cells[0].textContent === 'regressor_corr');
+            return {page: document.documentElement.scrollWidth, window: window.innerWidth,
+                    cell: row ? row.cells[1].textContent : null, wide: table.getBoundingClientRect().width};
+            """
+        )
+    finally:
+        driver.set_window_size(1280, 1800)
+    assert got["cell"] == "7x7 table (metrics.json)", got
+    assert got["window"] >= 1380 and got["page"] <= got["window"], got
+    assert got["wide"] > 1100, f"the table is wide and scrolls inside its column: {got}"

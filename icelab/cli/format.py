@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from icelab.batch.experiment import HEADLINE
+from icelab.result import metric_shape
 from icelab.store import StoredRun, list_runs
 from icelab.store.naming import shorten_id
 from icelab.store.query import TABLE_DIGITS
@@ -172,10 +173,8 @@ def describe_run(run: StoredRun) -> str:
 def _metric_text(value: Any) -> str:
     """A metric on one line: a number to 4 digits, a flat list of numbers likewise, anything nested by its
     shape (the numbers are in `icelab show --json` and metrics.json)."""
-    if isinstance(value, dict):
-        return f"{{{len(value)} entries: {', '.join(map(str, value))}}} (--json)"
-    if isinstance(value, list) and value and all(isinstance(v, list) for v in value):
-        return f"{len(value)}x{len(value[0])} table (--json)"
+    if (shape := metric_shape(value)) is not None:
+        return f"{shape} (--json)"
     if isinstance(value, list):
         return "[" + ", ".join(_fmt(float(v)) if _number(v) else json.dumps(v) for v in value) + "]"
     return _fmt(value)

@@ -15,11 +15,11 @@ import pandas as pd
 import yaml
 
 from icelab.report.figures import as_runs, run_label
-from icelab.result import RunResult
+from icelab.result import RunResult, metric_shape
 
 
 def format_value(value: Any, digits: int = 4) -> str:
-    """Compact text for a table cell: 4 significant digits, '-' for missing."""
+    """Compact text for a table cell: 4 significant digits, '-' for missing, a nested value by its shape."""
     if value is None:
         return "-"
     if isinstance(value, bool | np.bool_):
@@ -33,6 +33,8 @@ def format_value(value: Any, digits: int = 4) -> str:
         if math.isinf(v):
             return "inf" if v > 0 else "-inf"
         return f"{v:.{digits}g}"
+    if (shape := metric_shape(value)) is not None:
+        return f"{shape} (metrics.json)"  # as icelab show prints it; the numbers are in the run's metrics.json
     if isinstance(value, list | tuple):
         return "[" + ", ".join(format_value(v, digits) for v in value) + "]"
     return str(value)
