@@ -225,7 +225,7 @@ def test_a_2d_sweep_averages_seeds_and_colours_groups():
     summary = _grid_summary()
     varied = ["controller.adp.delta_bar", "sim.seed"]
     fig = sweep.plot_metrics_vs_param(summary, "controller.adp.delta_bar", ["m.cost"], others=varied)
-    (mean,) = [line for line in fig.axes[0].get_lines() if line.get_label() == "mean"]
+    (mean,) = [line for line in fig.axes[0].get_lines() if line.get_label() == "mean of completed runs"]
     assert list(mean.get_xdata()) == [5.6, 17.8]
     np.testing.assert_allclose(mean.get_ydata(), [7.6, 19.8], rtol=1e-12)  # mean over seeds 1, 2, 3
     assert fig.axes[0].collections, "the min-max band over seeds"

@@ -309,7 +309,8 @@ def _sweep_figures(summary, varied, metrics, rows, runs) -> list[dict[str, Any]]
             f"Metrics vs {_short(p)}",
             lambda p=p: sweep.plot_metrics_vs_param(summary, p, head, others=varied),
             f"Each headline metric against {p}, a colour per value of the other swept parameters, seeds "
-            "averaged (line: mean, band: min-max); red crosses: diverged or failed runs.",
+            "averaged over the completed runs (line: mean, band: min-max); red crosses: diverged or failed runs, "
+            "red triangles: their values beyond the completed runs' range, at the axis edge.",
         )
         for p in varied
         if head
@@ -324,7 +325,8 @@ def _sweep_figures(summary, varied, metrics, rows, runs) -> list[dict[str, Any]]
             "weights",
             "Critic weights across the sweep",
             lambda: plots.plot_critic_weights(labelled),
-            "W1..W7 and lambda_min(P) of every run, overlaid.",
+            "W1..W7 and lambda_min(P) of every run, overlaid; each panel spans the completed runs, a red "
+            "triangle marks where a diverged run leaves it.",
             "Figs. 17, 25-27",
             note="No run of this sweep has critic weights (or no run could be loaded).",
         )

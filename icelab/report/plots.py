@@ -28,6 +28,7 @@ from icelab.report.figures import (
     styled,
     title_and_legend,
 )
+from icelab.report.overlay import mark_beyond, robust_limits, title_and_fitted_legend
 from icelab.result import RunResult
 
 Runs = RunResult | Sequence[RunResult]
@@ -258,8 +259,27 @@ def plot_critic_weights(runs: Runs) -> Figure | None:
             style = _run_style(runs, i)
             _line(ax, run, col, **style)
             mark_failure(ax, run, style["color"], style["label"])
+        _clip_to_completed(ax, runs, col)
         ylabel = col + " (-)" if col != "lambda_min_P" else r"$\lambda_{min}(P)$ (-)"
         _finish(ax, ylabel, col if col != "lambda_min_P" else "Smallest eigenvalue of P", xlabel=k >= 6)
     fit(fig, top_in=1.0, wspace=0.3)
-    title_and_legend(fig, "Convergence of the critic NN weights", axes)
+    title_and_fitted_legend(fig, "Convergence of the critic NN weights", axes)
     return fig
+
+
+def _clip_to_completed(ax, runs: Sequence[RunResult], col: str) -> None:
+    """The panel spans the completed runs (icelab.report.overlay): where another run leaves it, a triangle at
+    the edge marks the first sample beyond."""
+    done = [r[col] for r in runs if r.status == "completed" and col in r.data]
+    every = [r[col] for r in runs if col in r.data]
+    if not done:
+        return
+    limits = robust_limits(np.concatenate(done), np.concatenate(every))
+    if limits is None:
+        return
+    ax.set_ylim(*limits)
+    for run in runs:
+        y = run[col] if col in run.data else np.zeros(0)
+        out = np.flatnonzero(np.isfinite(y) & ((y < limits[0]) | (y > limits[1])))
+        if run.status != "completed" and out.size:
+            mark_beyond(ax, run.t[out[:1]], y[out[:1]], limits)

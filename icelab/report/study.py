@@ -6,11 +6,12 @@ inline figure; every number shown is read from that data.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter
+from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, MaxNLocator, NullFormatter
 
 from icelab.report import figcache
 from icelab.report.figures import CYCLE, fit, new_figure, styled
@@ -139,9 +140,8 @@ def plot_frontier(points: Sequence[Mapping[str, Any]]) -> Figure | None:
                                 xytext=(3, 3), textcoords="offset points", color=style["color"])  # fmt: skip
         ax.set_xscale("log")
         ax.set_yscale("log")
-        for a in (ax.xaxis, ax.yaxis):
-            a.set_major_formatter(PLAIN)
-            a.set_minor_formatter(PLAIN)
+        log_ticks(ax.xaxis, *ax.get_xlim())
+        log_ticks(ax.yaxis, *ax.get_ylim())
         ax.set_xlabel(f"RMS tracking error, {name} (deg)")
         ax.set_ylabel(r"$\int \delta^T R \delta\, dt$ (deg$^2$ s)")
         ax.set_title(f"{name}: tracking vs effector cost")
@@ -149,6 +149,22 @@ def plot_frontier(points: Sequence[Mapping[str, Any]]) -> Figure | None:
     fig.suptitle("sim1 frontier: gains in 1/s (INDIPI K_rate, ADP and proportional lambda); mean over seeds")
     fit(fig, top_in=0.6, bottom_in=0.6, left_in=0.9, hspace=0.45, wspace=0.3)
     return fig
+
+
+def log_ticks(axis, lo: float, hi: float) -> None:
+    """Labelled ticks on a log axis that do not run into each other: 1-2-5 per decade over up to two decades,
+    powers of ten beyond, and within less than a decade a few round values; unlabelled minor ticks."""
+    if lo <= 0 or hi <= lo:
+        return
+    decades = math.log10(hi / lo)
+    if decades >= 1:
+        axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0) if decades <= 2 else (1.0,), numticks=8))
+    else:
+        ticks = [t for t in MaxNLocator(4).tick_values(lo, hi) if lo <= t <= hi]
+        axis.set_major_locator(FixedLocator(ticks))
+    axis.set_major_formatter(PLAIN)
+    axis.set_minor_locator(LogLocator(subs="auto", numticks=12))
+    axis.set_minor_formatter(NullFormatter())
 
 
 INDI_FAMILIES = ("indipi-pinv", "indipi-wls", "indipi-rpi")

@@ -13,7 +13,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from icelab.report.figures import CYCLE, fit, mpl_text, new_figure, styled, title_and_legend
+from icelab.report.figures import CYCLE, fit, mpl_text, new_figure, styled
+from icelab.report.overlay import mark_beyond, robust_limits, title_and_fitted_legend
 
 ID_COLUMNS = ("run_id", "run_dir", "path", "label", "status", "reason", "error", "hash", "config_hash")
 METRIC_PREFIX = "m."  # the store's summary prefixes metric columns: m.W_converged, m.t_fail_s, ...
@@ -136,10 +137,11 @@ def plot_metrics_vs_param(
 ) -> Figure:
     """Each metric against the swept parameter, one panel each; diverged/failed runs as red crosses.
 
-    ``others``: the sweep's other varied parameters. Seeds among them are averaged over (the line is the mean,
-    the band the min-max spread, the dots the runs); the rest split the runs into groups, one colour each.
-    A positive numeric parameter spanning a decade or more gets a log axis; a non-numeric one is
-    shown by category.
+    ``others``: the sweep's other varied parameters. Seeds among them are averaged over (the line is the mean
+    of the completed runs, the band their min-max spread, the dots the runs); the rest split the runs into
+    groups, one colour each. The y axis spans the completed runs; a diverged run's value beyond it is a
+    triangle at its edge (icelab.report.overlay). A positive numeric parameter spanning a decade or more gets
+    a log axis; a non-numeric one is shown by category, as points (no line joins unordered categories).
     """
     n = max(1, len(metrics))
     ncols = 2 if n > 1 else 1
@@ -156,11 +158,17 @@ def plot_metrics_vs_param(
     groups = _groups(summary, [q for q in others if q != param and not is_seed(q)])
     for ax, metric in zip(axes, metrics, strict=False):
         y = _numeric(summary[metric]).to_numpy(dtype=float)
+        limits = None if _is_bool(summary[metric]) else robust_limits(y[ok], y)
         for g, (label, mask) in enumerate(groups):
+            dodge = 0.12 * (g - (len(groups) - 1) / 2) if ticks is not None else 0.0  # categories side by side
             color = CYCLE[g % len(CYCLE)]
-            _group_line(ax, x[mask], y[mask], color, label, bool(seeds))
-        if (~ok).any():
-            ax.plot(x[~ok], y[~ok], "x", color="#b00020", markersize=9, mew=2, label="diverged / failed")
+            _group_line(ax, x[mask] + dodge, y[mask], ok[mask], color, label, bool(seeds), ticks is not None)
+        inside = ~ok if limits is None else ~ok & ~(y < limits[0]) & ~(y > limits[1])
+        if inside.any():
+            ax.plot(x[inside], y[inside], "x", color="#b00020", markersize=9, mew=2, label="diverged / failed")
+        mark_beyond(ax, x, y, limits)
+        if limits is not None:
+            ax.set_ylim(*limits)
         ax.set_title(mpl_text(metric_name(metric)), y=1.0)
         ax.set_ylabel(mpl_text(_unit_label(metric_name(metric))))
         _x_axis(ax, x, ticks, mpl_text(param))
@@ -171,25 +179,33 @@ def plot_metrics_vs_param(
         ax.axis("off")
     fit(fig, top_in=0.95 + 0.2 * (len(groups) > 3), hspace=0.7, wspace=0.3)
     over = f", mean and min-max over {', '.join(mpl_text(q) for q in seeds)}" if seeds else ""
-    title_and_legend(fig, f"Metrics vs {mpl_text(param)}{over}", axes)
+    title_and_fitted_legend(fig, f"Metrics vs {mpl_text(param)}{over}", axes)
     return fig
 
 
-def _group_line(ax, x: np.ndarray, y: np.ndarray, color: str, label: str, spread: bool) -> None:
-    """One group: its runs joined in x order; with ``spread`` the mean per x, the min-max band and the runs."""
+def _group_line(
+    ax, x: np.ndarray, y: np.ndarray, ok: np.ndarray, color: str, label: str, spread: bool, categorical: bool
+) -> None:
+    """One group's completed runs (the others are crossed out by the caller): joined in x order, or with
+    ``spread`` the mean per x, the min-max band and the runs. Categories get points and bars, no line."""
+    x, y = x[ok], y[ok]
+    style = "o" if categorical else "-o"
     xs = np.array(sorted(set(x[np.isfinite(x)])))
     if not spread:
         order = np.argsort(x, kind="stable")
-        ax.plot(x[order], y[order], "-o", color=color, linewidth=0.8, label=mpl_text(label or "runs"))
+        ax.plot(x[order], y[order], style, color=color, linewidth=0.8, label=mpl_text(label or "runs"))
         return
     at = [y[(x == v) & np.isfinite(y)] for v in xs]
     mean = np.array([a.mean() if a.size else np.nan for a in at])
     lo = np.array([a.min() if a.size else np.nan for a in at])
     hi = np.array([a.max() if a.size else np.nan for a in at])
-    ax.fill_between(xs, lo, hi, color=color, alpha=0.18, linewidth=0)
+    if categorical:
+        ax.vlines(xs, lo, hi, color=color, alpha=0.5, linewidth=3)
+    else:
+        ax.fill_between(xs, lo, hi, color=color, alpha=0.18, linewidth=0)
     ax.plot(x, y, ".", color=color, alpha=0.5, markersize=4)
-    name = f"{label} (mean)" if label else "mean"
-    ax.plot(xs, mean, "-o", color=color, linewidth=1.2, markersize=4, label=mpl_text(name))
+    name = f"{label} (mean of completed runs)" if label else "mean of completed runs"
+    ax.plot(xs, mean, style, color=color, linewidth=1.2, markersize=4, label=mpl_text(name))
 
 
 def _x_axis(ax, x: np.ndarray, ticks: list[str] | None, label: str) -> None:
