@@ -5,11 +5,12 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 PYTEST_ARGS ?=
 
-.PHONY: help install demo test lint format bench clean
+.PHONY: help install demo test test-fast lint format bench clean
 
 help:
 	@echo "make demo   - install, run the paper's experiments and write reports/ (see README)"
 	@echo "make test   - install and run the test suite"
+	@echo "make test-fast - the tests not marked slow (under a minute once installed; before a commit)"
 	@echo "make lint   - ruff check + ruff format --check"
 	@echo "make bench  - benchmarks, JSON to reports/bench.json, tables in docs/performance.md"
 	@echo "make clean  - remove the environment, runs/ and generated reports"
@@ -28,6 +29,9 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -m "not slow and not browser" $(PYTEST_ARGS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check icelab tests scripts

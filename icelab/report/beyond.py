@@ -86,8 +86,10 @@ def _attribution_table(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     return {"mechanisms": mechanisms, "rows": out}
 
 
-def beyond_context(b: Mapping[str, Any]) -> dict[str, Any]:
-    """Template rows of the beyond sections."""
+def beyond_context(b: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """Template rows of the beyond sections (None for a study without them)."""
+    if not b:
+        return None
     c = b["causality"]
     return {
         "long_s": f"{b['long_s']:g}",

@@ -108,7 +108,7 @@ def legend_columns(labels: list[str], width_in: float, most: int) -> int:
     n = min(most, len(labels))
     while n > 1 and sum(sizes[:n]) > 0.95 * width_in:
         n -= 1
-    return n
+    return max(n, 1)
 
 
 def run_label(run: RunResult, index: int = 0) -> str:

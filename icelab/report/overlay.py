@@ -12,11 +12,13 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from icelab.report.figures import legend_columns
+
 PAD = 0.08  # of the completed runs' span, above and below
 BEYOND_LABEL = "beyond the axis (drawn at its edge)"
 BEYOND_STYLE = {"color": "#b00020", "markersize": 7, "linestyle": "none", "zorder": 20, "clip_on": False}
-# Legend geometry (inches): a legend-font character, a handle with its gaps, a row, the title's band.
-CHAR_IN, HANDLE_IN, ROW_IN, TITLE_IN = 0.07, 0.6, 0.19, 0.35
+# Legend geometry (inches): a row, the title's band (the columns: icelab.report.figures.legend_columns).
+ROW_IN, TITLE_IN = 0.19, 0.35
 
 
 def _finite(values: Sequence[float] | np.ndarray) -> np.ndarray:
@@ -50,15 +52,6 @@ def mark_beyond(ax, x: np.ndarray, y: np.ndarray, limits: tuple[float, float] | 
     if below.any():
         ax.plot(x[below], np.full(below.sum(), lo), "v", **BEYOND_STYLE, label=BEYOND_LABEL)
     return int(above.sum() + below.sum())
-
-
-def legend_columns(labels: Sequence[str], width_in: float, most: int = 5) -> int:
-    """At most ``most`` columns, fewer while a row of the longest labels would be wider than the figure."""
-    sizes = sorted((CHAR_IN * len(lab) + HANDLE_IN for lab in labels), reverse=True)
-    n = min(most, len(labels))
-    while n > 1 and sum(sizes[:n]) > 0.95 * width_in:
-        n -= 1
-    return max(n, 1)
 
 
 def title_and_fitted_legend(fig: Figure, title: str, axes, most: int = 5) -> None:

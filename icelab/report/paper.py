@@ -16,6 +16,7 @@ from matplotlib.figure import Figure
 
 from icelab.claims import Verdict, format_margin, headline
 from icelab.report import figcache, method_figs, plots, tables
+from icelab.report.beyond import beyond_context
 from icelab.report.html import figure_item, write_page
 from icelab.report.pages import NO_CRITIC, NO_DATA, banner
 from icelab.report.study import study_context
@@ -227,7 +228,7 @@ def render_paper_report(
         sections=sections,
         provenance=provenance_table(metas or {}),
         pages=pages,
-        study=study_context(study) if study else None,
+        study={**study_context(study), "beyond": beyond_context(study.get("beyond"))} if study else None,
         **kw,
     )
 

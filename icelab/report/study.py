@@ -225,8 +225,6 @@ def frontier_verdict(data: Mapping[str, Any]) -> list[str]:
 
 
 def study_context(data: Mapping[str, Any]) -> dict[str, Any]:
-    from icelab.report.beyond import beyond_context
-
     fig = figure_item(
         "frontier",
         "Tracking vs effector cost (claims 1 and 2)",
@@ -249,5 +247,4 @@ def study_context(data: Mapping[str, Any]) -> dict[str, Any]:
         "frontier_header": FRONTIER_HEADER,
         "frontier_rows": frontier_rows(data),
         "frontier_verdict": frontier_verdict(data),
-        "beyond": beyond_context(data["beyond"]) if data.get("beyond") else None,
     }
