@@ -29,15 +29,18 @@ def _claim_table(rows: Sequence[Mapping[str, Any]], by: str | None) -> dict[str,
 
 
 def _stab_text(s: Mapping[str, Any]) -> dict[str, str]:
+    """'stable (n/n)', or the limit cycles and divergences of n seeds with the first and median onset."""
     if not s or not s.get("n"):
         return {"text": "no runs", "css": "unknown"}
     bad = s["limit_cycle"] + s["diverged"]
-    parts = [f"{s['limit_cycle']}/{s['n']} limit cycle"]
+    if bad == 0:
+        return {"text": f"stable ({s['n']}/{s['n']})", "css": "yes"}
+    parts = [f"{s['limit_cycle']}/{s['n']} limit cycle"] if s["limit_cycle"] else []
     if s["diverged"]:
-        parts.append(f"{s['diverged']} diverged")
+        parts.append(f"{s['diverged']}/{s['n']} diverged")
     if s.get("onset_min_s") is not None:
-        parts.append(f"onset {s['onset_min_s']:.1f}-{s['onset_median_s']:.1f} s (first, median)")
-    return {"text": ", ".join(parts), "css": "yes" if bad == 0 else ("no" if bad == s["n"] else "mixed")}
+        parts.append(f"onset first {s['onset_min_s']:.1f} s, median {s['onset_median_s']:.1f} s")
+    return {"text": ", ".join(parts), "css": "no" if bad == s["n"] else "mixed"}
 
 
 def _stability_table(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:

@@ -268,6 +268,50 @@ def stability_margin(data: Mapping[str, Any]) -> str:
     return margin(data["stability_runs"], AMP_THRESHOLD_DPS)
 
 
+def _beyond(data: Mapping[str, Any]) -> dict[str, Any]:
+    from icelab.report.beyond import beyond_context
+
+    return beyond_context(data["beyond"])
+
+
+def beyond_headline(data: Mapping[str, Any]) -> str:
+    """README: the verdicts and the ADP's stability past the paper's 50 s (icelab.study.beyond)."""
+    b = data["beyond"]
+    first = {H: [r for r in b["horizon_claims"] if r["horizon_s"] == H] for H in b["horizons_s"]}
+    counts = ", ".join(f"{sum(r['first_seed'] == 'reproduced' for r in rs)} at {H:g} s" for H, rs in first.items())
+    adp = {r["horizon_s"]: r for r in b["horizon_stability"] if r["run"] == "sim1_adp"}
+    unstable = ", ".join(f"{r['limit_cycle'] + r['diverged']}/{r['n']} by {H:g} s" for H, r in adp.items())
+    c = b["causality"]
+    return (
+        f"Past the paper's horizon (the six runs flown {b['long_s']:g} s on {len(data['seeds'])} seeds, claims "
+        f"judged on windows of them): on the first seed {counts} of 8 claims reproduce. sim1's ADP is unstable "
+        f"(limit cycle or diverged) on {unstable} seeds; {c['runs_checked']} windows checked against the 50-s "
+        f"runs, {len(c['runs_differing'])} differ.\n"
+    )
+
+
+def beyond_horizons(data: Mapping[str, Any]) -> str:
+    b = _beyond(data)
+    t, st = b["horizon_claims"], b["horizon_stability"]
+    claims = _table(["claim", *t["horizons"]], [[str(r["claim"]), *(c["text"] for c in r["cells"])] for r in t["rows"]])
+    stab = _table(["run", *st["horizons"]], [[r["run"], *(c["text"] for c in r["cells"])] for r in st["rows"]])
+    return f"Claims reproduced over seeds, per window [0, H):\n\n{claims}\nStability per window:\n\n{stab}"
+
+
+def beyond_axes(data: Mapping[str, Any]) -> str:
+    b = _beyond(data)
+    head = ["", "window", "ADP / INDIPI cost", "ADP", "INDIPI", "proportional"]
+    rows = [[r["value"], r["horizon"], r["ratio"], r["sim1_adp"]["text"], r["sim1_indipi"]["text"],
+             r["sim1_proportional"]["text"]] for r in b["command_rows"] + b["sensor_rows"]]  # fmt: skip
+    return f"Seeds {b['scenario_seeds']}; commands, then sensor sets:\n\n" + _table(head, rows)
+
+
+def beyond_attribution(data: Mapping[str, Any]) -> str:
+    a = _beyond(data)["attribution"]
+    rows = [[r["axis"], r["value"], r["default"], *(c["text"] for c in r["cells"])] for r in a["rows"]]
+    return _table(["axis", "value", "default ADP unstable", *a["mechanisms"]], rows)
+
+
 RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "headline": headline,
     "seeds": seeds,
@@ -286,6 +330,10 @@ RENDER: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "delta-origin": delta_origin,
     "stability-runs": stability_runs,
     "stability-margin": stability_margin,
+    "beyond-headline": beyond_headline,
+    "beyond-horizons": beyond_horizons,
+    "beyond-axes": beyond_axes,
+    "beyond-attribution": beyond_attribution,
 }
 
 
