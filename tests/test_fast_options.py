@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from cfg_helpers import make_cfg
 
+from icelab import schema
 from icelab.config import Config
 from icelab.fast import options
 from icelab.fast.loop_nb import kernel_inputs
@@ -136,3 +137,48 @@ def test_refusal_is_one_line_and_falls_back(monkeypatch, caplog):
     with caplog.at_level(logging.WARNING):
         r = simulate(cfg)
     assert r.status == "completed" and "using the reference engine" in caplog.text
+
+
+# Options whose effect a PROBE_S run cannot show, each with the reason (the route test above still checks that
+# they reach the kernel's inputs).
+NOT_SHOWN_IN_A_SHORT_RUN: dict[str, str] = {}
+
+
+def _flies(cfg, engine):
+    return simulate(dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, engine=engine)))
+
+
+# lambda_min_P is rounding noise on short runs (tests/test_fast_path.py's docstring); ctrl_time_us a clock.
+COMPARED = [c for c in schema.TIMESERIES_COLUMNS if c not in ("ctrl_time_us", "lambda_min_P")]
+ABS_TOL = 1e-9  # in each column's unit: a column that stays near 0 (beta on a roll command) is compared to it
+
+
+def _columns(r) -> np.ndarray:
+    return np.column_stack([r.data[c] for c in COMPARED])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", [p for p, r in options.ROUTES.items() if r.kind == "packed"])
+def test_packed_means_used_alike_on_both_engines(path, perturbed_aero):
+    """Every packed option, set to another value, changes a short run on each engine, and both engines fly
+    the changed run alike: an option one engine ignores (packed, never read) fails here."""
+    route = options.ROUTES[path]
+    base, changed = _probe(path, route, perturbed_aero)
+    runs = {e: (_flies(base, e), _flies(changed, e)) for e in ("fast", "reference")}
+    if path in NOT_SHOWN_IN_A_SHORT_RUN:
+        pytest.skip(NOT_SHOWN_IN_A_SHORT_RUN[path])
+    for engine, (b, c) in runs.items():
+        cb, cc = (
+            np.column_stack([r.data[k] for k in schema.TIMESERIES_COLUMNS if k != "ctrl_time_us"]) for r in (b, c)
+        )
+        assert not (cb.shape == cc.shape and np.array_equal(cb, cc, equal_nan=True)), (
+            f"{path} changed on the {engine} engine leaves a {PROBE_S} s run unchanged"
+        )
+    fast, ref = (_columns(runs[e][1]) for e in ("fast", "reference"))
+    assert fast.shape == ref.shape
+    finite = np.isfinite(ref).any(axis=0) & np.isfinite(fast).any(axis=0)  # W8 is NaN without a bias neuron
+    assert np.array_equal(np.isnan(fast), np.isnan(ref)), f"{path}: the engines record NaN in other places"
+    tol = 1e-6 * np.nanmax(np.abs(ref[:, finite]), axis=0) + ABS_TOL
+    err = np.nanmax(np.abs(fast[:, finite] - ref[:, finite]), axis=0)
+    bad = [(c, e) for c, e, t in zip(np.array(COMPARED)[finite], err, tol) if e > t]
+    assert not bad, f"{path}: the engines fly the changed run apart: {bad[:5]}"

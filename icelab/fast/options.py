@@ -57,6 +57,7 @@ _STEP = {"command__kind": "step", "command__t0_s": 0.0}
 _STUCK = {"faults__kind": "stuck", "faults__t_s": 0.05}
 _LOE = {"faults__kind": "loe", "faults__t_s": 0.05}
 _IMU = {"sensors__kind": "imu"}
+_IMU_INDIPI = {**_IMU, "controller__name": "indipi"}  # the filtered angular acceleration: INDIPI reads it
 
 ROUTES: dict[str, Route] = {
     "experiment": setup("the run's label"),
@@ -137,13 +138,13 @@ ROUTES: dict[str, Route] = {
     "command.shape_zeta": packed("RunInputs.x1_c, x1_c_dot", **_STEP),
     "command.turn_alpha_zero_lift_deg": packed("RunInputs.x1_c", alt=1.0, command__kind="turn", command__t0_s=0.0),
     # Faults and sensors (icelab.scenario): ScenarioInputs of the kernel (icelab.fast.loop_nb.scenario_inputs).
-    "faults.kind": packed("ScenarioInputs.fault_kind", alt="stuck"),
+    "faults.kind": packed("ScenarioInputs.fault_kind", alt="stuck", faults__t_s=0.05),
     "faults.effector": packed("ScenarioInputs.fault_index", alt="elevon_r", **_STUCK),
     "faults.t_s": packed("ScenarioInputs.fault_k_start", alt=0.1, faults__kind="stuck"),
     "faults.factor": packed("ScenarioInputs.fault_factor", alt=0.3, **_LOE),
     "faults.controller_knows": packed("ScenarioInputs.fault_known", **_STUCK),
     "faults.position_deg": packed("ScenarioInputs.fault_position_deg", alt=5.0, **_STUCK),
-    "sensors.kind": packed("ScenarioInputs.sensed, noise", alt="imu"),
+    "sensors.kind": packed("ScenarioInputs.sensed, noise", alt="imu", **_INDIPI),
     **{
         f"sensors.{k}": packed("ScenarioInputs.noise", **_IMU)
         for k in (
@@ -155,13 +156,13 @@ ROUTES: dict[str, Route] = {
         )
     },  # fmt: skip
     "sensors.delay_steps": packed("ScenarioInputs.delay_steps", **_IMU),
-    "sensors.accel_filter_omega_rps": packed("ScenarioInputs.Phi, gam", **_IMU),
-    "sensors.accel_filter_zeta": packed("ScenarioInputs.Phi, gam", **_IMU),
-    "sensors.sync_actuators": packed("ScenarioInputs.sync", **_IMU),
+    "sensors.accel_filter_omega_rps": packed("ScenarioInputs.Phi, gam", **_IMU_INDIPI),
+    "sensors.accel_filter_zeta": packed("ScenarioInputs.Phi, gam", **_IMU_INDIPI),
+    "sensors.sync_actuators": packed("ScenarioInputs.sync", **_IMU_INDIPI),
     "sim.dt_s": packed("SIM.dt_s, the time grid"),
     "sim.duration_s": packed("the time grid's length"),
     "sim.seed": packed("RunInputs.x1_c (the alpha command noise)"),
-    "sim.max_rate_dps": packed("SIM.max_rate_rps"),
+    "sim.max_rate_dps": packed("SIM.max_rate_rps", alt=0.5),
     "sim.engine": setup("picks the engine", alt="reference"),
     "sim.horizons_s": setup("metrics of windows [0, H) of the run (icelab.sim.metrics.horizon_metrics)", alt=[0.1]),
     "sim.store_every_steps": setup("the recorded rows kept after the metrics (icelab.sim.loop.fly)", alt=2),
