@@ -57,7 +57,15 @@ def aero_nb(x, prm, ak, C, Jc, want_jac, fw=None):
     returns q_bar. ak: the model's icelab.fast.aero_values.fast_args (kernel_args and padded coefficients).
     fw: None (a healthy model) or a fault's work (fault_work): its scaled increment (icelab.scenario.faults,
     loe and floating) and its dropped Jacobian column (a stuck effector the controller knows of)."""
-    qbar = healthy_aero_nb(x, prm, ak, C, Jc, want_jac)
+    al, be, dl, ph, qh, rh = aero_inputs_nb(x, prm)  # healthy_aero_nb written out: no call on the common path
+    k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8 = ak
+    if want_jac:
+        evaluate_jac8(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, C, Jc)
+    elif k == 3:
+        evaluate_values8(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, C)
+    else:
+        evaluate_values(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, C)
+    qbar = qbar_nb(x)
     if fw is not None:
         fs, xz, C0, J0 = fw
         i = int(fs[FW.index])
