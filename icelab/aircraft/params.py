@@ -26,8 +26,6 @@ class MassGeometry:
     # Table 1 also gives x_cg = 38.84 % and x_ac = 38.00 % of the MAC. They are built into the aero tables
     # (moments about that c.g., docs/aero_surrogate.md), so they are not parameters here: moving the c.g.
     # means regenerating the tables.
-    x_cg_mac: float = 0.3884  # record of Table 1, not used by the plant
-    x_ac_mac: float = 0.3800  # record of Table 1, not used by the plant
 
     @property
     def mass_slug(self) -> float:

@@ -37,7 +37,6 @@ if TYPE_CHECKING:
 # comes from the cache (icelab.composition.cache) and is only validated here does not (tests/test_startup.py).
 
 CONFIG_NAME = "config"
-GROUPS = ("aircraft", "controller", "disturbance", "interpolation", "command", "faults", "sensors", "sim", "experiment")
 # Physical quantities and gains that must be > 0, and list-valued keys with their lengths.
 POSITIVE = (
     "sim.dt_s",

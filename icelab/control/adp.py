@@ -177,7 +177,6 @@ class ADPController:
         delta_total_deg = prm.delta_origin_deg + delta_u / prm.unit_per_deg
         cmd = np.minimum(np.maximum(delta_total_deg, prm.lo_deg), prm.hi_deg)
         crit = state.critic
-        W_dot = np.zeros_like(W)
         if prm.regressor_input == "policy":  # eq. (32) under the unclipped delta (Remark 5)
             delta_in_deg, delta_in_u = delta_total_deg, delta_u
         else:
@@ -191,15 +190,13 @@ class ADPController:
             Y = np.empty(prm.basis.n_features)
             C.regressor_into(psi, grad, e_dot, prm.v_per_s, Y)  # eq. (32)
             cprm = C.CriticParams(k_per_s=prm.critic.k_per_s, K_diag=state.K_diag, h_s=prm.critic.h_s)
-            crit, W_dot = C.critic_step(crit, Y, Lam, cprm)
+            crit, _ = C.critic_step(crit, Y, Lam, cprm)
         x2_d = state.x2_d + prm.critic.h_s * prm.lam_per_s * (x2_c - x2)  # eq. (16), as h lam (x2_c - x2)
         info = {"p_c_dps": x2_c[0] * RAD2DEG, "q_c_dps": x2_c[1] * RAD2DEG, "r_c_dps": x2_c[2] * RAD2DEG}
         info.update({f"W{i + 1}": float(w) for i, w in enumerate(crit.W)})
         lam_min = C.lambda_min(crit.P) if state.step % prm.lambda_min_every_steps == 0 else state.lambda_min_P
         info["lambda_min_P"] = lam_min
         info.update(_diagnostics(e, e_dot, Lam))
-        info["W_dot_norm"] = float(np.linalg.norm(W_dot))
-        info["K_eff"] = float(state.K_diag[0])
         return cmd, ADPState(x2_d, crit, state.K_diag, state.step + 1, lam_min), info
 
 

@@ -32,30 +32,12 @@ def _read_json(path: Path) -> dict[str, Any]:
     return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
 
 
-def _read_run_dir(path: Path) -> RunResult:
-    """Minimal reader of the store's run-directory layout, used only when icelab.store is absent."""
-    status = _read_json(path / "status.json")
-    config = yaml_load((path / "config.yaml").read_text(encoding="utf-8")) if (path / "config.yaml").is_file() else {}
-    return RunResult.from_frame(
-        pd.read_parquet(path / "timeseries.parquet"),
-        status=status.get("status", "completed"),
-        t_fail_s=status.get("t_fail_s"),
-        reason=status.get("reason", "") or "",
-        metrics=_read_json(path / "metrics.json"),
-        config=config or {},
-        label=_read_json(path / "meta.json").get("label", ""),
-    )
-
-
 def load_run_dir(path: str | Path) -> tuple[RunResult, dict[str, Any]]:
     """(RunResult, meta) of one run directory. meta is meta.json plus ``overrides`` (overrides.yaml)."""
+    from icelab.store import load_run
+
     path = Path(path)
-    try:
-        from icelab.store import load_run
-    except ImportError:
-        run = _read_run_dir(path)
-    else:
-        run = load_run(path)
+    run = load_run(path)
     meta = _read_json(path / "meta.json")
     meta.setdefault("run_id", path.name)
     meta["run_dir"] = str(path)  # the run page links its data files

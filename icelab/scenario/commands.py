@@ -67,9 +67,3 @@ def build_commands(
     x1cd[:, 0] = cfg.mu_amp_deg * DEG * cfg.mu_omega_rps * np.cos(cfg.mu_omega_rps * t)
     x1c[:, 2] = cfg.beta_deg * DEG
     return CommandHistory(t, x1c, x1cd)
-
-
-def attitude_commands(cmd_cfg: Any, alpha_trim_deg: float, t_s: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """(x1_c (N, 3) rad, x1_c_dot (N, 3) rad/s) for the loop; alpha_trim in deg (TrimPoint.alpha_deg)."""
-    h = build_commands(cmd_cfg, t_s, alpha_trim_deg * DEG, seed)
-    return h.x1_c, h.x1_c_dot

@@ -28,7 +28,6 @@ from icelab import schema
 from icelab.aero.kernels import njit
 from icelab.control import critic as C
 
-TERMS = ("delta_bar", "tracking_cost", "effort_cost", "bellman_measured", "model_error")
 AXES = "pqr"
 
 

@@ -151,10 +151,6 @@ def _json_text(obj: Any) -> str:
     return json.dumps(obj, indent=2, default=_json_default, allow_nan=True) + "\n"
 
 
-def write_json(path: Path, obj: Any) -> None:
-    write_text(path, _json_text(obj))
-
-
 def write_text(path: Path, text: str) -> None:
     """Write via a temp file in the same directory, then rename (atomic on POSIX)."""
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
