@@ -24,10 +24,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from icelab import schema
+from icelab.units import RAD2DEG
 
 NE = schema.N_EFF
 NW = 8  # room for the critic weights: 7 (the paper's basis) or 8 (the bias-neuron ablation)
-RAD2DEG = 180.0 / np.pi
 
 
 class Layout:

@@ -21,6 +21,7 @@ from icelab.fast import control_nb, plant_nb
 from icelab.fast.aero_values import fast_args
 from icelab.fast.loop_nb import fast_loop, fast_run, kernel_inputs
 from icelab.sim.loop import setup_run, simulate
+from icelab.units import RAD2DEG
 
 N_CALLS = 20000
 X = layout.STATE.at
@@ -43,8 +44,8 @@ def _aero_loop(n, x0, ak, C, Jc):
     acc = 0.0
     for i in range(n):
         evaluate(
-            x0[X.alpha_rad] * 57.29577951308232 + 1e-7 * (i % 97),
-            x0[X.beta_rad] * 57.29577951308232,
+            x0[X.alpha_rad] * RAD2DEG + 1e-7 * (i % 97),
+            x0[X.beta_rad] * RAD2DEG,
             x0[X.act_pos_deg : X.act_pos_deg + schema.N_EFF],
             1e-4,
             1e-4,

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from icelab.config import CommandConfig
-from icelab.scenario.commands import DEG, build_commands
+from icelab.scenario.commands import build_commands
 from icelab.scenario.manoeuvres import raw_command_deg, zero_lift_alpha_rad
+from icelab.units import DEG
 
 DT = 0.01
 T = np.arange(0, 30.0, DT)

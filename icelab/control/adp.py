@@ -28,8 +28,7 @@ from icelab.control import critic as C
 from icelab.control.base import EffortWeights, Measurement, Reference
 from icelab.control.ndi import NDIParams, rate_command
 from icelab.dynamics.plant import dynamic_pressure_psf, moment_model
-
-RAD2DEG = 180.0 / np.pi
+from icelab.units import RAD2DEG
 
 
 @dataclass(frozen=True)

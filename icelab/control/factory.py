@@ -22,8 +22,8 @@ from icelab.control.base import Controller, EffortWeights
 from icelab.control.indipi import INDIPIController, INDIPIParams
 from icelab.control.ndi import NDIParams
 from icelab.control.registry import CONTROLLERS, register_controller
+from icelab.units import DEG
 
-DEG = np.pi / 180.0
 Builder = Callable[[Config, Any, Any, np.ndarray, float], Controller]
 
 

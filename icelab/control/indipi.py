@@ -21,8 +21,7 @@ from icelab.control.allocation import Allocator, EffectorLimits, admissible_box
 from icelab.control.base import EffortWeights, Measurement, Reference
 from icelab.control.ndi import NDIParams, rate_command
 from icelab.dynamics.plant import moment_model
-
-RAD2DEG = 180.0 / np.pi
+from icelab.units import RAD2DEG
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from icelab.aircraft.atmosphere import density_slugft3
 from icelab.aircraft.params import Aircraft, MassGeometry
 from icelab.dynamics.plant import Plant
 from icelab.dynamics.trim import trim
+from icelab.units import RAD2DEG
 
 V_FPS, H_FT, ALPHA_PAPER_DEG = 1240.0, 10_000.0, 3.759
 E = {name: i for i, name in enumerate(schema.EFFECTORS)}
@@ -54,7 +55,7 @@ def achieved(model: AeroModel) -> list[Row]:
 
 def _clean_rows(c) -> list[Row]:
     """Lift, drag, static stability and rate damping of the clean aircraft (c: coefficients by keyword)."""
-    a, per_rad = ALPHA_PAPER_DEG, 180.0 / np.pi
+    a, per_rad = ALPHA_PAPER_DEG, RAD2DEG
     a0 = brentq(lambda al: c(al)[CL], -5.0, 10.0, xtol=1e-10)
     return [
         ("CL_alpha at alpha 3.76 deg", 2.5, 2.8, _slope(lambda x: c(al=x)[CL], a) * per_rad, "/rad"),

@@ -13,8 +13,7 @@ from icelab.aircraft.atmosphere import density_slugft3
 from icelab.aircraft.kinematics import body_to_velocity, body_to_wind
 from icelab.aircraft.params import Aircraft
 from icelab.dynamics.eom import rigid_body_derivative
-
-RAD2DEG = 180.0 / np.pi
+from icelab.units import RAD2DEG
 
 
 @dataclass(frozen=True, eq=False)  # identity hash: plants are cached per config

@@ -14,9 +14,9 @@ import numpy as np
 
 from icelab import schema
 from icelab.dynamics.plant import Plant, plant_derivative
+from icelab.units import DEG
 
 RESIDUAL_ROWS = (0, 2, 4, 6, 7, 8)  # V, beta, gamma, p, q, r derivatives
-DEG = np.pi / 180.0
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from icelab.choices import K_SCALINGS, REGRESSOR_INPUTS, W0_CONVENTIONS
 from icelab.control import allocation, critic
 from icelab.fast.allocation_nb import rpi_nb, wls_nb
 from icelab.fast.plant_nb import FW, PL, X, aero_nb, qbar_nb
+from icelab.units import RAD2DEG
 
 NE, NW = schema.N_EFF, layout.NW
 KIND_ADP, KIND_PROPORTIONAL, KIND_INDIPI = 0, 1, 2
@@ -43,7 +44,6 @@ assert (X.q_rps, X.r_rps) == (XP + 1, XP + 2)
 K_NONE, K_ROLL, K_PER_WEIGHT = (K_SCALINGS.index(k) for k in ("none", "roll", "per_weight"))
 REG_POLICY, REG_APPLIED = REGRESSOR_INPUTS.index("policy"), REGRESSOR_INPUTS.index("applied")
 W0_DIMENSIONAL, W0_COEF_RAD = W0_CONVENTIONS.index("dimensional_per_deg"), W0_CONVENTIONS.index("coefficient_per_rad")
-RAD2DEG = 180.0 / np.pi
 
 
 def pack_controller(ctrl) -> tuple[int, np.ndarray, np.ndarray]:

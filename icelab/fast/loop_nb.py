@@ -27,6 +27,7 @@ from icelab.fast.plant_nb import FW, PL, X, actuators_nb, fault_work, pack_plant
 from icelab.fast.timing import cycles, cycles_per_us
 from icelab.scenario import faults
 from icelab.scenario.sensors import sensor_step
+from icelab.units import RAD2DEG
 
 NE, NS = schema.N_EFF, schema.N_STATE
 XD, XP, XR = X.act_pos_deg, X.p_rps, X.act_rate_dps
@@ -37,7 +38,6 @@ SIG_U = layout.SIGNALS.block(schema.TS_DELTA_CMD)
 RECORD_SRC, RECORD_SCALE, N_COLUMNS = layout.RECORD_SRC, layout.RECORD_SCALE, layout.N_COLUMNS
 N_SIG = layout.SIGNALS.size
 HOLD = layout.THRUST_MODES.index("hold")
-RAD2DEG = 180.0 / np.pi
 
 
 class RunInputs(NamedTuple):

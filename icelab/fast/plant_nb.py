@@ -18,10 +18,10 @@ from icelab.aircraft.atmosphere import H_TROPOPAUSE_FT, LAPSE_R_PER_FT, RHO0_SLU
 from icelab.aircraft.params import G0_FPS2
 from icelab.fast.aero_values import evaluate_jac8, evaluate_values, evaluate_values8
 from icelab.scenario import faults
+from icelab.units import RAD2DEG
 
 NE, NS = schema.N_EFF, schema.N_STATE
 PL, X = layout.PLANT.at, layout.STATE.at
-RAD2DEG = 57.29577951308232
 
 
 def pack_plant(plant) -> np.ndarray:

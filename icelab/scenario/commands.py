@@ -21,8 +21,8 @@ from icelab.cfgutil import coerce
 from icelab.config import CommandConfig
 from icelab.scenario.manoeuvres import manoeuvre
 from icelab.scenario.shaping import filter_response
+from icelab.units import DEG
 
-DEG = np.pi / 180.0
 __all__ = ["DEG", "CommandHistory", "band_limited_noise", "build_commands", "filter_response"]
 
 

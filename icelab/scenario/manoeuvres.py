@@ -16,8 +16,7 @@ import numpy as np
 
 from icelab import choices
 from icelab.scenario.shaping import filter_response
-
-DEG = np.pi / 180.0
+from icelab.units import DEG
 
 KINDS = choices.COMMAND_KINDS
 AXES = choices.COMMAND_AXES

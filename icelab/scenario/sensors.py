@@ -28,11 +28,11 @@ from icelab.aero.kernels import njit
 from icelab.cfgutil import coerce
 from icelab.config import SensorConfig
 from icelab.control.base import Measurement
+from icelab.units import DEG
 
 KINDS = choices.SENSOR_KINDS
 RATE0, POS0 = schema.IDX["p_rps"], schema.ACT_POS.start
 SENSOR_STREAM = 0x5E45  # the second word of the sensor noise seed (the command noise uses the seed alone)
-DEG = np.pi / 180.0
 I_RATES = slice(schema.IDX["p_rps"], schema.IDX["p_rps"] + 3)
 
 

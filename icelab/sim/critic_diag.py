@@ -27,6 +27,7 @@ import numpy as np
 from icelab import schema
 from icelab.aero.kernels import njit
 from icelab.control import critic as C
+from icelab.units import DEG
 
 AXES = "pqr"
 
@@ -142,7 +143,7 @@ def measured_edot(data: dict[str, np.ndarray], cfg) -> np.ndarray:
     from icelab.sim.setup import aircraft_from_config
 
     J = aircraft_from_config(cfg.aircraft).mg.inertia
-    rad = np.pi / 180.0
+    rad = DEG
     cols = lambda names: np.column_stack([data[c] for c in names])  # noqa: E731
     w = cols(("p_dps", "q_dps", "r_dps")) * rad
     x2_dot = np.linalg.solve(J, (cols(schema.TS_MOMENT) - np.cross(w, w @ J.T)).T).T + cols(schema.TS_DISTURBANCE)

@@ -19,8 +19,8 @@ from icelab.result import RunResult
 from icelab.scenario.metrics import scenario_metrics
 from icelab.sim.metrics import compute_metrics, horizon_metrics
 from icelab.sim.setup import build_plant, initial_state, to_config, trim_plant
+from icelab.units import RAD2DEG
 
-RAD2DEG = 180.0 / np.pi
 COL = {c: i for i, c in enumerate(schema.TIMESERIES_COLUMNS)}
 SIG = layout.SIG
 SIG_INDEX = {name: getattr(SIG, name) for name in layout.SIGNALS.names}

@@ -16,7 +16,8 @@ from icelab.cfgutil import build_plain
 from icelab.choices import INITIAL_MODES, INTERPOLATIONS
 from icelab.config import AircraftConfig, Config
 from icelab.dynamics.plant import Plant
-from icelab.dynamics.trim import DEG, TrimPoint, make_state, trim
+from icelab.dynamics.trim import TrimPoint, make_state, trim
+from icelab.units import DEG
 
 
 def to_config(cfg: Any) -> Config:
