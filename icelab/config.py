@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from icelab.table1 import TABLE1
+
 MISSING = "???"  # omegaconf.MISSING (a required value), without importing omegaconf on a run's path
 
 # Short top-level names of overrides, rewritten to their full keys before composing (icelab.composition). They
@@ -22,14 +24,14 @@ ALIASES: dict[str, str] = {
 class AircraftConfig:
     name: str = "ice"
     aero_db: str = "surrogate"  # "surrogate" (shipped) or a path to a .npz, docs/aero_format.md
-    weight_lbf: float = 32750.0
-    Ixx_slugft2: float = 35479.0
-    Iyy_slugft2: float = 78451.0
-    Izz_slugft2: float = 110627.0
-    Ixz_slugft2: float = -525.0
-    span_ft: float = 37.50
-    mac_ft: float = 28.75
-    S_ft2: float = 808.60
+    weight_lbf: float = TABLE1["weight_lbf"]
+    Ixx_slugft2: float = TABLE1["Ixx_slugft2"]
+    Iyy_slugft2: float = TABLE1["Iyy_slugft2"]
+    Izz_slugft2: float = TABLE1["Izz_slugft2"]
+    Ixz_slugft2: float = TABLE1["Ixz_slugft2"]
+    span_ft: float = TABLE1["span_ft"]
+    mac_ft: float = TABLE1["mac_ft"]
+    S_ft2: float = TABLE1["S_ft2"]
     # Actuator numerators a*b: unit DC gain by default; the paper prints 1000 for the fast ones.
     actuator_le_gain: float = 1800.0
     actuator_fast_gain: float = 4000.0

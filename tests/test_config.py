@@ -155,3 +155,19 @@ def test_yaml_defaults_match_the_schema_defaults():
 
     drift = [d for d in diff(composed, schema) if not d.startswith(".experiment")]
     assert not drift, drift
+
+
+def test_table1_has_one_source():
+    """Paper Table 1 (icelab/table1.py) is what the plant's MassGeometry and the config schema both default to,
+    bit for bit, and what the composed sim1 config flies."""
+    import dataclasses
+
+    from icelab.aircraft.params import MassGeometry
+    from icelab.config import AircraftConfig
+    from icelab.table1 import TABLE1
+
+    plant, schema = dataclasses.asdict(MassGeometry()), dataclasses.asdict(AircraftConfig())
+    composed = to_plain(compose_config("sim1", []))["aircraft"]
+    assert set(plant) == set(TABLE1)
+    for key, value in TABLE1.items():
+        assert plant[key] == schema[key] == composed[key] == value, key

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from icelab import schema
+from icelab.table1 import TABLE1
 
 G0_FPS2 = 32.174  # standard gravity, ft/s^2
 
@@ -15,17 +16,15 @@ G0_FPS2 = 32.174  # standard gravity, ft/s^2
 class MassGeometry:
     """Mass, inertia and reference geometry; paper Table 1 (ft, slug, slug ft^2, lbf)."""
 
-    weight_lbf: float = 32750.0
-    Ixx_slugft2: float = 35479.0
-    Iyy_slugft2: float = 78451.0
-    Izz_slugft2: float = 110627.0
-    Ixz_slugft2: float = -525.0
-    span_ft: float = 37.50
-    mac_ft: float = 28.75
-    S_ft2: float = 808.60
-    # Table 1 also gives x_cg = 38.84 % and x_ac = 38.00 % of the MAC. They are built into the aero tables
-    # (moments about that c.g., docs/aero_surrogate.md), so they are not parameters here: moving the c.g.
-    # means regenerating the tables.
+    weight_lbf: float = TABLE1["weight_lbf"]
+    Ixx_slugft2: float = TABLE1["Ixx_slugft2"]
+    Iyy_slugft2: float = TABLE1["Iyy_slugft2"]
+    Izz_slugft2: float = TABLE1["Izz_slugft2"]
+    Ixz_slugft2: float = TABLE1["Ixz_slugft2"]
+    span_ft: float = TABLE1["span_ft"]
+    mac_ft: float = TABLE1["mac_ft"]
+    S_ft2: float = TABLE1["S_ft2"]
+    # x_cg and x_ac of Table 1 are built into the aero tables (icelab/table1.py).
 
     @property
     def mass_slug(self) -> float:
