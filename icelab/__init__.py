@@ -16,7 +16,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+from icelab._version import __version__ as __version__  # re-exported
+
 __all__ = ["compose", "load_run", "load_runs", "simulate"]
 
 if TYPE_CHECKING:  # pragma: no cover

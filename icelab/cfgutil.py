@@ -8,6 +8,8 @@ import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
+from icelab.config import Config
+
 T = TypeVar("T")
 
 
@@ -94,6 +96,19 @@ def build_plain(cls: type[T], obj: Any) -> T | None:
             return None
         kwargs[key] = v
     return cls(**kwargs)
+
+
+def to_config(cfg: Any) -> Config:
+    """Accept a Config, a DictConfig or a plain dict; validate it against the schema."""
+    if isinstance(cfg, Config):
+        return cfg
+    fast = build_plain(Config, cfg)  # a plain, exactly typed dict (a sweep's job): no OmegaConf merge
+    if fast is not None:
+        return fast
+    from omegaconf import DictConfig, OmegaConf  # here: a plain dict (a run's usual input) needs no OmegaConf
+
+    merged = OmegaConf.merge(OmegaConf.structured(Config), cfg if isinstance(cfg, DictConfig) else dict(cfg))
+    return OmegaConf.to_object(merged)
 
 
 def yaml_load(text: str) -> Any:

@@ -2,8 +2,8 @@
 
 The schemas (icelab/config.py), the validation (icelab.composition.compose), the code that acts on a choice
 and the CLI help read these tuples; tests/test_choices.py checks that they do. Two lists are registries that
-code extends instead: controller names (icelab.control.factory.CONTROLLERS) and allocator names
-(icelab.control.allocation.ALLOCATORS).
+code extends instead: controller names and allocator names (CONTROLLERS and ALLOCATORS of
+icelab.control.registry).
 """
 
 from __future__ import annotations

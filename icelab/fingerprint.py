@@ -11,8 +11,6 @@ import hashlib
 from importlib import metadata
 from pathlib import Path
 
-import icelab
-
 NUMERIC_PACKAGES = ("numpy", "scipy", "numba", "llvmlite")
 
 
@@ -23,7 +21,7 @@ def code_fingerprint() -> str:
     A stored run is reused only if it was made by the same code: a bug fix makes old results stale.
     """
     h = hashlib.sha256()
-    root = Path(icelab.__file__).parent
+    root = Path(__file__).parent  # the icelab package
     for path in sorted(root.rglob("*.py")):
         h.update(str(path.relative_to(root)).encode())
         h.update(path.read_bytes())

@@ -1,6 +1,7 @@
-"""The import layers of icelab, stated once: a module imports only from its own layer or the layers below it,
-function-local and TYPE_CHECKING imports included, and no two modules import each other (directly or round a
-cycle). An ast walk over icelab/, no import executed (docs/architecture.md, "Layers")."""
+"""Which package of icelab may import which, stated once as allowed edges: a module imports only from its own
+package, the data layer, and the packages its package's row of ALLOWED names, function-local and TYPE_CHECKING
+imports included; no module imports the notebook API (icelab/__init__.py); no two modules import each other
+(directly or round a cycle). An ast walk over icelab/, no import executed (docs/architecture.md, "Layers")."""
 
 from __future__ import annotations
 
@@ -12,11 +13,12 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "icelab"
 
-# Lowest first. A module belongs to the first entry whose name is it or a package above it.
-LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
+# A module belongs to the first package whose entry is it or a package above it.
+PACKAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("data", ("icelab.schema", "icelab.fingerprint", "icelab.layout", "icelab.config", "icelab.choices",
               "icelab.cfgutil", "icelab.suggest", "icelab.text_table", "icelab.result", "icelab.diskcache",
-              "icelab.units", "icelab.table1")),
+              "icelab.units", "icelab.table1", "icelab._version")),
+    ("registry", ("icelab.control.registry",)),  # names of controllers and allocators; a leaf config checks read
     ("aero", ("icelab.aero",)),
     ("aircraft", ("icelab.aircraft",)),
     ("dynamics", ("icelab.dynamics",)),
@@ -32,10 +34,31 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("study", ("icelab.study",)),
     ("paper", ("icelab.paper", "icelab.golden", "icelab.scenarios")),
     ("cli", ("icelab.cli",)),
-    ("api", ("icelab",)),  # icelab/__init__.py: the notebook API over everything
+    ("api", ("icelab",)),  # icelab/__init__.py: the notebook API over everything; no module imports it
 )  # fmt: skip
-# What any layer may read from the package itself (its __init__ imports nothing of icelab at module level).
-ROOT_NAMES = {"__version__", "__file__"}
+# Every package may import data (it imports nothing else of icelab). Beyond that, the edges below and no other:
+# today's imports (an ast walk), with composition -> sim/control cut to the registry, store -> sim and every
+# read of the API module (icelab.__version__, icelab.__file__) gone. A new edge is a decision: add it here.
+ALLOWED: dict[str, set[str]] = {
+    "data": set(),
+    "registry": set(),
+    "aero": set(),
+    "aircraft": set(),
+    "dynamics": {"aero", "aircraft"},
+    "control": {"registry", "aero", "aircraft", "dynamics"},
+    "scenario": {"aero", "control"},
+    "fast": {"aero", "aircraft", "control", "scenario"},
+    "sim": {"aero", "aircraft", "control", "dynamics", "fast", "scenario"},
+    "composition": {"registry", "aero"},
+    "claims": {"sim"},
+    "store": {"aero"},
+    "batch": {"composition", "fast", "sim", "store"},
+    "report": {"aero", "claims", "scenario", "sim", "store"},
+    "study": {"batch", "claims", "composition", "control", "dynamics", "report", "sim", "store"},
+    "paper": {"batch", "claims", "composition", "report", "sim", "study"},
+    "cli": {"batch", "claims", "composition", "fast", "paper", "report", "scenario", "sim", "store"},
+    "api": {"batch", "composition", "sim", "store"},
+}
 # Cycles known and owned elsewhere (each a whole strongly connected set). The test fails when one is gone, so
 # the entry goes too.
 KNOWN_CYCLES: set[frozenset[str]] = set()  # none left; an entry here needs its reason
@@ -49,68 +72,56 @@ def module_name(path: Path) -> str:
 MODULES = {module_name(p): p for p in ROOT.rglob("*.py")}
 
 
-def layer_of(module: str) -> int:
-    for i, (_, prefixes) in enumerate(LAYERS):
+def package_of(module: str) -> str:
+    for name, prefixes in PACKAGES:
         if any(module == p or module.startswith(p + ".") for p in prefixes if p != "icelab"):
-            return i
+            return name
     if module == "icelab":
-        return len(LAYERS) - 1
-    raise AssertionError(f"{module} is in no layer of tests/test_layers.py: add it to LAYERS")
+        return "api"
+    raise AssertionError(f"{module} is in no package of tests/test_layers.py: add it to PACKAGES")
 
 
-def imports(module: str) -> list[tuple[str, int, str]]:
-    """(imported icelab module, line, names) of every import statement in a module, anywhere in it."""
+def imports(module: str) -> list[tuple[str, int]]:
+    """(imported icelab module, line) of every import statement in a module, anywhere in it. A name taken from
+    a package (`from icelab import __version__`, `from icelab.aero import load_tables`) counts as the package."""
     path = MODULES[module]
     package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
     out = []
-    tree = ast.parse(path.read_text(), str(path))
-    # `import icelab` then `icelab.__version__`: the names taken from the package itself
-    root_attrs = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute) and _is_name(n.value, "icelab")}
-    for node in ast.walk(tree):
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
         if isinstance(node, ast.Import):
-            for a in node.names:
-                if a.name == "icelab" and a.asname is None and root_attrs <= ROOT_NAMES:
-                    out += [("icelab", node.lineno, name) for name in sorted(root_attrs)]
-                elif a.name.split(".")[0] == "icelab":
-                    out.append((a.name, node.lineno, ""))
+            out += [(a.name, node.lineno) for a in node.names if a.name.split(".")[0] == "icelab"]
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:
                 up = package.split(".")[: len(package.split(".")) - (node.level - 1)]
                 base = ".".join([*up, base] if base else up)
-            if base.split(".")[0] != "icelab":
-                continue
-            for a in node.names:
-                sub = f"{base}.{a.name}"
-                out.append((sub, node.lineno, "") if sub in MODULES else (base, node.lineno, a.name))
+            if base.split(".")[0] == "icelab":
+                out += [
+                    (f"{base}.{a.name}" if f"{base}.{a.name}" in MODULES else base, node.lineno) for a in node.names
+                ]
     return out
 
 
-def _is_name(node: ast.AST, name: str) -> bool:
-    return isinstance(node, ast.Name) and node.id == name
-
-
 def edges() -> dict[str, set[str]]:
-    graph: dict[str, set[str]] = {m: set() for m in MODULES}
-    for m in MODULES:
-        for target, _, name in imports(m):
-            if target == "icelab" and name in ROOT_NAMES:
-                continue
-            graph[m].add(target)
-    return graph
+    return {m: {target for target, _ in imports(m)} for m in MODULES}
 
 
-def back_references() -> list[str]:
-    bad = []
+def package_edges() -> dict[tuple[str, str], list[str]]:
+    """(importer's package, imported package) -> 'module:line imports module', across packages."""
+    out: dict[tuple[str, str], list[str]] = {}
     for m in sorted(MODULES):
-        for target, line, name in imports(m):
-            if target == "icelab" and name in ROOT_NAMES:
-                continue
-            if target not in MODULES:
-                bad.append(f"{m}:{line} imports {target}, which does not exist")
-            elif layer_of(target) > layer_of(m):
-                lo, hi = LAYERS[layer_of(m)][0], LAYERS[layer_of(target)][0]
-                bad.append(f"{m}:{line} ({lo}) imports {target} ({hi}), a higher layer")
+        for target, line in imports(m):
+            if target in MODULES and package_of(target) != package_of(m):
+                out.setdefault((package_of(m), package_of(target)), []).append(f"{m}:{line} imports {target}")
+    return out
+
+
+def disallowed() -> list[str]:
+    missing = [f"{m}:{line} imports {t}, which does not exist" for m in MODULES for t, line in imports(m)]
+    bad = sorted(b for b in missing if b.split(" imports ")[1].split(",")[0] not in MODULES)
+    for (src, dst), where in package_edges().items():
+        if dst != "data" and dst not in ALLOWED[src]:
+            bad += [f"{w} ({src} -> {dst}, not in ALLOWED)" for w in where]
     return bad
 
 
@@ -149,14 +160,28 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return out
 
 
-def test_every_module_has_a_layer():
+def test_every_module_has_a_package():
     for m in MODULES:
-        layer_of(m)
+        package_of(m)
 
 
-def test_no_module_imports_from_a_higher_layer():
-    bad = back_references()
-    assert not bad, "imports against the layers (tests/test_layers.py LAYERS):\n" + "\n".join(bad)
+def test_no_module_imports_along_an_edge_not_allowed():
+    bad = disallowed()
+    assert not bad, "imports against tests/test_layers.py ALLOWED:\n" + "\n".join(bad)
+
+
+def test_every_allowed_edge_is_used():
+    """The table states today's imports, no more: an edge nothing uses any longer leaves ALLOWED."""
+    used = set(package_edges())
+    stale = [f"{src} -> {dst}" for src, dsts in ALLOWED.items() for dst in sorted(dsts) if (src, dst) not in used]
+    assert not stale, "allowed edges no import uses (remove them from ALLOWED): " + ", ".join(stale)
+
+
+def test_the_allowed_edges_have_no_cycle():
+    """Packages still form layers: no package reaches itself through ALLOWED (data and api stay the ends)."""
+    graph = {src: set(dsts) | ({"data"} if src != "data" else set()) for src, dsts in ALLOWED.items()}
+    assert set(ALLOWED) == {name for name, _ in PACKAGES}
+    assert cycles(graph) == [] and not any("api" in d for d in graph.values())
 
 
 def test_no_import_cycle_between_modules():
@@ -170,14 +195,16 @@ def test_known_cycles_still_exist(pair):
     assert pair in cycles(edges()), f"{pair} is no longer a cycle: remove it from KNOWN_CYCLES"
 
 
-def test_the_checker_sees_a_back_reference_and_a_cycle(tmp_path, monkeypatch):
-    """The walk itself: a function-local import upward and a two-module cycle, in a synthetic tree."""
+def test_the_checker_sees_a_disallowed_edge_the_api_and_a_cycle(tmp_path, monkeypatch):
+    """The walk itself, in a synthetic tree: a function-local import upward, a read of icelab.__version__, a
+    relative import of the data layer (allowed), a two-module cycle."""
     pkg = tmp_path / "icelab"
     for sub, text in {
         "__init__.py": "",
         "schema.py": "def f():\n    from icelab.sim import loop\n",
         "sim/__init__.py": "",
-        "sim/loop.py": "from icelab.sim import setup\n",
+        "layout.py": "",
+        "sim/loop.py": "from icelab.sim import setup\nfrom .. import layout\n",
         "sim/setup.py": "from . import loop\nfrom icelab import __version__\n",
     }.items():
         (pkg / sub).parent.mkdir(parents=True, exist_ok=True)
@@ -185,5 +212,8 @@ def test_the_checker_sees_a_back_reference_and_a_cycle(tmp_path, monkeypatch):
     me = sys.modules[__name__]
     monkeypatch.setattr(me, "ROOT", pkg)
     monkeypatch.setattr(me, "MODULES", {module_name(p): p for p in pkg.rglob("*.py")})
-    assert back_references() == ["icelab.schema:2 (data) imports icelab.sim.loop (sim), a higher layer"]
+    assert disallowed() == [
+        "icelab.schema:2 imports icelab.sim.loop (data -> sim, not in ALLOWED)",
+        "icelab.sim.setup:2 imports icelab (sim -> api, not in ALLOWED)",
+    ]
     assert cycles(edges()) == [["icelab.sim.loop", "icelab.sim.setup"]]

@@ -48,7 +48,7 @@ app = typer.Typer(
 
 def _version(value: bool) -> None:
     if value:
-        from icelab import __version__
+        from icelab._version import __version__
 
         typer.echo(f"icelab {__version__}")
         raise typer.Exit(EXIT_OK)

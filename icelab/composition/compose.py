@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 from icelab import choices
 from icelab import config as schemas
-from icelab.cfgutil import flatten, plain_copy
+from icelab.cfgutil import flatten, plain_copy, to_config
 from icelab.config import ALIASES
 from icelab.schema import EFFECTORS
 from icelab.suggest import did_you_mean
@@ -325,8 +325,6 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
 
     ``schema=False`` skips the schema check, for a structured DictConfig changed only by OmegaConf (Composer)."""
     plain = to_plain(cfg)
-    from icelab.sim.setup import to_config
-
     try:  # keys added with '+' and their types are checked against the schema here
         if schema:
             to_config(plain)
@@ -371,8 +369,7 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
 
 def choice_lists() -> dict[str, tuple[str, ...]]:
     """Every choice-valued key and its allowed values: icelab.choices and the two registries."""
-    from icelab.control.allocation import ALLOCATORS
-    from icelab.control.registry import CONTROLLERS
+    from icelab.control.registry import ALLOCATORS, CONTROLLERS
 
     return {
         "controller.name": tuple(CONTROLLERS),

@@ -24,6 +24,7 @@ import numpy as np
 
 from icelab import schema
 from icelab.choices import AXIS_WEIGHTS
+from icelab.control.registry import ALLOCATORS
 
 Box = tuple[np.ndarray, np.ndarray]
 WLS_MAX_ITER = 100  # active-set iterations (Härkegård's default); the iterate is feasible whenever it stops
@@ -193,11 +194,14 @@ class WLSAllocator:
 
 Allocator = Callable[[np.ndarray, np.ndarray, np.ndarray, Box], np.ndarray]
 
-ALLOCATORS: dict[str, Callable[[AllocationCost], Allocator]] = {
-    "pinv": lambda cost: pinv_allocate,
-    "rpi": RPIAllocator,
-    "wls": WLSAllocator,
-}
+# The registry lives in icelab.control.registry (config validation reads its names without importing this module).
+ALLOCATORS.update(
+    {
+        "pinv": lambda cost: pinv_allocate,
+        "rpi": RPIAllocator,
+        "wls": WLSAllocator,
+    }
+)
 
 
 def make_allocator(name: str, cost: AllocationCost) -> Allocator:

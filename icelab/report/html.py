@@ -17,7 +17,7 @@ import jinja2
 from markupsafe import Markup
 from matplotlib.figure import Figure
 
-import icelab
+from icelab._version import __version__
 from icelab.report import figcache
 from icelab.report.figures import figure_html
 
@@ -120,7 +120,7 @@ def write_page(template: str, out_path: str | Path, page_meta: dict[str, Any], *
             index_href=context.pop("index_href", "index.html"),
             csp_script=context.pop("csp_script", ""),
             n_figures=sum(1 for f in figures if f.get("html")),
-            version=icelab.__version__,
+            version=__version__,
             **context,
         )
     )

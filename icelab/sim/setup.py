@@ -12,25 +12,12 @@ import numpy as np
 
 from icelab import schema
 from icelab.aircraft.params import Actuators, Aircraft, MassGeometry
-from icelab.cfgutil import build_plain
+from icelab.cfgutil import to_config
 from icelab.choices import INITIAL_MODES, INTERPOLATIONS
 from icelab.config import AircraftConfig, Config
 from icelab.dynamics.plant import Plant
 from icelab.dynamics.trim import TrimPoint, make_state, trim
 from icelab.units import DEG
-
-
-def to_config(cfg: Any) -> Config:
-    """Accept a Config, a DictConfig or a plain dict; validate it against the schema."""
-    if isinstance(cfg, Config):
-        return cfg
-    fast = build_plain(Config, cfg)  # a plain, exactly typed dict (a sweep's job): no OmegaConf merge
-    if fast is not None:
-        return fast
-    from omegaconf import DictConfig, OmegaConf  # here: a plain dict (a run's usual input) needs no OmegaConf
-
-    merged = OmegaConf.merge(OmegaConf.structured(Config), cfg if isinstance(cfg, DictConfig) else dict(cfg))
-    return OmegaConf.to_object(merged)
 
 
 def aircraft_from_config(a: AircraftConfig) -> Aircraft:

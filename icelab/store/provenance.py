@@ -13,7 +13,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-import icelab
+from icelab._version import __version__
 from icelab.fingerprint import code_fingerprint
 
 PACKAGES = ("numpy", "scipy", "pandas", "pyarrow", "hydra-core", "omegaconf", "numba", "typer", "distributed")
@@ -24,7 +24,7 @@ def utc_now() -> str:
 
 
 def _git(*args: str) -> str | None:
-    repo = Path(icelab.__file__).resolve().parents[1]
+    repo = Path(__file__).resolve().parents[2]  # icelab/store/provenance.py -> the checkout
     try:
         out = subprocess.run(["git", "-C", str(repo), *args], capture_output=True, text=True, timeout=5)
     except (OSError, subprocess.SubprocessError):
@@ -78,7 +78,7 @@ def environment() -> dict[str, Any]:
         except metadata.PackageNotFoundError:
             continue
     return {
-        "icelab_version": icelab.__version__,
+        "icelab_version": __version__,
         **git_state(),
         "python": sys.version.split()[0],
         "platform": platform.platform(),
