@@ -40,6 +40,14 @@ def fake_task(cfg: dict) -> RunResult:
     return result
 
 
+def engine_task(cfg: dict) -> RunResult:
+    """fake_task with the metrics' own "status" key first, as icelab.sim.metrics.compute_metrics writes it
+    (a failed run raises, so it stores no metrics at all)."""
+    result = fake_task(cfg)
+    result.metrics = {"status": result.status, **result.metrics}
+    return result
+
+
 class KillOnce:
     """A task that completes like fake_result, but the first attempt of each run kills its worker process in
     the middle of storing the run (after the temp directory and its first files exist). marker_dir (shared by

@@ -18,6 +18,8 @@ from icelab.suggest import did_you_mean
 
 FIXED = ("run_id", "name", "experiment", "status", "reason", "overrides")
 TAIL = ("started_at", "wall_s", "compile_s", "path")
+STORE_COLUMNS = frozenset((*FIXED, *TAIL))  # the store's own: a metric of the same name (metrics.json has a
+# "status", the flight's) never overwrites them, so a damaged or failed run reads as such
 _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
@@ -44,7 +46,9 @@ def runs_frame(root: str | Path, config: str = "varying") -> pd.DataFrame:
     keys = list(dict.fromkeys(k for c in configs for k in c))
     if config == "varying":
         keys = [k for k in keys if len({repr(c.get(k)) for c in configs}) > 1]
-    metric_keys = list(dict.fromkeys(k for r in runs for k, v in r.metrics.items() if _scalar(v)))
+    metric_keys = list(
+        dict.fromkeys(k for r in runs for k, v in r.metrics.items() if _scalar(v) and k not in STORE_COLUMNS)
+    )
     rows = []
     for run, cfg in zip(runs, configs, strict=True):
         row = {
