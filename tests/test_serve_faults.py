@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from icelab.cli.main import app
 from icelab.report import report_runs
 from icelab.report.index import build_index
-from icelab.report.serve import make_server
+from icelab.report.serve import ReportHandler, make_server
 
 pytestmark = pytest.mark.reliability
 
@@ -44,6 +44,8 @@ def server(tmp_path):
     (reports / "etclink").symlink_to(secret)
     (reports / "filelink.html").symlink_to(secret / "passwd")
     (reports / "inner.html").symlink_to(reports / "sub" / "page.html")
+    for name in ("etclink%2fpasswd", "etclink%2Fpasswd"):  # files whose names decode to the symlinked path
+        (reports / name).write_bytes(b"")
     srv = make_server(reports, port=0)
     thread = threading.Thread(target=srv.serve_forever, daemon=True)
     thread.start()
@@ -76,6 +78,42 @@ def test_files_inside_are_served_with_security_headers(server):
         assert status == 200, path
         assert "default-src 'none'" in headers["Content-Security-Policy"]
         assert headers["X-Content-Type-Options"] == "nosniff" and headers["Referrer-Policy"] == "no-referrer"
+
+
+@pytest.mark.parametrize(
+    ("path", "want"),
+    [
+        ("/etclink%252fpasswd", b""),  # decoded once: the empty file named etclink%2fpasswd, and nothing else
+        ("/etclink%252Fpasswd", b""),
+        ("/etclink%2Fpasswd", None),  # decoded: etclink/passwd, through the symlink out
+        ("/etclink%2fpasswd", None),
+        ("/%252e%252e/secret/passwd", None),
+        ("/%2E%2E/secret/passwd", None),
+        ("/inner%2Ehtml", b"<p>inside</p>"),  # a symlink inside, its name spelled in mixed-case escapes
+        ("/sub%2Fpage%2ehtml", b"<p>inside</p>"),
+    ],
+)
+def test_the_file_served_is_the_file_checked(server, path, want):
+    status, _, body = _get(server, path)
+    assert b"root:x" not in body
+    assert (status, body) == ((200, want) if want is not None else (404, body))
+
+
+def test_a_file_swapped_for_a_symlink_after_the_check_is_not_served(server, tmp_path, monkeypatch):
+    race = tmp_path / "reports" / "race.html"
+    race.write_text("<p>checked</p>")
+    checked = ReportHandler._regular_file
+
+    def check_then_swap(self):
+        found = checked(self)
+        if found is not None and found[0].name == "race.html":
+            race.unlink()
+            race.symlink_to(tmp_path / "secret" / "passwd")
+        return found
+
+    monkeypatch.setattr(ReportHandler, "_regular_file", check_then_swap)
+    status, _, body = _get(server, "/race.html")
+    assert status == 404 and b"root:x" not in body
 
 
 @pytest.mark.parametrize("host", ["evil.example", "evil.example:8000", "127.0.0.1.evil.example"])

@@ -2,9 +2,10 @@
 
 What it answers: GET/HEAD of regular files whose real path (symlinks resolved) lies inside the reports
 directory; ``/`` is ``index.html``. Everything else is 404: directories (no listings), symlinks leading
-out, special files. Requests whose ``Host`` is not a loopback name get 403 (a DNS-rebinding page cannot
-read the reports). Every answer carries a Content-Security-Policy (no scripts, no outside resources),
-``X-Content-Type-Options: nosniff`` and ``Referrer-Policy: no-referrer``.
+out, special files. The path is percent-decoded once, and the file opened is the one checked (its
+inode, opened without following a link). Requests whose ``Host`` is not a loopback name get 403 (a
+DNS-rebinding page cannot read the reports). Every answer carries a Content-Security-Policy (no scripts,
+no outside resources), ``X-Content-Type-Options: nosniff`` and ``Referrer-Policy: no-referrer``.
 """
 
 from __future__ import annotations
@@ -49,16 +50,39 @@ class ReportHandler(SimpleHTTPRequestHandler):
         if _host_name(self.headers.get("Host")) not in LOOPBACK_HOSTS:
             self.send_error(HTTPStatus.FORBIDDEN, "Host not allowed")
             return None
-        path = self._regular_file()
-        if path is None:
+        opened = self._open_checked()
+        if opened is None:
             self.send_error(HTTPStatus.NOT_FOUND, "File not found")
             return None
-        self.path = "/" + path.relative_to(Path(self.directory)).as_posix()
-        return super().send_head()
+        fh, real = opened
+        st = os.fstat(fh.fileno())
+        self.send_response(HTTPStatus.OK)
+        self.send_header("Content-type", self.guess_type(str(real)))
+        self.send_header("Content-Length", str(st.st_size))
+        self.send_header("Last-Modified", self.date_time_string(int(st.st_mtime)))
+        self.end_headers()
+        return fh
 
-    def _regular_file(self) -> Path | None:
+    def _open_checked(self):  # noqa: ANN202 - (binary file object, its path) or None
+        """The file the request names, decoded once, opened as the very file that was checked: a regular
+        file inside the directory, not swapped for a symlink or a FIFO since (O_NOFOLLOW, O_NONBLOCK)."""
+        checked = self._regular_file()
+        if checked is None:
+            return None
+        real, st = checked
+        try:
+            fd = os.open(real, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+        except OSError:
+            return None
+        now = os.fstat(fd)
+        if not stat.S_ISREG(now.st_mode) or (now.st_dev, now.st_ino) != (st.st_dev, st.st_ino):
+            os.close(fd)
+            return None
+        return os.fdopen(fd, "rb"), real
+
+    def _regular_file(self) -> tuple[Path, os.stat_result] | None:
         root = Path(self.directory)
-        rel = unquote(urlsplit(self.path).path).lstrip("/") or INDEX
+        rel = unquote(urlsplit(self.path).path).lstrip("/") or INDEX  # the only decoding of the path
         if "\0" in rel:
             return None
         try:
@@ -68,7 +92,10 @@ class ReportHandler(SimpleHTTPRequestHandler):
             return None
         if not real.is_relative_to(root) or not stat.S_ISREG(st.st_mode):
             return None
-        return real
+        return real, st
+
+    def translate_path(self, path: str) -> str:
+        raise NotImplementedError("send_head opens the checked file itself")  # a second decoding would differ
 
     def list_directory(self, path):  # noqa: ANN001, ANN201 - never reached; no listings
         self.send_error(HTTPStatus.NOT_FOUND, "File not found")
