@@ -8,6 +8,8 @@ import sys
 import textwrap
 from collections.abc import Sequence
 
+from icelab.safe_text import escape_controls
+
 
 def terminal_width() -> int | None:
     """Columns to fit: $COLUMNS, else the terminal's width; None when stdout is not a terminal (no limit)."""
@@ -30,7 +32,10 @@ def table(
 ) -> str:
     """Left-aligned columns. With ``width``: the ``wrap`` columns wrap at spaces (down to SOFT_WRAP), then the
     ``optional`` columns are left out from the right, then the wrapped ones narrow to their longest word, until
-    the table fits. A word is never cut; a last line names what was left out (and ``hint``)."""
+    the table fits. A word is never cut; a last line names what was left out (and ``hint``). Control
+    characters in a cell are shown escaped (icelab.safe_text): a stored override cannot drive the terminal."""
+    header = [escape_controls(h) for h in header]
+    rows = [[escape_controls(c) for c in r] for r in rows]
     cols = list(range(len(header)))
     widths = {i: max([len(header[i]), *(len(r[i]) for r in rows)]) for i in cols}
     wrapped = [i for i in cols if header[i] in wrap]

@@ -15,7 +15,8 @@ ROOT = Path(__file__).resolve().parents[1] / "icelab"
 # Lowest first. A module belongs to the first entry whose name is it or a package above it.
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("data", ("icelab.schema", "icelab.fingerprint", "icelab.layout", "icelab.config", "icelab.choices",
-              "icelab.cfgutil", "icelab.suggest", "icelab.text_table", "icelab.result", "icelab.diskcache")),
+              "icelab.cfgutil", "icelab.suggest", "icelab.text_table", "icelab.result", "icelab.diskcache",
+              "icelab.safe_text")),
     ("aero", ("icelab.aero",)),
     ("aircraft", ("icelab.aircraft",)),
     ("dynamics", ("icelab.dynamics",)),

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from icelab.batch.experiment import HEADLINE
+from icelab.safe_text import escape_controls
 from icelab.store import StoredRun, list_runs
 from icelab.text_table import table
 
@@ -133,7 +134,7 @@ def describe_run(run: StoredRun) -> str:
     lines += ["", "metrics"]
     for key, value in run.metrics.items():
         lines.append(f"  {key:28s} {_metric_text(value)}")
-    return "\n".join(lines)
+    return "\n".join(escape_controls(line) for line in lines)  # stored text never drives the terminal
 
 
 def _metric_text(value: Any) -> str:

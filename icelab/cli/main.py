@@ -267,6 +267,7 @@ def list_(
 ) -> None:
     """A table of the stored runs: id, experiment, overrides, status, headline metrics, date."""
     from icelab.cli.format import runs_table, select_runs
+    from icelab.safe_text import escape_controls, json_output
     from icelab.store.runs import not_a_store
     from icelab.text_table import terminal_width
 
@@ -278,6 +279,7 @@ def list_(
         if as_json or as_csv:
             frame = select_runs(directory, where or [], status or [], sort)
             text = frame.to_csv(index=False) if as_csv else frame.to_json(orient="records", indent=1)
+            text = escape_controls(text, keep="\n\r") if as_csv else json_output(text)  # see icelab.safe_text
             typer.echo(text.rstrip("\n"))
             return
         typer.echo(runs_table(directory, all_metrics, where or [], status or [], sort, terminal_width()))
@@ -297,6 +299,7 @@ def show(
 ) -> None:
     """One run's status, metrics and provenance."""
     from icelab.cli.format import describe_run
+    from icelab.safe_text import json_output
     from icelab.store import read_run, resolve_run
 
     with _bad_input():
@@ -313,7 +316,7 @@ def show(
             "metrics": run.metrics,
             "meta": run.meta,
         }
-        typer.echo(json.dumps(body, indent=2, default=str))
+        typer.echo(json_output(json.dumps(body, indent=2, default=str)))
     else:
         typer.echo(describe_run(run))
 

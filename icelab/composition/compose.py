@@ -26,6 +26,7 @@ from icelab import choices
 from icelab import config as schemas
 from icelab.cfgutil import flatten, plain_copy
 from icelab.config import ALIASES
+from icelab.safe_text import escape_controls, text_problem
 from icelab.schema import EFFECTORS
 from icelab.suggest import did_you_mean
 
@@ -247,6 +248,7 @@ def compose_config(experiment: str | None, overrides: Sequence[str] = ()) -> Dic
 
     if experiment is not None and experiment not in experiments():
         raise ConfigError(f"unknown experiment {experiment!r} (available: {', '.join(experiments())})")
+    refuse_unprintable(overrides)
     refuse_hydra_keys(overrides)
     full = ([f"experiment={experiment}"] if experiment else []) + expand_aliases(overrides)
     parsed = _parse(full)
@@ -277,6 +279,15 @@ def check_numbers(node: Any, where: str = "") -> None:
             check_numbers(value, f"{where}[{i}]")
     elif isinstance(node, float) and not (math.isfinite(node) and abs(node) <= MAX_ABS):
         raise ConfigError(f"{where} must be a finite number of magnitude at most {MAX_ABS:g} (got {node})")
+
+
+def refuse_unprintable(overrides: Sequence[str]) -> None:
+    """An override holds printable UTF-8 text only: a control character (C0, DEL, C1) or a byte that is not
+    UTF-8 would reach the store's files and every terminal that lists them. Raises ConfigError."""
+    for ov in overrides:
+        problem = text_problem(ov)
+        if problem:
+            raise ConfigError(f"override {escape_controls(ov)}: {problem}; overrides are printable text")
 
 
 def refuse_hydra_keys(overrides: Sequence[str]) -> None:
@@ -438,6 +449,7 @@ class Composer:
     def _compose(self, experiment: str | None, overrides: Sequence[str]) -> dict[str, Any]:
         from hydra.errors import HydraException
 
+        refuse_unprintable(overrides)
         try:
             parsed = self._parser.parse_overrides(expand_aliases(overrides))
         except HydraException as exc:

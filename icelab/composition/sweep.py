@@ -22,6 +22,7 @@ from icelab.composition.compose import (
     hydra_context,
     one_line,
     refuse_hydra_keys,
+    refuse_unprintable,
 )
 
 MAX_JOBS = 5000  # default of `icelab run -m --max-jobs`
@@ -39,6 +40,7 @@ def _job_values(override: Override) -> list[str]:
 
 def _per_key(overrides: list[str], of: Callable[[Override], Any]) -> dict[str, Any]:
     """{key: of(parsed override)} by Hydra's override parser (a key given twice: the last one wins)."""
+    refuse_unprintable(overrides)
     try:
         with hydra_context() as loader:
             parsed = OverridesParser.create(config_loader=loader).parse_overrides(overrides)

@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 import icelab
 from icelab.report import figcache
 from icelab.report.figures import figure_html
+from icelab.safe_text import escape_controls
 
 log = logging.getLogger(__name__)
 TEMPLATES = Path(__file__).parent / "templates"
@@ -34,6 +35,14 @@ def _is_number_text(value: object) -> bool:
     return bool(_NUMBER.match(str(value)))
 
 
+def _visible(value: object) -> object:
+    """Every value a template prints, control characters escaped (icelab.safe_text) but newlines and tabs;
+    markup made by icelab (figures, the sorting script) is left as it is."""
+    if isinstance(value, str) and not isinstance(value, Markup):
+        return escape_controls(value, keep="\n\t")
+    return value
+
+
 @cache
 def environment() -> jinja2.Environment:
     """The template environment. Autoescaping is on for every template, whatever its name."""
@@ -43,6 +52,7 @@ def environment() -> jinja2.Environment:
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,
+        finalize=_visible,
     )
     env.tests["number_text"] = _is_number_text
     return env
