@@ -100,6 +100,35 @@ def test_a_huge_sweep_is_refused_before_composing(cli, tmp_path, sweep):
     assert "more than --max-jobs 100" in line and not (tmp_path / "runs").exists()
 
 
+def test_a_shuffled_range_is_counted_without_listing_it():
+    import tracemalloc
+
+    from icelab.composition.sweep import count_sweep
+
+    tracemalloc.start()
+    try:
+        assert count_sweep(["seed=shuffle(range(0,1000000))"]) == 1_000_000
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 5_000_000  # listing it took 40 MB; shuffle(range(0,1e8)) 2.6 GB and a MemoryError
+
+
+@pytest.mark.parametrize(
+    ("sweep", "words"),
+    [
+        ("seed=shuffle(range(0,1e8))", "more than --max-jobs"),
+        ("seed=range(0,10,0)", "a step other than 0"),
+        ("seed=choice(1,2),choice(3)", "a sweep inside a list"),
+    ],
+)
+def test_sweep_expressions_hydra_cannot_expand_are_one_line(cli, tmp_path, sweep, words):
+    res = cli("run", "sim1", "-m", sweep, SHORT)
+    assert res.exit_code == 2, res.output
+    (line,) = res.stderr.strip().splitlines()
+    assert words in line and not (tmp_path / "runs").exists()
+
+
 def test_the_job_count_comes_before_the_first_run(cli):
     res = cli("run", "sim1", "-m", "seed=range(0,3)", "delta_bar=1,2", SHORT)
     assert res.exit_code == 0, res.output

@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from hydra.core.override_parser.types import Override, RangeSweep
+from hydra.core.override_parser.types import ChoiceSweep, Override, RangeSweep, Sweep
 from hydra.errors import HydraException
 
 from icelab.composition.compose import (
@@ -33,9 +33,22 @@ def _job_values(override: Override) -> list[str]:
     key = override.get_key_element()
     if not override.is_sweep_override():
         return [f"{key}={override.get_value_element_as_str()}"]
+    _check(override)
     if not override.is_discrete_sweep():  # interval(): a range of reals, nothing to list
         raise ConfigError(f"bad sweep: {override.input_line}: an interval has no list of values to run")
     return [f"{key}={value}" for value in override.sweep_string_iterator()]
+
+
+def _check(override: Override) -> None:
+    """What Hydra's expansion would crash on, refused in one line: a range of step 0 or of a bound that is not
+    finite, a sweep inside a list of values (``choice(1,2),choice(3)``)."""
+    value = override.value()
+    if isinstance(value, RangeSweep):
+        bounds = (float(value.start), float(value.stop), float(1 if value.step is None else value.step))
+        if bounds[2] == 0 or not all(map(math.isfinite, bounds)):
+            raise ConfigError(f"bad sweep: {override.input_line}: a range needs finite bounds and a step other than 0")
+    elif isinstance(value, ChoiceSweep) and any(isinstance(v, Sweep) for v in value.list):
+        raise ConfigError(f"bad sweep: {override.input_line}: a sweep inside a list of values (one sweep per key)")
 
 
 def _per_key(overrides: list[str], of: Callable[[Override], Any]) -> dict[str, Any]:
@@ -59,14 +72,13 @@ def expand_sweep(experiment: str | None, overrides: Sequence[str]) -> list[list[
 
 
 def _sweep_length(override: Override) -> int:
-    """How many values one parsed override takes, without listing a range."""
+    """How many values one parsed override takes, without listing a range (shuffled or not)."""
     if not override.is_sweep_override():
         return 1
+    _check(override)
     value = override.value()
-    if isinstance(value, RangeSweep) and not value.shuffle:
-        start, stop, step = float(value.start), float(value.stop), float(value.step or 1)
-        if step == 0 or not all(map(math.isfinite, (start, stop, step))):
-            raise ConfigError(f"bad sweep: {override.input_line}")
+    if isinstance(value, RangeSweep):
+        start, stop, step = float(value.start), float(value.stop), float(1 if value.step is None else value.step)
         return max(0, math.ceil((stop - start) / step))
     return sum(1 for _ in override.sweep_string_iterator())
 
