@@ -55,6 +55,26 @@ def test_every_float_in_the_config_must_be_finite():
                     compose_config("sim2", [f"{key}={text}"])
 
 
+SCENARIO_PROBES = {  # issue 28: stored as failed runs (exit 1), or a fault that never engaged
+    "faults.kind=stuck faults.t_s=-5": "faults.t_s must be >= 0",
+    "faults.kind=loe faults.factor=5": "faults.factor must be in [0, 1]",
+    "faults.kind=stuck faults.position_deg=1000": "faults.position_deg 1000.0 is outside",
+    "sensors.kind=imu sensors.delay_steps=-3": "sensors.delay_steps must be >= 0",
+    "sensors.kind=imu sensors.airspeed_noise_fps=-0.1": "sensors.airspeed_noise_fps must be >= 0",
+    "sensors.kind=imu sensors.accel_filter_zeta=0": "sensors.accel_filter_zeta must be > 0",
+    "faults.kind=loe faults.t_s=1": "faults.t_s=1.0 is not before the run's end",
+}
+
+
+@pytest.mark.parametrize("probe", list(SCENARIO_PROBES))
+@pytest.mark.parametrize("multirun", [False, True], ids=["run", "sweep"])
+def test_fault_and_sensor_values_are_refused_at_compose_time(cli, tmp_path, probe, multirun):
+    res = cli("run", "sim1", SHORT, *probe.split(), *(["-m", "seed=0,1"] if multirun else []))
+    assert res.exit_code == 2, res.output
+    (line,) = res.stderr.strip().splitlines()
+    assert SCENARIO_PROBES[probe] in line and not (tmp_path / "runs").exists()
+
+
 def test_an_interpolation_that_resolves_is_fine():
     assert to_plain(compose_config("sim1", ["aircraft.name=${experiment}"]))["aircraft"]["name"] == "sim1"
 

@@ -375,10 +375,30 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
         value = _get(plain, key)
         if value not in allowed:
             raise ConfigError(f"{key}={value!r} is not one of {', '.join(allowed)}")
+    check_scenario(plain)
     source = plain["aircraft"]["aero_db"]
     if source != "surrogate" and not Path(source).expanduser().is_file():
         what = "is a directory, not an .npz file" if Path(source).expanduser().is_dir() else "no such file"
         raise ConfigError(f"aircraft.aero_db: {source}: {what}")
+
+
+def check_scenario(plain: dict[str, Any]) -> None:
+    """The fault and the sensors, by the checks the run makes (icelab.scenario: resolve_fault, check_sensors),
+    so a bad value is refused before anything is stored; and a fault that would engage after the run's end."""
+    from icelab.scenario.faults import resolve_fault
+    from icelab.scenario.sensors import check_sensors
+
+    dt_s, duration_s = plain["sim"]["dt_s"], plain["sim"]["duration_s"]
+    try:
+        fault = resolve_fault(plain["faults"], dt_s, int(round(duration_s / dt_s)))
+        check_sensors(plain["sensors"])
+    except ValueError as exc:
+        raise ConfigError(one_line(exc)) from None
+    if fault is not None and plain["faults"]["t_s"] >= duration_s:
+        raise ConfigError(
+            f"faults.t_s={plain['faults']['t_s']} is not before the run's end (sim.duration_s={duration_s}): "
+            "the fault would never engage"
+        )
 
 
 def choice_lists() -> dict[str, tuple[str, ...]]:

@@ -59,19 +59,31 @@ class SensorState(NamedTuple):
     pos: np.ndarray | None  # (2, 11): the same filter on the actuator positions
 
 
-def make_sensors(sensor_cfg: Any, n_steps: int, dt_s: float, seed: int) -> SensorModel | None:
-    """The SensorModel of a `sensors` config, or None for ideal (the loop then passes the truth through)."""
+NONNEGATIVE = ("gyro_noise_dps_rthz", "gyro_bias_dps", "attitude_noise_deg", "airdata_noise_deg",
+               "airspeed_noise_fps", "delay_steps")  # fmt: skip
+POSITIVE = ("accel_filter_omega_rps", "accel_filter_zeta")
+
+
+def check_sensors(sensor_cfg: Any) -> SensorConfig:
+    """The SensorConfig of a `sensors` config, its values checked (by make_sensors, and when a config is
+    composed); a bad value raises a one-line ValueError naming its key. Ideal sensors use none of them."""
     cfg = coerce(SensorConfig, sensor_cfg)
     if cfg.kind not in KINDS:
         raise ValueError(f"sensors.kind must be one of {KINDS}, not {cfg.kind!r}")
     if cfg.kind == "ideal":
+        return cfg
+    for key, ok in [(k, lambda v: v >= 0) for k in NONNEGATIVE] + [(k, lambda v: v > 0) for k in POSITIVE]:
+        value = getattr(cfg, key)
+        if not (np.isfinite(value) and ok(value)):
+            raise ValueError(f"sensors.{key} must be {'>= 0' if key in NONNEGATIVE else '> 0'} (got {value})")
+    return cfg
+
+
+def make_sensors(sensor_cfg: Any, n_steps: int, dt_s: float, seed: int) -> SensorModel | None:
+    """The SensorModel of a `sensors` config, or None for ideal (the loop then passes the truth through)."""
+    cfg = check_sensors(sensor_cfg)
+    if cfg.kind == "ideal":
         return None
-    sigmas = (cfg.gyro_noise_dps_rthz, cfg.gyro_bias_dps, cfg.attitude_noise_deg, cfg.airdata_noise_deg,
-              cfg.airspeed_noise_fps)  # fmt: skip
-    if any(not (np.isfinite(v) and v >= 0) for v in sigmas) or cfg.delay_steps < 0:
-        raise ValueError("sensors: noise, bias and delay_steps must be >= 0")
-    if not (cfg.accel_filter_omega_rps > 0 and cfg.accel_filter_zeta > 0):
-        raise ValueError("sensors.accel_filter_omega_rps and accel_filter_zeta must be > 0")
     rng = np.random.default_rng((int(seed), SENSOR_STREAM))
     bias = rng.normal(0.0, cfg.gyro_bias_dps, size=3) * DEG
     noise = np.zeros((n_steps, schema.N_RIGID))
