@@ -32,6 +32,37 @@ def small_tmpfs(size: str = "2m"):
         mnt.rmdir()
 
 
+def make_unreadable(directory: Path, monkeypatch) -> None:
+    """directory cannot be looked into: mode 000 for a user (real); as root, whom modes do not stop, every
+    stat, listing and open below it (and a listing or open of it) fails with EACCES, as a user's would."""
+    if os.geteuid() != 0:
+        directory.chmod(0)  # pytest's tmp_path cleanup restores modes it needs
+        return
+    import builtins
+    import errno
+    import io
+
+    victim = os.path.realpath(directory)
+
+    def deny(fn, on_itself=False):
+        def wrapper(*args, **kw):
+            p = args[0] if args else None
+            if isinstance(p, str | bytes | os.PathLike):
+                path = os.path.abspath(os.fsdecode(p))
+                if path.startswith(victim + os.sep) or (on_itself and path == victim):
+                    raise PermissionError(errno.EACCES, "Permission denied", os.fsdecode(p))
+            return fn(*args, **kw)
+
+        return wrapper
+
+    for name in ("stat", "lstat", "rename", "unlink", "rmdir", "mkdir"):
+        monkeypatch.setattr(os, name, deny(getattr(os, name)))
+    for name in ("scandir", "listdir", "open"):
+        monkeypatch.setattr(os, name, deny(getattr(os, name), on_itself=True))
+    monkeypatch.setattr(io, "open", deny(io.open, on_itself=True))
+    monkeypatch.setattr(builtins, "open", deny(builtins.open, on_itself=True))
+
+
 def fill(directory: Path, leave_bytes: int) -> None:
     """Fill the file system of directory until about leave_bytes are free."""
     st = os.statvfs(directory)

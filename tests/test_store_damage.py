@@ -1,7 +1,7 @@
 """Issue 12, item 7: damaged runs are damaged everywhere (one line, never reused); icelab check [--repair]."""
 
 import pytest
-from faults import fake_cli  # noqa: F401 (fake_cli is the cli fixture)
+from faults import fake_cli, make_unreadable, small_tmpfs  # noqa: F401 (fake_cli is the cli fixture)
 
 from icelab.store import list_runs, read_run
 from icelab.store.check import check_store
@@ -115,3 +115,50 @@ def test_a_run_without_manifest_is_read_but_never_reused(cli, tmp_path):
     again = cli("run", "sim1", SHORT)
     assert again.exit_code == 0 and "reused" not in again.output
     assert (path / "manifest.json").is_file()
+
+
+def test_an_unreadable_run_directory_is_named_and_skipped(cli, tmp_path, monkeypatch):
+    good = _one_run(cli, tmp_path)
+    victim = tmp_path / "runs" / f"{good.name[:-10]}0000000000"  # another user's run, mode 000
+    victim.mkdir()
+    (victim / "status.json").write_text('{"status": "completed"}')
+    make_unreadable(victim, monkeypatch)
+    note = f"skipped 1 unreadable entries: {victim.name} (Permission denied)"
+
+    listed = cli("list")
+    assert listed.exit_code == 0 and good.name in listed.stdout and note in listed.stdout, listed.output
+    as_json = cli("list", "--json")
+    assert as_json.exit_code == 0 and as_json.stdout.count('"run_id"') == 1 and note in as_json.stderr
+    checked = cli("check")
+    assert checked.exit_code == 1 and f"unreadable  runs/{victim.name}: Permission denied" in checked.stdout, checked.output
+    assert "1 runs checked" in checked.stdout
+    repaired = cli("check", "--repair")
+    assert repaired.exit_code == 1 and isinstance(repaired.exception, SystemExit) and victim.exists()
+    shown = cli("show", good.name[:-10])  # the prefix matches both: the readable one is the run
+    assert shown.exit_code == 0, shown.output
+    refused = cli("show", victim)
+    assert refused.exit_code == 2 and "cannot read" in refused.stderr and "Traceback" not in refused.output
+    swept = cli("run", "sim1", "-m", "seed=3,4", SHORT)
+    assert swept.exit_code == 0, swept.output
+    reported = cli("report", good.name)
+    assert reported.exit_code == 0, reported.output
+
+
+def test_repair_on_a_read_only_store_is_one_line_a_finding(cli):
+    import subprocess
+
+    with small_tmpfs("8m") as mnt:
+        store = mnt / "runs"
+        res = cli("run", "sim1", SHORT, "--out", store)
+        assert res.exit_code == 0, res.output
+        (run,) = list_runs(store)
+        _damage(run.path, "truncated parquet")
+        subprocess.run(["mount", "-o", "remount,ro", str(mnt)], check=True)
+        try:
+            fixed = cli("check", store, "--repair")
+        finally:
+            subprocess.run(["mount", "-o", "remount,rw", str(mnt)], check=True)
+        assert fixed.exit_code == 1 and isinstance(fixed.exception, SystemExit), fixed.output
+        (line, _, _) = fixed.stdout.strip().splitlines()
+        assert line.startswith("damaged") and "cannot repair: Read-only file system" in line
+        assert read_run(run.path).damaged  # left where it was

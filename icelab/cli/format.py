@@ -11,6 +11,7 @@ from typing import Any
 from icelab.batch.experiment import HEADLINE
 from icelab.safe_text import escape_controls
 from icelab.store import StoredRun, list_runs
+from icelab.store.runs import unreadable_entries
 from icelab.text_table import table
 
 
@@ -34,7 +35,7 @@ def runs_table(
     frame = select_runs(root, where, status, sort)
     if frame.empty:
         what = " matching" if where or status else ""
-        return f"no{what} runs in {root}"
+        return f"no{what} runs in {root}" + unreadable_note(root)
     metric_cols = [k for k in HEADLINE if k in frame.columns]
     skip = {
         "run_id",
@@ -72,7 +73,16 @@ def runs_table(
     count = f"{len(rows)} of {n_all} runs" if len(rows) != n_all else f"{len(rows)} runs"
     n_damaged = sum(r.damaged for r in stored)
     damaged = f" ({n_damaged} damaged: icelab check {root})" if n_damaged else ""
-    return text + f"\n{count} in {root}{damaged}" + _sweeps_note(root)
+    return text + f"\n{count} in {root}{damaged}" + unreadable_note(root) + _sweeps_note(root)
+
+
+def unreadable_note(root: Path) -> str:
+    """A line naming the entries of root no reader can look into (skipped), or ''."""
+    skipped = unreadable_entries(root)
+    if not skipped:
+        return ""
+    names = ", ".join(f"{p.name} ({why})" for p, why in skipped[:5]) + (" ..." if len(skipped) > 5 else "")
+    return escape_controls(f"\nskipped {len(skipped)} unreadable entries: {names}", keep="\n")
 
 
 def select_runs(root: Path, where: Sequence[str] = (), status: Sequence[str] = (), sort: str | None = None):

@@ -266,7 +266,7 @@ def list_(
     as_csv: bool = typer.Option(False, "--csv", help="CSV: the same columns as --json."),
 ) -> None:
     """A table of the stored runs: id, experiment, overrides, status, headline metrics, date."""
-    from icelab.cli.format import runs_table, select_runs
+    from icelab.cli.format import runs_table, select_runs, unreadable_note
     from icelab.safe_text import escape_controls, json_output
     from icelab.store.runs import not_a_store
     from icelab.text_table import terminal_width
@@ -281,6 +281,8 @@ def list_(
             text = frame.to_csv(index=False) if as_csv else frame.to_json(orient="records", indent=1)
             text = escape_controls(text, keep="\n\r") if as_csv else json_output(text)  # see icelab.safe_text
             typer.echo(text.rstrip("\n"))
+            if note := unreadable_note(directory):
+                _say(note.strip())
             return
         typer.echo(runs_table(directory, all_metrics, where or [], status or [], sort, terminal_width()))
 

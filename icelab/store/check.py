@@ -10,6 +10,10 @@ Findings, one line each:
   ``--repair`` restores it.
 - ``leftover``: temp or trash directories of dead writers, temp files of a sweep summary; ``--repair``
   removes them (under the run id's lock: a live writer holds it, so nothing in use is touched).
+- ``unreadable``: an entry that cannot be looked into (another user's, mode 000); every reader skips it.
+  Left alone.
+
+A repair the store refuses (read-only, an unmovable directory) leaves the finding unrepaired, with the reason.
 """
 
 from __future__ import annotations
@@ -18,8 +22,9 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from icelab.safe_text import escape_controls
 from icelab.store.atomic import MANIFEST, id_lock, leftover_id, leftovers, token
-from icelab.store.runs import is_run_dir, read_run, recover
+from icelab.store.runs import is_run_dir, read_run, recover, unreadable_entries
 from icelab.store.sweep import SWEEPS
 
 QUARANTINE = ".damaged"
@@ -27,7 +32,7 @@ QUARANTINE = ".damaged"
 
 @dataclass
 class Finding:
-    kind: str  # damaged | unverified | interrupted | leftover
+    kind: str  # damaged | unverified | interrupted | leftover | unreadable
     path: Path
     detail: str
     repaired: bool = False
@@ -59,14 +64,18 @@ def check_store(root: Path, repair: bool = False) -> tuple[int, list[Finding]]:
             findings.append(Finding(what, p, detail))
     for p in sorted((root / SWEEPS).glob("*/.*tmp*")):
         findings.append(Finding("leftover", p, "temp file of a sweep summary"))
+    findings += [Finding("unreadable", p, f"{why}: skipped by every reader") for p, why in unreadable_entries(root)]
     if repair:
         for f in findings:
-            f.repaired = _repair(root, f)
+            try:
+                f.repaired = _repair(root, f)
+            except OSError as exc:  # a read-only store, a directory that cannot be moved
+                f.detail += f" (cannot repair: {exc.strerror or exc})"
     return n_runs, findings
 
 
 def _repair(root: Path, f: Finding) -> bool:
-    if f.kind == "unverified":
+    if f.kind in ("unverified", "unreadable"):
         return False
     if f.kind in ("interrupted", "leftover") and f.path.parent == root:
         recover(root, leftover_id(f.path))
@@ -84,10 +93,12 @@ def _repair(root: Path, f: Finding) -> bool:
 
 
 def format_check(root: Path, n_runs: int, findings: list[Finding]) -> str:
-    lines = [f.line() for f in findings]
+    lines = [escape_controls(f.line()) for f in findings]  # names and reasons come from the store
     counts = {k: sum(f.kind == k for f in findings) for k in ("damaged", "unverified", "interrupted", "leftover")}
+    if any(f.kind == "unreadable" for f in findings):
+        counts["unreadable"] = sum(f.kind == "unreadable" for f in findings)
     summary = ", ".join(f"{n} {k}" for k, n in counts.items())
     lines.append(f"{n_runs} runs checked in {root}: {summary}")
-    if any(not f.repaired and f.kind != "unverified" for f in findings):
+    if any(not f.repaired and f.kind not in ("unverified", "unreadable") for f in findings):
         lines.append("icelab check --repair moves damaged runs to .damaged/, restores and removes leftovers")
     return "\n".join(lines)

@@ -374,12 +374,38 @@ def not_a_store(path: Path) -> OSError | None:
     return FileNotFoundError(f"no run store {path}")
 
 
-def is_run_dir(path: Path) -> bool:
-    """A directory that holds (or held) a run: not hidden, not sweeps/, with a run file in it."""
-    path = Path(path)
+def _holds_run_files(path: Path) -> bool:
+    """Not hidden, not sweeps/, a directory with a run file in it; raises OSError where it cannot look."""
     if path.name.startswith(".") or path.name == "sweeps" or path.is_symlink() or not path.is_dir():
         return False
     return any((path / name).exists() for name in RUN_FILES)
+
+
+def is_run_dir(path: Path) -> bool:
+    """A directory that holds (or held) a run: not hidden, not sweeps/, with a run file in it. One that cannot
+    be looked into (another user's, mode 000) is none: readers skip it, and unreadable_entries names it."""
+    try:
+        return _holds_run_files(Path(path))
+    except OSError:
+        return False
+
+
+def why_unreadable(path: Path) -> str:
+    """Why path cannot be looked into for run files ('' if it can, or is no directory)."""
+    try:
+        _holds_run_files(Path(path))
+    except OSError as exc:
+        return exc.strerror or type(exc).__name__
+    return ""
+
+
+def unreadable_entries(root: Path) -> list[tuple[Path, str]]:
+    """The entries directly under root that every reader skips because they cannot be looked into: (path, why)."""
+    try:
+        entries = sorted(Path(root).iterdir())
+    except OSError:
+        return []
+    return [(p, why) for p in entries if (why := why_unreadable(p))]
 
 
 def _problem(path: Path, status: Any, hashes: bool) -> str:
@@ -495,6 +521,9 @@ def resolve_run(ref: str | Path, root: Path = Path("runs")) -> Path:
     path = Path(ref)
     if is_run_dir(path):
         return path
+    for p in (path, Path(root) / str(ref)) if str(ref) else ():
+        if why := why_unreadable(p):
+            raise StoreError(f"run {ref}: cannot read {p} ({why})")
     if str(ref) and is_run_dir(Path(root) / str(ref)):
         return Path(root) / str(ref)
     runs = list_runs(root)
