@@ -130,7 +130,8 @@ def test_an_unreadable_run_directory_is_named_and_skipped(cli, tmp_path, monkeyp
     as_json = cli("list", "--json")
     assert as_json.exit_code == 0 and as_json.stdout.count('"run_id"') == 1 and note in as_json.stderr
     checked = cli("check")
-    assert checked.exit_code == 1 and f"unreadable  runs/{victim.name}: Permission denied" in checked.stdout, checked.output
+    assert checked.exit_code == 1, checked.output
+    assert f"unreadable  runs/{victim.name}: Permission denied" in checked.stdout
     assert "1 runs checked" in checked.stdout
     repaired = cli("check", "--repair")
     assert repaired.exit_code == 1 and isinstance(repaired.exception, SystemExit) and victim.exists()
@@ -162,3 +163,40 @@ def test_repair_on_a_read_only_store_is_one_line_a_finding(cli):
         (line, _, _) = fixed.stdout.strip().splitlines()
         assert line.startswith("damaged") and "cannot repair: Read-only file system" in line
         assert read_run(run.path).damaged  # left where it was
+
+
+ODD_SWEEPS = {
+    "a list": b"- a\n- b\n",
+    "a string": b"just words\n",
+    "not UTF-8": b"\xff\xfe\x00",
+    "not YAML": b"a: [unclosed\n",
+    "its hash, jobs not a list": b"HASH\njobs: 3\n",
+    "its hash, a job without overrides": b"HASH\njobs: [{run_id: x}]\n",
+    "a FIFO": None,
+}
+
+
+@pytest.mark.parametrize("how", list(ODD_SWEEPS))
+def test_an_odd_sweep_definition_is_skipped_by_resume_and_refused_by_report(cli, tmp_path, how):
+    import os
+
+    first = cli("run", "sim1", "-m", "seed=0,1", SHORT)
+    assert first.exit_code == 0, first.output
+    sweeps = tmp_path / "runs" / "sweeps"
+    (real,) = sweeps.iterdir()
+    digest = next(line for line in (real / "sweep.yaml").read_text().splitlines() if "definition_hash" in line)
+    odd = sweeps / "99999999-999999-sim1-odd"  # newer than the real one
+    odd.mkdir()
+    if ODD_SWEEPS[how] is None:
+        os.mkfifo(odd / "sweep.yaml")  # reading it would block
+    else:
+        body = ODD_SWEEPS[how].replace(b"HASH", f"created: '9999'\n{digest}".encode())
+        (odd / "sweep.yaml").write_bytes(body)
+    resumed = cli("run", "sim1", "-m", "seed=0,1", SHORT, "--resume")
+    assert resumed.exit_code == 0 and "(2 reused)" in resumed.output, resumed.output
+    assert str(real.name) in resumed.output
+    if ODD_SWEEPS[how] is not None and not how.startswith("its hash"):  # a mapping with odd jobs is reported
+        res = cli("report", odd)
+        assert res.exit_code == 2 and "Traceback" not in res.output, res.output
+        *_, line = res.stderr.strip().splitlines()  # after the progress line
+        assert line.startswith("error: cannot report"), line

@@ -151,7 +151,10 @@ def read_sweep_meta(sweep_dir: str | Path) -> dict[str, Any]:
     """The sweep's definition: sweep.yaml (the store), else meta.json / sweep.json."""
     sweep_dir = Path(sweep_dir)
     if (sweep_dir / "sweep.yaml").is_file():
-        return yaml_load((sweep_dir / "sweep.yaml").read_text(encoding="utf-8")) or {}
+        meta = yaml_load((sweep_dir / "sweep.yaml").read_text(encoding="utf-8")) or {}
+        if not isinstance(meta, dict):
+            raise ValueError(f"{sweep_dir / 'sweep.yaml'} is not a sweep definition (a {type(meta).__name__})")
+        return meta
     return _read_json(sweep_dir / "meta.json") or _read_json(sweep_dir / "sweep.json")
 
 

@@ -84,12 +84,9 @@ class SweepDir:
         digest = definition_hash(experiment, overrides)
         found = []
         for p in (Path(root) / SWEEPS).glob("*/sweep.yaml"):
-            try:
-                d = yaml_load(p.read_text()) or {}
-            except (OSError, yaml.YAMLError):
-                continue
-            if d.get("definition_hash") == digest:
-                found.append((d.get("created", ""), p.parent, d))
+            d = read_definition(p)
+            if d is not None and d.get("definition_hash") == digest and _jobs_ok(d.get("jobs", [])):
+                found.append((str(d.get("created", "")), p.parent, d))
         if not found:
             return None
         _, path, d = max(found, key=lambda f: (f[0], str(f[1])))
@@ -174,12 +171,30 @@ class SweepDir:
         write_text(self.path / "summary.csv", summary_table.to_csv(cols))
 
 
+def read_definition(path: Path) -> dict[str, Any] | None:
+    """A sweep.yaml's mapping, or None for one that is not a sweep definition: not a regular file (a FIFO would
+    block the read), unreadable, not UTF-8 or YAML, or not a mapping (a list, a string)."""
+    try:
+        if not path.is_file():
+            return None
+        d = yaml_load(path.read_text(encoding="utf-8")) or {}
+    except (OSError, ValueError, yaml.YAMLError):
+        return None
+    return d if isinstance(d, dict) else None
+
+
+def _jobs_ok(jobs: Any) -> bool:
+    return isinstance(jobs, list) and all(isinstance(j, dict) and isinstance(j.get("overrides"), list) for j in jobs)
+
+
 def load_sweep(path: str | Path) -> tuple[dict[str, Any], Any]:
     """(definition from sweep.yaml, summary DataFrame) of a sweep directory, for the reports."""
     import pandas as pd
 
     path = Path(path)
-    definition = yaml_load((path / "sweep.yaml").read_text()) or {}
+    definition = read_definition(path / "sweep.yaml")
+    if definition is None:
+        raise ValueError(f"{path / 'sweep.yaml'} is not a sweep definition")
     summary = path / "summary.parquet"
     return definition, (pd.read_parquet(summary) if summary.is_file() else pd.DataFrame())
 
