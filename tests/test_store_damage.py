@@ -200,3 +200,20 @@ def test_an_odd_sweep_definition_is_skipped_by_resume_and_refused_by_report(cli,
         assert res.exit_code == 2 and "Traceback" not in res.output, res.output
         *_, line = res.stderr.strip().splitlines()  # after the progress line
         assert line.startswith("error: cannot report"), line
+
+
+@pytest.mark.parametrize("how", [".locks a file", "the lock a dangling symlink"])
+def test_a_lock_the_store_refuses_is_one_line_before_a_single_run(cli, tmp_path, how):
+    probe = cli("run", "sim1", SHORT, "--out", tmp_path / "probe")  # the run's id
+    (run_id,) = [p.name for p in (tmp_path / "probe").iterdir() if not p.name.startswith(".")]
+    store = tmp_path / "runs"
+    store.mkdir()
+    if how == ".locks a file":
+        (store / ".locks").write_text("")
+    else:
+        (store / ".locks").mkdir()
+        (store / ".locks" / f"{run_id}.lock").symlink_to(tmp_path / "nowhere")
+    res = cli("run", "sim1", SHORT)
+    assert probe.exit_code == 0 and res.exit_code == 1 and isinstance(res.exception, SystemExit), res.output
+    (line,) = res.stderr.strip().splitlines()
+    assert line.startswith(f"error: cannot lock run {run_id}") and not (store / run_id).exists()

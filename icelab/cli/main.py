@@ -175,12 +175,16 @@ def _notice_compile(configs: list[dict]) -> None:
 
 def _single(experiment: str, overrides: list[str], config: dict, out: Path, force: bool) -> int:
     from icelab.batch.experiment import run_single, single_summary
+    from icelab.store import StoreWriteError
 
     try:
         rec = run_single(experiment, overrides, config, out, force=force)
     except KeyboardInterrupt:
         _err("interrupted: nothing stored")
         return EXIT_INTERRUPTED
+    except StoreWriteError as exc:  # the store refused the run's lock before it flew (store.runs.recover)
+        _err(str(exc))
+        return EXIT_RUNS_FAILED
     typer.echo(single_summary(rec))
     return EXIT_OK if rec.status == "completed" else EXIT_RUNS_FAILED
 

@@ -352,11 +352,16 @@ def _complete(path: Path) -> bool:
 
 def recover(root: Path, run_id: str) -> None:
     """Under the id's lock: restore a run cut short in a swap, remove the id's temp and trash leftovers
-    (their writers are gone: a live writer holds the lock)."""
+    (their writers are gone: a live writer holds the lock). Raises StoreWriteError (one line) where the store
+    refuses it (``.locks`` a file, a lock that is a symlink, a read-only store)."""
     if not Path(root).is_dir():
         return
-    with id_lock(root, run_id):
-        recover_swap(root, run_id, _complete)
+    try:
+        with id_lock(root, run_id):
+            recover_swap(root, run_id, _complete)
+    except OSError as exc:
+        where = exc.filename or root
+        raise StoreWriteError(f"cannot lock run {run_id} in {root}: {where}: {exc.strerror or exc}") from None
 
 
 def _read_json(path: Path) -> Any:
