@@ -1,5 +1,6 @@
 """Issue 28, item 4: control characters (C0, DEL, C1) and non-UTF-8 bytes are refused in overrides at compose
-time, and escaped wherever stored text is printed (icelab list, icelab show) or rendered (pages)."""
+time, and escaped wherever stored text is printed (icelab list, icelab show) or rendered (pages); JSON output is
+strict JSON."""
 
 import json
 
@@ -62,3 +63,18 @@ def test_stored_control_characters_are_escaped_in_list_show_and_pages(cli, tmp_p
             assert any(OSC52 in v for v in _strings(json.loads(text))), name
         else:
             assert "\\x1b]52;c;aGk=\\x07" in text, name
+
+
+def _refuse(constant):
+    raise ValueError(f"not strict JSON: {constant}")
+
+
+def test_show_json_is_strict_json(cli, tmp_path):
+    run = synth_run("adp", n=50)
+    run.metrics.update(ctrl_time_mean_us=float("nan"), W_final=[1.0, float("inf")], nested={"x": float("-inf")})
+    write_run_dir(tmp_path / "runs", run, "sim1-adp-0123456789")
+    res = cli("show", "sim1-adp-0123456789", "--json")
+    assert res.exit_code == 0, res.output
+    metrics = json.loads(res.stdout, parse_constant=_refuse)["metrics"]
+    assert metrics["ctrl_time_mean_us"] is None and metrics["W_final"] == [1.0, None]
+    assert metrics["nested"] == {"x": None}

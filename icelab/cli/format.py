@@ -95,6 +95,16 @@ def select_runs(root: Path, where: Sequence[str] = (), status: Sequence[str] = (
     return sort_runs(filter_runs(frame, root, where, status), sort)
 
 
+def json_ready(obj: Any) -> Any:
+    """obj with every NaN or infinite float as None, for strict JSON (metrics.json keeps NaN; `show --json`
+    must print what any JSON reader parses)."""
+    if isinstance(obj, dict):
+        return {k: json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [json_ready(v) for v in obj]
+    return None if isinstance(obj, float) and not math.isfinite(obj) else obj
+
+
 def _nan_none(v: Any) -> Any:
     return None if isinstance(v, float) and math.isnan(v) else v
 

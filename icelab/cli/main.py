@@ -304,7 +304,7 @@ def show(
     as_json: bool = typer.Option(False, "--json", help="One JSON object: status, metrics, meta, overrides."),
 ) -> None:
     """One run's status, metrics and provenance."""
-    from icelab.cli.format import describe_run
+    from icelab.cli.format import describe_run, json_ready
     from icelab.safe_text import json_output
     from icelab.store import read_run, resolve_run
 
@@ -322,7 +322,7 @@ def show(
             "metrics": run.metrics,
             "meta": run.meta,
         }
-        typer.echo(json_output(json.dumps(body, indent=2, default=str)))
+        typer.echo(json_output(json.dumps(json_ready(body), indent=2, default=str, allow_nan=False)))
     else:
         typer.echo(describe_run(run))
 
