@@ -75,6 +75,19 @@ def test_fault_and_sensor_values_are_refused_at_compose_time(cli, tmp_path, prob
     assert SCENARIO_PROBES[probe] in line and not (tmp_path / "runs").exists()
 
 
+PARSER_WORDS = ("mismatched", "expecting", "<EOF>", "LexerNoViableAlt", "token recognition", "extraneous")
+
+
+@pytest.mark.parametrize("override", ["seed=1,", "", "experiment/../..=evil", "seed=1,,2", "seed"])
+@pytest.mark.parametrize("multirun", [False, True], ids=["run", "sweep"])
+def test_an_unparsable_override_is_named_in_words(cli, tmp_path, override, multirun):
+    res = cli("run", "sim1", SHORT, override, *(["-m", "delta_bar=1,2"] if multirun else []))
+    assert res.exit_code == 2, res.output
+    (line,) = res.stderr.strip().splitlines()
+    assert "cannot parse the override '" in line and not any(w in line for w in PARSER_WORDS), line
+    assert not (tmp_path / "runs").exists()
+
+
 def test_an_interpolation_that_resolves_is_fine():
     assert to_plain(compose_config("sim1", ["aircraft.name=${experiment}"]))["aircraft"]["name"] == "sim1"
 

@@ -211,7 +211,7 @@ def _translate(exc: Exception, parsed: Sequence[Override]) -> ConfigError:
             return ConfigError(f"unknown experiment {option!r} (available: {avail})")
         return ConfigError(f"unknown option {group}={option} (available: {avail})")
     if isinstance(exc, OverrideParseException):
-        return ConfigError(f"cannot parse the overrides: {one_line(exc)}")
+        return ConfigError(unparsable([o.input_line for o in parsed], exc))
     cause = exc.__cause__
     if isinstance(exc, ConfigCompositionException) and isinstance(cause, OmegaConfBaseException):
         o = _failed_override(parsed, getattr(cause, "full_key", None))
@@ -224,6 +224,34 @@ def _translate(exc: Exception, parsed: Sequence[Override]) -> ConfigError:
     return ConfigError(one_line(exc))
 
 
+def unparsable(overrides: Sequence[str], exc: BaseException) -> str:
+    """One line for overrides Hydra's parser refused: the first one it cannot parse and why, in words instead
+    of the parser's token names (mismatched input '<EOF>' expecting {EQUAL, ...})."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parser = OverridesParser.create()
+    for ov in overrides:
+        try:
+            parser.parse_overrides([ov])
+        except Exception as one:  # noqa: BLE001 - the parser's exceptions are only worded here
+            return f"cannot parse the override {ov!r}: {_parse_reason(ov, one_line(one))}"
+    return f"cannot parse the overrides: {one_line(exc)}"
+
+
+def _parse_reason(ov: str, text: str) -> str:
+    if not ov.strip():
+        return "it is empty (overrides are KEY=VALUE)"
+    if "=" not in ov and not ov.startswith("~"):
+        return "overrides are KEY=VALUE"
+    if bad := re.search(r"token recognition error at: '(.+?)'", text):
+        return f"{bad.group(1)!r} cannot stand there (quote a value with special characters: key='a b')"
+    if "'<EOF>'" in text:
+        return "it ends where a value should follow"
+    if bad := re.search(r"(?:mismatched|extraneous) input '(.+?)'", text):
+        return f"{bad.group(1)!r} cannot stand there (quote a value with special characters: key='a b')"
+    return "not KEY=VALUE in Hydra's override syntax (docs/cli.md)"
+
+
 def _parse(overrides: Sequence[str]) -> list[Override]:
     """Hydra's own parse of the overrides; a sweep outside a multirun is refused here, by its type."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -232,7 +260,7 @@ def _parse(overrides: Sequence[str]) -> list[Override]:
     try:
         parsed = OverridesParser.create().parse_overrides(list(overrides))
     except OverrideParseException as exc:
-        raise ConfigError(f"cannot parse the overrides: {one_line(exc)}") from None
+        raise ConfigError(unparsable(overrides, exc)) from None
     for o in parsed:
         if o.is_sweep_override():
             raise ConfigError(f"{o.input_line} is a sweep: add -m to run it as a multirun")
@@ -473,7 +501,7 @@ class Composer:
         try:
             parsed = self._parser.parse_overrides(expand_aliases(overrides))
         except HydraException as exc:
-            raise ConfigError(f"cannot parse the overrides: {one_line(exc)}") from None
+            raise ConfigError(unparsable(expand_aliases(overrides), exc)) from None
         simple = all(not o.is_sweep_override() and o.type.name == "CHANGE" and o.package is None for o in parsed)
         if not simple or any("${" in str(o.value()) for o in parsed):  # interpolations: compose_config checks them
             return to_plain(compose_config(experiment, overrides))

@@ -23,6 +23,7 @@ from icelab.composition.compose import (
     one_line,
     refuse_hydra_keys,
     refuse_unprintable,
+    unparsable,
 )
 
 MAX_JOBS = 5000  # default of `icelab run -m --max-jobs`
@@ -59,7 +60,10 @@ def _per_key(overrides: list[str], of: Callable[[Override], Any]) -> dict[str, A
             parsed = OverridesParser.create(config_loader=loader).parse_overrides(overrides)
             return {o.get_key_element(): of(o) for o in parsed}
     except HydraException as exc:
-        raise ConfigError(f"bad sweep: {one_line(exc)}") from None
+        from hydra.errors import OverrideParseException
+
+        why = unparsable(overrides, exc) if isinstance(exc, OverrideParseException) else one_line(exc)
+        raise ConfigError(f"bad sweep: {why}") from None
 
 
 def expand_sweep(experiment: str | None, overrides: Sequence[str]) -> list[list[str]]:
