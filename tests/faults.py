@@ -63,6 +63,28 @@ def make_unreadable(directory: Path, monkeypatch) -> None:
     monkeypatch.setattr(builtins, "open", deny(builtins.open, on_itself=True))
 
 
+def bounded(fn, timeout_s: float = 20.0):
+    """fn() in a daemon thread; its result, or AssertionError when it has not returned in timeout_s (a call that
+    hangs, say on a FIFO, fails the test instead of hanging it)."""
+    import threading
+
+    out: dict = {}
+
+    def target():
+        try:
+            out["value"] = fn()
+        except BaseException as exc:  # noqa: BLE001 - handed to the test
+            out["error"] = exc
+
+    thread = threading.Thread(target=target, daemon=True)
+    thread.start()
+    thread.join(timeout_s)
+    assert not thread.is_alive(), f"still running after {timeout_s} s"
+    if "error" in out:
+        raise out["error"]
+    return out["value"]
+
+
 def fill(directory: Path, leave_bytes: int) -> None:
     """Fill the file system of directory until about leave_bytes are free."""
     st = os.statvfs(directory)

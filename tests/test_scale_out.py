@@ -205,6 +205,20 @@ def test_tokens_left_by_killed_clients_of_this_host_are_dropped(tmp_path):
 
 
 @pytest.mark.reliability
+def test_a_fifo_in_the_share_is_skipped_not_read(tmp_path):
+    import os
+
+    from faults import bounded
+
+    share = tmp_path / SHARE_DIR
+    share.mkdir()
+    os.mkfifo(share / "trap")  # opening it for reading blocks until a writer comes
+    (share / "link").symlink_to(share / "trap")
+    assert bounded(lambda: drop_stale_tokens(share)) == []
+    assert sorted(p.name for p in share.iterdir()) == ["link", "trap"]
+
+
+@pytest.mark.reliability
 def test_a_worker_with_other_code_refuses_the_run(tmp_path):
     import dataclasses
 

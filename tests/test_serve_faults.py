@@ -124,6 +124,25 @@ def test_only_loopback_host_values(server, host):
         assert _get(server, "/index.html", host=ok)[0] == 200
 
 
+def test_a_fifo_named_like_a_page_is_skipped_not_read(tmp_path):
+    import os
+
+    from faults import bounded
+
+    from icelab.report.index import scan_reports
+
+    reports = tmp_path / "reports"
+    build_index(reports)
+    run = write_run_dir(tmp_path / "runs", synth_run("adp", n=50), "a1")
+    report_runs([run], reports)
+    os.mkfifo(reports / "trap.html")  # opening it for reading blocks until a writer comes
+    (reports / "sub").mkdir()
+    os.mkfifo(reports / "sub" / "deep.html")
+    entries = bounded(lambda: scan_reports(reports))
+    assert [e["path"] for e in entries] == ["run-a1.html"]
+    assert bounded(lambda: build_index(reports)).is_file()
+
+
 def test_serve_does_not_write_into_a_strangers_directory(tmp_path):
     (tmp_path / "notes.txt").write_text("mine")
     res = CliRunner().invoke(app, ["serve", "--dir", str(tmp_path), "--port", "8765"])

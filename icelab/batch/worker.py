@@ -112,6 +112,8 @@ def drop_stale_tokens(share_dir: Any) -> list[str]:
         return gone
     for path in paths:
         try:
+            if path.is_symlink() or not path.is_file():  # a token is a regular file; a FIFO would block the read
+                continue
             head = path.read_text().split()
         except (OSError, UnicodeDecodeError):
             continue

@@ -38,9 +38,12 @@ def scan_reports(reports_dir: str | Path) -> list[dict[str, Any]]:
     root = Path(reports_dir)
     entries = []
     for path in sorted(root.rglob("*.html")):
-        if path == root / INDEX or path.is_symlink():
+        if path == root / INDEX or path.is_symlink() or not path.is_file():  # a FIFO would block the read
             continue
-        meta = read_page_meta(path)
+        try:
+            meta = read_page_meta(path)
+        except OSError:  # unreadable: not listed
+            continue
         if meta is None or meta.get("kind") == "index":
             continue
         entries.append({**meta, "path": path.relative_to(root).as_posix()})
