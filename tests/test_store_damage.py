@@ -217,3 +217,32 @@ def test_a_lock_the_store_refuses_is_one_line_before_a_single_run(cli, tmp_path,
     assert probe.exit_code == 0 and res.exit_code == 1 and isinstance(res.exception, SystemExit), res.output
     (line,) = res.stderr.strip().splitlines()
     assert line.startswith(f"error: cannot lock run {run_id}") and not (store / run_id).exists()
+
+
+WRITER = """
+import sys
+from pathlib import Path
+from icelab.store.atomic import id_lock
+root, run_id = Path(sys.argv[1]), sys.argv[2]
+with id_lock(root, run_id):  # a writer in the middle of its write: its temp dir and trash copy exist
+    (root / f".tmp-{run_id}-0123456789ab").mkdir()
+    (root / run_id).rename(root / f".trash-{run_id}-0123456789ab")
+    print("writing", flush=True)
+    sys.stdin.readline()
+"""
+
+
+def test_check_leaves_a_live_write_alone(cli, tmp_path):
+    from faults import bounded, python
+
+    path = _one_run(cli, tmp_path)
+    writer = python(WRITER, path.parent, path.name)
+    try:
+        assert writer.stdout.readline().strip() == "writing", writer.stderr.read()
+        for args in (("check",), ("check", "--repair")):
+            res = bounded(lambda a=args: cli(*a))  # never waits for the writer's lock
+            assert res.exit_code == 0 and res.output.strip().startswith("0 runs checked"), res.output  # no finding
+        assert (path.parent / f".tmp-{path.name}-0123456789ab").is_dir()
+        assert (path.parent / f".trash-{path.name}-0123456789ab").is_dir()
+    finally:
+        writer.communicate("\n", timeout=20)

@@ -51,6 +51,22 @@ def id_lock(root: Path, run_id: str, shared: bool = False) -> Iterator[None]:
         os.close(fd)  # closing releases the lock
 
 
+def being_written(root: Path, run_id: str) -> bool:
+    """True while a writer holds the id's lock (a live write: its temp directory is no leftover). Never waits;
+    a lock that cannot be opened counts as free."""
+    try:
+        fd = os.open(Path(root) / LOCKS / f"{run_id}.lock", os.O_RDONLY | os.O_NOFOLLOW)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)  # readers share it; only a writer's LOCK_EX refuses
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)
+    return False
+
+
 def token() -> str:
     """Unique across hosts and processes (temp and trash names)."""
     return uuid.uuid4().hex[:12]

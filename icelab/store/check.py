@@ -9,7 +9,8 @@ Findings, one line each:
 - ``interrupted``: a run directory missing while a complete trash copy exists (a fallback swap cut short);
   ``--repair`` restores it.
 - ``leftover``: temp or trash directories of dead writers, temp files of a sweep summary; ``--repair``
-  removes them (under the run id's lock: a live writer holds it, so nothing in use is touched).
+  removes them (under the run id's lock: a live writer holds it, so nothing in use is touched). The temp
+  directory of a write in progress (its id's lock held) is not listed at all.
 - ``unreadable``: an entry that cannot be looked into (another user's, mode 000); every reader skips it.
   Left alone.
 
@@ -23,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from icelab.safe_text import escape_controls
-from icelab.store.atomic import MANIFEST, id_lock, leftover_id, leftovers, token
+from icelab.store.atomic import MANIFEST, being_written, id_lock, leftover_id, leftovers, token
 from icelab.store.runs import is_run_dir, read_run, recover, unreadable_entries
 from icelab.store.sweep import SWEEPS
 
@@ -57,6 +58,8 @@ def check_store(root: Path, repair: bool = False) -> tuple[int, list[Finding]]:
         elif not (path / MANIFEST).is_file():
             findings.append(Finding("unverified", path, "no manifest.json: read, never reused"))
     for ids in sorted({leftover_id(p) for p in leftovers(root)}):
+        if being_written(root, ids):  # a live writer's temp directory: not a finding, and never waited for
+            continue
         final = root / ids
         for p in leftovers(root, ids):
             what = "interrupted" if not final.exists() and p.name.startswith(".trash-") else "leftover"
