@@ -248,3 +248,46 @@ def test_an_experiment_name_with_a_slash_is_one_directory(tmp_path, cfg):
     with pytest.raises(StoreError, match="single directory name"):
         _write(tmp_path, cfg, run_id="../escape")
     assert _write(tmp_path, cfg, run_id=run_id)[0].parent == tmp_path
+
+
+SWEEP_CLIENT = """
+import sys, time
+from pathlib import Path
+from icelab.store.sweep import SweepDir
+root, go, mode = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
+jobs = [{"run_id": "a", "overrides": ["seed=0"]}]
+while not go.exists():
+    time.sleep(0.001)
+if mode == "create":  # 20 sweeps of one definition, most in the same second as the other clients'
+    print(" ".join(SweepDir.create(root, "sim1", ["seed=0,1"], jobs).path.name for _ in range(20)))
+else:  # a --resume client of the sweep at root: rewrites its summary
+    sweep = SweepDir(root, "sim1", ["seed=0,1"], jobs)
+    for i in range(40):
+        sweep.record(f"r{i}", ["seed=0"], None, status="completed", metrics={"x": float(i)})
+        sweep.write_summary()
+    print("done")
+"""
+
+
+def _clients(tmp_path, n, root, mode):
+    go = tmp_path / "go"
+    procs = [python(SWEEP_CLIENT, root, go, mode) for _ in range(n)]
+    go.touch()  # all start at once
+    outs = [p.communicate(timeout=120) for p in procs]
+    assert all(p.returncode == 0 for p in procs), [err for _, err in outs]
+    return [out.strip() for out, _ in outs]
+
+
+def test_sweep_clients_starting_together_neither_collide(tmp_path):
+    names = " ".join(_clients(tmp_path, 6, tmp_path / "runs", "create")).split()
+    assert len(set(names)) == 120  # the same second and definition: -2, -3, ... not "File exists"
+
+
+def test_two_resume_clients_write_one_summary_without_colliding(tmp_path):
+    import pandas as pd
+
+    sweep = tmp_path / "runs" / "sweeps" / "s"
+    sweep.mkdir(parents=True)
+    assert _clients(tmp_path, 2, sweep, "resume") == ["done", "done"]
+    assert len(pd.read_parquet(sweep / "summary.parquet")) == 40
+    assert sorted(p.name for p in sweep.iterdir()) == ["summary.csv", "summary.parquet"]  # no temp file left

@@ -157,7 +157,7 @@ def write_json(path: Path, obj: Any) -> None:
 
 def write_text(path: Path, text: str) -> None:
     """Write via a temp file in the same directory, then rename (atomic on POSIX)."""
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp = path.with_name(f".{path.name}.tmp-{token()}")  # one per writer, on any host
     try:
         tmp.write_text(text)
         os.replace(tmp, path)

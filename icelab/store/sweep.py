@@ -24,6 +24,7 @@ from typing import Any
 import yaml
 
 from icelab.cfgutil import yaml_load
+from icelab.store.atomic import token
 from icelab.store.runs import StoredRun, StoreWriteError, write_text
 
 SWEEPS = "sweeps"
@@ -67,12 +68,16 @@ class SweepDir:
         name = str(experiment or "custom").replace("/", "_").replace("\\", "_").lstrip(".")
         base = Path(root) / SWEEPS / f"{stamp}-{name}-{digest[:6]}"
         path, n = base, 1
-        while path.exists():
-            n += 1
-            path = base.with_name(f"{base.name}-{n}")
-        sweep = cls(path, experiment, list(overrides), jobs)
         try:
-            path.mkdir(parents=True)
+            base.parent.mkdir(parents=True, exist_ok=True)
+            while True:  # mkdir claims the name: two clients starting in the same second get -1 and -2
+                try:
+                    path.mkdir()
+                    break
+                except FileExistsError:
+                    n += 1
+                    path = base.with_name(f"{base.name}-{n}")
+            sweep = cls(path, experiment, list(overrides), jobs)
             sweep._write_definition(digest)
         except OSError as exc:
             raise StoreWriteError(f"cannot create the sweep directory {path}: {exc.strerror or exc}") from None
@@ -161,7 +166,7 @@ class SweepDir:
         from icelab.store import summary_table
 
         cols = summary_table.columns(list(self.rows.values()))
-        tmp = self.path / ".summary.parquet.tmp"
+        tmp = self.path / f".summary.parquet.tmp-{token()}"  # one per writer: two --resume clients may share a sweep
         try:
             summary_table.write_parquet(cols, tmp)
             tmp.replace(self.path / "summary.parquet")
