@@ -291,3 +291,29 @@ def test_two_resume_clients_write_one_summary_without_colliding(tmp_path):
     assert _clients(tmp_path, 2, sweep, "resume") == ["done", "done"]
     assert len(pd.read_parquet(sweep / "summary.parquet")) == 40
     assert sorted(p.name for p in sweep.iterdir()) == ["summary.csv", "summary.parquet"]  # no temp file left
+
+
+def test_a_250_character_experiment_name_is_stored(tmp_path, monkeypatch):
+    import shutil
+
+    import sweep_fakes
+    from typer.testing import CliRunner
+
+    import icelab.batch.runner as runner
+    from icelab.cli.main import app
+    from icelab.composition.compose import conf_dir
+
+    name = "e" * 250  # a file name of 255 bytes with .yaml; the run id and the sweep's directory must be shorter
+    conf = tmp_path / "conf"
+    shutil.copytree(conf_dir(), conf)
+    text = (conf / "experiment" / "sim1.yaml").read_text().replace("experiment: sim1", f"experiment: {name}")
+    (conf / "experiment" / f"{name}.yaml").write_text(text)
+    monkeypatch.setenv("ICELAB_CONF_DIR", str(conf))
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(runner, "default_task", lambda: sweep_fakes.fake_task)
+    cli = CliRunner()
+    for args in ((name, "sim.duration_s=0.2"), (name, "-m", "seed=0,1", "sim.duration_s=0.2")):
+        res = cli.invoke(app, ["run", *args])
+        assert res.exit_code == 0, res.output
+    runs = list_runs(tmp_path / "runs")
+    assert len(runs) == 2 and all(len(r.run_id.encode()) <= 200 and r.run_id.startswith("e" * 150) for r in runs)

@@ -67,6 +67,7 @@ from icelab.store.naming import HASH_LEN, run_name
 
 FINISHED = ("completed", "diverged")  # deterministic outcomes: reused unless --force
 DAMAGED = "damaged"  # what read_run calls a run directory that cannot be trusted
+MAX_ID_BYTES = 200  # a run id, so that .trash-<id>-<token>, <id>.lock and .damaged/<id>-<token> fit in 255 bytes
 RUN_FILES = ("status.json", "manifest.json", "config.yaml", "meta.json", "metrics.json", "timeseries.parquet")
 HASH_EXCLUDE = ("hydra", "out", "output_dir")  # top-level keys that are paths, not physics
 # byte_stream_split makes float64 compress well (the sizes a stored run must stay under: tests/test_store.py)
@@ -130,7 +131,13 @@ def make_run_id(config: dict[str, Any], digest: str | None = None, tag: str = ""
     digest = digest or config_hash(config)
     exp = str(config.get("experiment", "custom"))
     ctrl = str(config.get("controller", {}).get("name", "run"))
-    return _one_component("-".join(p for p in (exp, ctrl, tag, digest[:HASH_LEN]) if p))
+    readable = _one_component("-".join(p for p in (exp, ctrl, tag) if p))
+    return f"{fit_bytes(readable, MAX_ID_BYTES - HASH_LEN - 1)}-{digest[:HASH_LEN]}"
+
+
+def fit_bytes(text: str, n: int) -> str:
+    """text cut to at most n bytes of UTF-8, at a character boundary (a file name is at most 255 bytes)."""
+    return text.encode("utf-8", "surrogateescape")[:n].decode("utf-8", "ignore")
 
 
 def _one_component(name: str) -> str:

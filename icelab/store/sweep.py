@@ -25,7 +25,7 @@ import yaml
 
 from icelab.cfgutil import yaml_load
 from icelab.store.atomic import token
-from icelab.store.runs import StoredRun, StoreWriteError, write_text
+from icelab.store.runs import StoredRun, StoreWriteError, fit_bytes, write_text
 
 SWEEPS = "sweeps"
 SUMMARY_EVERY_S = 10.0  # at most one rewrite of the summary files in this many seconds while a sweep runs
@@ -65,7 +65,7 @@ class SweepDir:
     def create(cls, root: Path, experiment: str | None, overrides: list[str], jobs: list[dict]) -> SweepDir:
         stamp = time.strftime("%Y%m%d-%H%M%S")
         digest = definition_hash(experiment, overrides)
-        name = str(experiment or "custom").replace("/", "_").replace("\\", "_").lstrip(".")
+        name = fit_bytes(str(experiment or "custom").replace("/", "_").replace("\\", "_").lstrip("."), 150)
         base = Path(root) / SWEEPS / f"{stamp}-{name}-{digest[:6]}"
         path, n = base, 1
         try:
