@@ -125,6 +125,38 @@ READER = textwrap.dedent("""
 """)
 
 
+LISTER = textwrap.dedent("""
+    import sys, os
+    from icelab.store.runs import list_runs
+    reads = damaged = 0
+    print("ready", flush=True)
+    while not os.path.exists(sys.argv[2]):
+        for run in list_runs(sys.argv[1]):  # no lock taken for an intact run
+            reads += 1
+            damaged += run.damaged
+    print(reads, damaged, flush=True)
+""")
+
+
+def test_a_listing_during_writes_never_calls_the_run_damaged(tmp_path, cfg):
+    """The issue's probe: a lock-free reader (icelab list) called a run in mid-swap damaged (29 of 1,226)."""
+    _write(tmp_path, cfg)
+    stop = tmp_path / "stop"
+    writers = [python(WRITER, i, tmp_path) for i in range(4)]
+    reader = python(LISTER, tmp_path, stop)
+    for p in (*writers, reader):
+        assert p.stdout.readline().strip() == "ready", p.stderr.read()
+    for p in writers:
+        p.stdin.write("go\n")
+        p.stdin.flush()
+    outs = [p.communicate(timeout=120) for p in writers]
+    stop.touch()
+    r_out, r_err = reader.communicate(timeout=60)
+    assert all(p.returncode == 0 for p in writers), [err for _, err in outs]
+    reads, damaged = map(int, r_out.split())
+    assert reads > 0 and damaged == 0, (reads, damaged, r_err)
+
+
 @pytest.mark.parametrize("exchange", [True, False], ids=["renameat2", "fallback"])
 def test_four_processes_writing_one_id(tmp_path, cfg, exchange):
     """The issue's probe: 4 processes x 20 writes of one id. No write fails, nothing is left over; with
