@@ -55,6 +55,39 @@ def test_every_float_in_the_config_must_be_finite():
                     compose_config("sim2", [f"{key}={text}"])
 
 
+SCENARIO_PROBES = {  # issue 28: stored as failed runs (exit 1), or a fault that never engaged
+    "faults.kind=stuck faults.t_s=-5": "faults.t_s must be >= 0",
+    "faults.kind=loe faults.factor=5": "faults.factor must be in [0, 1]",
+    "faults.kind=stuck faults.position_deg=1000": "faults.position_deg 1000.0 is outside",
+    "sensors.kind=imu sensors.delay_steps=-3": "sensors.delay_steps must be >= 0",
+    "sensors.kind=imu sensors.airspeed_noise_fps=-0.1": "sensors.airspeed_noise_fps must be >= 0",
+    "sensors.kind=imu sensors.accel_filter_zeta=0": "sensors.accel_filter_zeta must be > 0",
+    "faults.kind=loe faults.t_s=1": "faults.t_s=1.0 is not before the run's end",
+}
+
+
+@pytest.mark.parametrize("probe", list(SCENARIO_PROBES))
+@pytest.mark.parametrize("multirun", [False, True], ids=["run", "sweep"])
+def test_fault_and_sensor_values_are_refused_at_compose_time(cli, tmp_path, probe, multirun):
+    res = cli("run", "sim1", SHORT, *probe.split(), *(["-m", "seed=0,1"] if multirun else []))
+    assert res.exit_code == 2, res.output
+    (line,) = res.stderr.strip().splitlines()
+    assert SCENARIO_PROBES[probe] in line and not (tmp_path / "runs").exists()
+
+
+PARSER_WORDS = ("mismatched", "expecting", "<EOF>", "LexerNoViableAlt", "token recognition", "extraneous")
+
+
+@pytest.mark.parametrize("override", ["seed=1,", "", "experiment/../..=evil", "seed=1,,2", "seed"])
+@pytest.mark.parametrize("multirun", [False, True], ids=["run", "sweep"])
+def test_an_unparsable_override_is_named_in_words(cli, tmp_path, override, multirun):
+    res = cli("run", "sim1", SHORT, override, *(["-m", "delta_bar=1,2"] if multirun else []))
+    assert res.exit_code == 2, res.output
+    (line,) = res.stderr.strip().splitlines()
+    assert "cannot parse the override '" in line and not any(w in line for w in PARSER_WORDS), line
+    assert not (tmp_path / "runs").exists()
+
+
 def test_an_interpolation_that_resolves_is_fine():
     assert to_plain(compose_config("sim1", ["aircraft.name=${experiment}"]))["aircraft"]["name"] == "sim1"
 
@@ -98,6 +131,35 @@ def test_a_huge_sweep_is_refused_before_composing(cli, tmp_path, sweep):
     assert res.exit_code == 2
     (line,) = res.stderr.strip().splitlines()
     assert "more than --max-jobs 100" in line and not (tmp_path / "runs").exists()
+
+
+def test_a_shuffled_range_is_counted_without_listing_it():
+    import tracemalloc
+
+    from icelab.composition.sweep import count_sweep
+
+    tracemalloc.start()
+    try:
+        assert count_sweep(["seed=shuffle(range(0,1000000))"]) == 1_000_000
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 5_000_000  # listing it took 40 MB; shuffle(range(0,1e8)) 2.6 GB and a MemoryError
+
+
+@pytest.mark.parametrize(
+    ("sweep", "words"),
+    [
+        ("seed=shuffle(range(0,1e8))", "more than --max-jobs"),
+        ("seed=range(0,10,0)", "a step other than 0"),
+        ("seed=choice(1,2),choice(3)", "a sweep inside a list"),
+    ],
+)
+def test_sweep_expressions_hydra_cannot_expand_are_one_line(cli, tmp_path, sweep, words):
+    res = cli("run", "sim1", "-m", sweep, SHORT)
+    assert res.exit_code == 2, res.output
+    (line,) = res.stderr.strip().splitlines()
+    assert words in line and not (tmp_path / "runs").exists()
 
 
 def test_the_job_count_comes_before_the_first_run(cli):

@@ -125,6 +125,38 @@ READER = textwrap.dedent("""
 """)
 
 
+LISTER = textwrap.dedent("""
+    import sys, os
+    from icelab.store.runs import list_runs
+    reads = damaged = 0
+    print("ready", flush=True)
+    while not os.path.exists(sys.argv[2]):
+        for run in list_runs(sys.argv[1]):  # no lock taken for an intact run
+            reads += 1
+            damaged += run.damaged
+    print(reads, damaged, flush=True)
+""")
+
+
+def test_a_listing_during_writes_never_calls_the_run_damaged(tmp_path, cfg):
+    """The issue's probe: a lock-free reader (icelab list) called a run in mid-swap damaged (29 of 1,226)."""
+    _write(tmp_path, cfg)
+    stop = tmp_path / "stop"
+    writers = [python(WRITER, i, tmp_path) for i in range(4)]
+    reader = python(LISTER, tmp_path, stop)
+    for p in (*writers, reader):
+        assert p.stdout.readline().strip() == "ready", p.stderr.read()
+    for p in writers:
+        p.stdin.write("go\n")
+        p.stdin.flush()
+    outs = [p.communicate(timeout=120) for p in writers]
+    stop.touch()
+    r_out, r_err = reader.communicate(timeout=60)
+    assert all(p.returncode == 0 for p in writers), [err for _, err in outs]
+    reads, damaged = map(int, r_out.split())
+    assert reads > 0 and damaged == 0, (reads, damaged, r_err)
+
+
 @pytest.mark.parametrize("exchange", [True, False], ids=["renameat2", "fallback"])
 def test_four_processes_writing_one_id(tmp_path, cfg, exchange):
     """The issue's probe: 4 processes x 20 writes of one id. No write fails, nothing is left over; with
@@ -248,3 +280,72 @@ def test_an_experiment_name_with_a_slash_is_one_directory(tmp_path, cfg):
     with pytest.raises(StoreError, match="single directory name"):
         _write(tmp_path, cfg, run_id="../escape")
     assert _write(tmp_path, cfg, run_id=run_id)[0].parent == tmp_path
+
+
+SWEEP_CLIENT = """
+import sys, time
+from pathlib import Path
+from icelab.store.sweep import SweepDir
+root, go, mode = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
+jobs = [{"run_id": "a", "overrides": ["seed=0"]}]
+while not go.exists():
+    time.sleep(0.001)
+if mode == "create":  # 20 sweeps of one definition, most in the same second as the other clients'
+    print(" ".join(SweepDir.create(root, "sim1", ["seed=0,1"], jobs).path.name for _ in range(20)))
+else:  # a --resume client of the sweep at root: rewrites its summary
+    sweep = SweepDir(root, "sim1", ["seed=0,1"], jobs)
+    for i in range(40):
+        sweep.record(f"r{i}", ["seed=0"], None, status="completed", metrics={"x": float(i)})
+        sweep.write_summary()
+    print("done")
+"""
+
+
+def _clients(tmp_path, n, root, mode):
+    go = tmp_path / "go"
+    procs = [python(SWEEP_CLIENT, root, go, mode) for _ in range(n)]
+    go.touch()  # all start at once
+    outs = [p.communicate(timeout=120) for p in procs]
+    assert all(p.returncode == 0 for p in procs), [err for _, err in outs]
+    return [out.strip() for out, _ in outs]
+
+
+def test_sweep_clients_starting_together_neither_collide(tmp_path):
+    names = " ".join(_clients(tmp_path, 6, tmp_path / "runs", "create")).split()
+    assert len(set(names)) == 120  # the same second and definition: -2, -3, ... not "File exists"
+
+
+def test_two_resume_clients_write_one_summary_without_colliding(tmp_path):
+    import pandas as pd
+
+    sweep = tmp_path / "runs" / "sweeps" / "s"
+    sweep.mkdir(parents=True)
+    assert _clients(tmp_path, 2, sweep, "resume") == ["done", "done"]
+    assert len(pd.read_parquet(sweep / "summary.parquet")) == 40
+    assert sorted(p.name for p in sweep.iterdir()) == ["summary.csv", "summary.parquet"]  # no temp file left
+
+
+def test_a_250_character_experiment_name_is_stored(tmp_path, monkeypatch):
+    import shutil
+
+    import sweep_fakes
+    from typer.testing import CliRunner
+
+    import icelab.batch.runner as runner
+    from icelab.cli.main import app
+    from icelab.composition.compose import conf_dir
+
+    name = "e" * 250  # a file name of 255 bytes with .yaml; the run id and the sweep's directory must be shorter
+    conf = tmp_path / "conf"
+    shutil.copytree(conf_dir(), conf)
+    text = (conf / "experiment" / "sim1.yaml").read_text().replace("experiment: sim1", f"experiment: {name}")
+    (conf / "experiment" / f"{name}.yaml").write_text(text)
+    monkeypatch.setenv("ICELAB_CONF_DIR", str(conf))
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(runner, "default_task", lambda: sweep_fakes.fake_task)
+    cli = CliRunner()
+    for args in ((name, "sim.duration_s=0.2"), (name, "-m", "seed=0,1", "sim.duration_s=0.2")):
+        res = cli.invoke(app, ["run", *args])
+        assert res.exit_code == 0, res.output
+    runs = list_runs(tmp_path / "runs")
+    assert len(runs) == 2 and all(len(r.run_id.encode()) <= 200 and r.run_id.startswith("e" * 150) for r in runs)

@@ -26,6 +26,7 @@ from icelab import choices
 from icelab import config as schemas
 from icelab.cfgutil import flatten, plain_copy, to_config
 from icelab.config import ALIASES
+from icelab.safe_text import escape_controls, text_problem
 from icelab.schema import EFFECTORS
 from icelab.suggest import did_you_mean
 
@@ -209,7 +210,7 @@ def _translate(exc: Exception, parsed: Sequence[Override]) -> ConfigError:
             return ConfigError(f"unknown experiment {option!r} (available: {avail})")
         return ConfigError(f"unknown option {group}={option} (available: {avail})")
     if isinstance(exc, OverrideParseException):
-        return ConfigError(f"cannot parse the overrides: {one_line(exc)}")
+        return ConfigError(unparsable([o.input_line for o in parsed], exc))
     cause = exc.__cause__
     if isinstance(exc, ConfigCompositionException) and isinstance(cause, OmegaConfBaseException):
         o = _failed_override(parsed, getattr(cause, "full_key", None))
@@ -222,6 +223,34 @@ def _translate(exc: Exception, parsed: Sequence[Override]) -> ConfigError:
     return ConfigError(one_line(exc))
 
 
+def unparsable(overrides: Sequence[str], exc: BaseException) -> str:
+    """One line for overrides Hydra's parser refused: the first one it cannot parse and why, in words instead
+    of the parser's token names (mismatched input '<EOF>' expecting {EQUAL, ...})."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parser = OverridesParser.create()
+    for ov in overrides:
+        try:
+            parser.parse_overrides([ov])
+        except Exception as one:  # noqa: BLE001 - the parser's exceptions are only worded here
+            return f"cannot parse the override {ov!r}: {_parse_reason(ov, one_line(one))}"
+    return f"cannot parse the overrides: {one_line(exc)}"
+
+
+def _parse_reason(ov: str, text: str) -> str:
+    if not ov.strip():
+        return "it is empty (overrides are KEY=VALUE)"
+    if "=" not in ov and not ov.startswith("~"):
+        return "overrides are KEY=VALUE"
+    if bad := re.search(r"token recognition error at: '(.+?)'", text):
+        return f"{bad.group(1)!r} cannot stand there (quote a value with special characters: key='a b')"
+    if "'<EOF>'" in text:
+        return "it ends where a value should follow"
+    if bad := re.search(r"(?:mismatched|extraneous) input '(.+?)'", text):
+        return f"{bad.group(1)!r} cannot stand there (quote a value with special characters: key='a b')"
+    return "not KEY=VALUE in Hydra's override syntax (docs/cli.md)"
+
+
 def _parse(overrides: Sequence[str]) -> list[Override]:
     """Hydra's own parse of the overrides; a sweep outside a multirun is refused here, by its type."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -230,7 +259,7 @@ def _parse(overrides: Sequence[str]) -> list[Override]:
     try:
         parsed = OverridesParser.create().parse_overrides(list(overrides))
     except OverrideParseException as exc:
-        raise ConfigError(f"cannot parse the overrides: {one_line(exc)}") from None
+        raise ConfigError(unparsable(overrides, exc)) from None
     for o in parsed:
         if o.is_sweep_override():
             raise ConfigError(f"{o.input_line} is a sweep: add -m to run it as a multirun")
@@ -246,6 +275,7 @@ def compose_config(experiment: str | None, overrides: Sequence[str] = ()) -> Dic
 
     if experiment is not None and experiment not in experiments():
         raise ConfigError(f"unknown experiment {experiment!r} (available: {', '.join(experiments())})")
+    refuse_unprintable(overrides)
     refuse_hydra_keys(overrides)
     full = ([f"experiment={experiment}"] if experiment else []) + expand_aliases(overrides)
     parsed = _parse(full)
@@ -276,6 +306,15 @@ def check_numbers(node: Any, where: str = "") -> None:
             check_numbers(value, f"{where}[{i}]")
     elif isinstance(node, float) and not (math.isfinite(node) and abs(node) <= MAX_ABS):
         raise ConfigError(f"{where} must be a finite number of magnitude at most {MAX_ABS:g} (got {node})")
+
+
+def refuse_unprintable(overrides: Sequence[str]) -> None:
+    """An override holds printable UTF-8 text only: a control character (C0, DEL, C1) or a byte that is not
+    UTF-8 would reach the store's files and every terminal that lists them. Raises ConfigError."""
+    for ov in overrides:
+        problem = text_problem(ov)
+        if problem:
+            raise ConfigError(f"override {escape_controls(ov)}: {problem}; overrides are printable text")
 
 
 def refuse_hydra_keys(overrides: Sequence[str]) -> None:
@@ -361,10 +400,30 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
         value = _get(plain, key)
         if value not in allowed:
             raise ConfigError(f"{key}={value!r} is not one of {', '.join(allowed)}")
+    check_scenario(plain)
     source = plain["aircraft"]["aero_db"]
     if source != "surrogate" and not Path(source).expanduser().is_file():
         what = "is a directory, not an .npz file" if Path(source).expanduser().is_dir() else "no such file"
         raise ConfigError(f"aircraft.aero_db: {source}: {what}")
+
+
+def check_scenario(plain: dict[str, Any]) -> None:
+    """The fault and the sensors, by the checks the run makes (icelab.scenario: resolve_fault, check_sensors),
+    so a bad value is refused before anything is stored; and a fault that would engage after the run's end."""
+    from icelab.scenario.faults import resolve_fault
+    from icelab.scenario.sensors import check_sensors
+
+    dt_s, duration_s = plain["sim"]["dt_s"], plain["sim"]["duration_s"]
+    try:
+        fault = resolve_fault(plain["faults"], dt_s, int(round(duration_s / dt_s)))
+        check_sensors(plain["sensors"])
+    except ValueError as exc:
+        raise ConfigError(one_line(exc)) from None
+    if fault is not None and plain["faults"]["t_s"] >= duration_s:
+        raise ConfigError(
+            f"faults.t_s={plain['faults']['t_s']} is not before the run's end (sim.duration_s={duration_s}): "
+            "the fault would never engage"
+        )
 
 
 def choice_lists() -> dict[str, tuple[str, ...]]:
@@ -434,10 +493,11 @@ class Composer:
     def _compose(self, experiment: str | None, overrides: Sequence[str]) -> dict[str, Any]:
         from hydra.errors import HydraException
 
+        refuse_unprintable(overrides)
         try:
             parsed = self._parser.parse_overrides(expand_aliases(overrides))
         except HydraException as exc:
-            raise ConfigError(f"cannot parse the overrides: {one_line(exc)}") from None
+            raise ConfigError(unparsable(expand_aliases(overrides), exc)) from None
         simple = all(not o.is_sweep_override() and o.type.name == "CHANGE" and o.package is None for o in parsed)
         if not simple or any("${" in str(o.value()) for o in parsed):  # interpolations: compose_config checks them
             return to_plain(compose_config(experiment, overrides))

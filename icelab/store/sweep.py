@@ -24,7 +24,8 @@ from typing import Any
 import yaml
 
 from icelab.cfgutil import yaml_load
-from icelab.store.runs import StoredRun, StoreWriteError, write_text
+from icelab.store.atomic import token
+from icelab.store.runs import StoredRun, StoreWriteError, fit_bytes, write_text
 
 SWEEPS = "sweeps"
 SUMMARY_EVERY_S = 10.0  # at most one rewrite of the summary files in this many seconds while a sweep runs
@@ -64,15 +65,19 @@ class SweepDir:
     def create(cls, root: Path, experiment: str | None, overrides: list[str], jobs: list[dict]) -> SweepDir:
         stamp = time.strftime("%Y%m%d-%H%M%S")
         digest = definition_hash(experiment, overrides)
-        name = str(experiment or "custom").replace("/", "_").replace("\\", "_").lstrip(".")
+        name = fit_bytes(str(experiment or "custom").replace("/", "_").replace("\\", "_").lstrip("."), 150)
         base = Path(root) / SWEEPS / f"{stamp}-{name}-{digest[:6]}"
         path, n = base, 1
-        while path.exists():
-            n += 1
-            path = base.with_name(f"{base.name}-{n}")
-        sweep = cls(path, experiment, list(overrides), jobs)
         try:
-            path.mkdir(parents=True)
+            base.parent.mkdir(parents=True, exist_ok=True)
+            while True:  # mkdir claims the name: two clients starting in the same second get -1 and -2
+                try:
+                    path.mkdir()
+                    break
+                except FileExistsError:
+                    n += 1
+                    path = base.with_name(f"{base.name}-{n}")
+            sweep = cls(path, experiment, list(overrides), jobs)
             sweep._write_definition(digest)
         except OSError as exc:
             raise StoreWriteError(f"cannot create the sweep directory {path}: {exc.strerror or exc}") from None
@@ -84,12 +89,9 @@ class SweepDir:
         digest = definition_hash(experiment, overrides)
         found = []
         for p in (Path(root) / SWEEPS).glob("*/sweep.yaml"):
-            try:
-                d = yaml_load(p.read_text()) or {}
-            except (OSError, yaml.YAMLError):
-                continue
-            if d.get("definition_hash") == digest:
-                found.append((d.get("created", ""), p.parent, d))
+            d = read_definition(p)
+            if d is not None and d.get("definition_hash") == digest and _jobs_ok(d.get("jobs", [])):
+                found.append((str(d.get("created", "")), p.parent, d))
         if not found:
             return None
         _, path, d = max(found, key=lambda f: (f[0], str(f[1])))
@@ -164,7 +166,7 @@ class SweepDir:
         from icelab.store import summary_table
 
         cols = summary_table.columns(list(self.rows.values()))
-        tmp = self.path / ".summary.parquet.tmp"
+        tmp = self.path / f".summary.parquet.tmp-{token()}"  # one per writer: two --resume clients may share a sweep
         try:
             summary_table.write_parquet(cols, tmp)
             tmp.replace(self.path / "summary.parquet")
@@ -174,12 +176,30 @@ class SweepDir:
         write_text(self.path / "summary.csv", summary_table.to_csv(cols))
 
 
+def read_definition(path: Path) -> dict[str, Any] | None:
+    """A sweep.yaml's mapping, or None for one that is not a sweep definition: not a regular file (a FIFO would
+    block the read), unreadable, not UTF-8 or YAML, or not a mapping (a list, a string)."""
+    try:
+        if not path.is_file():
+            return None
+        d = yaml_load(path.read_text(encoding="utf-8")) or {}
+    except (OSError, ValueError, yaml.YAMLError):
+        return None
+    return d if isinstance(d, dict) else None
+
+
+def _jobs_ok(jobs: Any) -> bool:
+    return isinstance(jobs, list) and all(isinstance(j, dict) and isinstance(j.get("overrides"), list) for j in jobs)
+
+
 def load_sweep(path: str | Path) -> tuple[dict[str, Any], Any]:
     """(definition from sweep.yaml, summary DataFrame) of a sweep directory, for the reports."""
     import pandas as pd
 
     path = Path(path)
-    definition = yaml_load((path / "sweep.yaml").read_text()) or {}
+    definition = read_definition(path / "sweep.yaml")
+    if definition is None:
+        raise ValueError(f"{path / 'sweep.yaml'} is not a sweep definition")
     summary = path / "summary.parquet"
     return definition, (pd.read_parquet(summary) if summary.is_file() else pd.DataFrame())
 
