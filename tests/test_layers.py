@@ -19,6 +19,7 @@ PACKAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
               "icelab.cfgutil", "icelab.suggest", "icelab.text_table", "icelab.result", "icelab.diskcache",
               "icelab.units", "icelab.table1", "icelab._version", "icelab.safe_text")),
     ("registry", ("icelab.control.registry",)),  # names of controllers and allocators; a leaf config checks read
+    ("scenario_checks", ("icelab.scenario.checks",)),  # the fault and sensor value checks, without their laws
     ("aero", ("icelab.aero",)),
     ("aircraft", ("icelab.aircraft",)),
     ("dynamics", ("icelab.dynamics",)),
@@ -42,14 +43,15 @@ PACKAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
 ALLOWED: dict[str, set[str]] = {
     "data": set(),
     "registry": set(),
+    "scenario_checks": set(),
     "aero": set(),
     "aircraft": set(),
     "dynamics": {"aero", "aircraft"},
     "control": {"registry", "aero", "aircraft", "dynamics"},
-    "scenario": {"aero", "control"},
+    "scenario": {"aero", "control", "scenario_checks"},
     "fast": {"aero", "aircraft", "control", "scenario"},
     "sim": {"aero", "aircraft", "control", "dynamics", "fast", "scenario"},
-    "composition": {"registry", "aero"},
+    "composition": {"registry", "aero", "scenario_checks"},
     "claims": {"sim"},
     "store": {"aero"},
     "batch": {"composition", "fast", "sim", "store"},

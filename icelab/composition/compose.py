@@ -410,8 +410,7 @@ def validate(cfg: DictConfig | dict[str, Any], schema: bool = True) -> None:
 def check_scenario(plain: dict[str, Any]) -> None:
     """The fault and the sensors, by the checks the run makes (icelab.scenario: resolve_fault, check_sensors),
     so a bad value is refused before anything is stored; and a fault that would engage after the run's end."""
-    from icelab.scenario.faults import resolve_fault
-    from icelab.scenario.sensors import check_sensors
+    from icelab.scenario.checks import check_sensors, resolve_fault
 
     dt_s, duration_s = plain["sim"]["dt_s"], plain["sim"]["duration_s"]
     try:

@@ -29,6 +29,7 @@ from icelab import choices, schema
 from icelab.aero.kernels import njit
 from icelab.cfgutil import coerce
 from icelab.config import FaultConfig
+from icelab.scenario.checks import Fault, resolve_fault  # noqa: F401 (their home is icelab.scenario.checks)
 
 KINDS = choices.FAULT_KINDS
 NONE, STUCK, SCALED = 0, 1, 2  # a fault's effect on the plant: none, a jammed actuator, a scaled increment
@@ -75,41 +76,6 @@ class FaultedAero:
 
     def coefficients(self, alpha_deg, beta_deg, delta_deg, p_hat=0.0, q_hat=0.0, r_hat=0.0) -> np.ndarray:
         return self.coefficients_and_jacobian(alpha_deg, beta_deg, delta_deg, p_hat, q_hat, r_hat)[0]
-
-
-class Fault(NamedTuple):
-    """A resolved fault: kind, effector index, first faulty step, and its parameters."""
-
-    kind: str
-    index: int
-    k_start: int
-    position_deg: float | None
-    factor: float
-    controller_knows: bool
-
-
-def resolve_fault(fault_cfg: Any, dt_s: float, n_steps: int) -> Fault | None:
-    """The Fault of a `faults` config (None for kind none); a bad value raises a one-line ValueError."""
-    cfg = coerce(FaultConfig, fault_cfg)
-    if cfg.kind not in KINDS:
-        raise ValueError(f"faults.kind must be one of {KINDS}, not {cfg.kind!r}")
-    if cfg.kind == "none":
-        return None
-    if cfg.effector not in schema.EFFECTORS:
-        raise ValueError(f"faults.effector must be one of {', '.join(schema.EFFECTORS)}, not {cfg.effector!r}")
-    i = schema.EFFECTORS.index(cfg.effector)
-    if not (np.isfinite(cfg.t_s) and cfg.t_s >= 0.0):
-        raise ValueError(f"faults.t_s must be >= 0 (got {cfg.t_s})")
-    if cfg.kind == "loe" and not (0.0 <= cfg.factor <= 1.0):
-        raise ValueError(f"faults.factor must be in [0, 1] (got {cfg.factor})")
-    pos = cfg.position_deg
-    if cfg.kind == "stuck" and pos is not None:
-        lo, hi = schema.EFFECTOR_MIN_DEG[i], schema.EFFECTOR_MAX_DEG[i]
-        if not (lo <= pos <= hi):
-            raise ValueError(f"faults.position_deg {pos} is outside {cfg.effector}'s limits [{lo:g}, {hi:g}]")
-    k_start = min(int(np.ceil(cfg.t_s / dt_s - 1e-9)), n_steps)
-    factor = {"stuck": 1.0, "loe": float(cfg.factor), "floating": 0.0}[cfg.kind]
-    return Fault(cfg.kind, i, k_start, pos, factor, bool(cfg.controller_knows))
 
 
 class Engaged(NamedTuple):

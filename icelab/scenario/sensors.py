@@ -25,9 +25,8 @@ import numpy as np
 
 from icelab import choices, schema
 from icelab.aero.kernels import njit
-from icelab.cfgutil import coerce
-from icelab.config import SensorConfig
 from icelab.control.base import Measurement
+from icelab.scenario.checks import check_sensors
 from icelab.units import DEG
 
 KINDS = choices.SENSOR_KINDS
@@ -64,26 +63,6 @@ class SensorState(NamedTuple):
     hist_xdot: np.ndarray
     filt: np.ndarray
     started: np.ndarray  # (1,): 0 before the first sample
-
-
-NONNEGATIVE = ("gyro_noise_dps_rthz", "gyro_bias_dps", "attitude_noise_deg", "airdata_noise_deg",
-               "airspeed_noise_fps", "delay_steps")  # fmt: skip
-POSITIVE = ("accel_filter_omega_rps", "accel_filter_zeta")
-
-
-def check_sensors(sensor_cfg: Any) -> SensorConfig:
-    """The SensorConfig of a `sensors` config, its values checked (by make_sensors, and when a config is
-    composed); a bad value raises a one-line ValueError naming its key. Ideal sensors use none of them."""
-    cfg = coerce(SensorConfig, sensor_cfg)
-    if cfg.kind not in KINDS:
-        raise ValueError(f"sensors.kind must be one of {KINDS}, not {cfg.kind!r}")
-    if cfg.kind == "ideal":
-        return cfg
-    for key, ok in [(k, lambda v: v >= 0) for k in NONNEGATIVE] + [(k, lambda v: v > 0) for k in POSITIVE]:
-        value = getattr(cfg, key)
-        if not (np.isfinite(value) and ok(value)):
-            raise ValueError(f"sensors.{key} must be {'>= 0' if key in NONNEGATIVE else '> 0'} (got {value})")
-    return cfg
 
 
 def make_sensors(sensor_cfg: Any, n_steps: int, dt_s: float, seed: int) -> SensorModel | None:
