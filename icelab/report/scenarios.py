@@ -21,11 +21,13 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from icelab.report.figures import CYCLE, fit, mark_failure, new_figure, styled
+from icelab.report.figures import CONTROLLER_COLORS, CYCLE, decimate, fit, mark_failure, new_figure, onset_text
+from icelab.report.figures import run_stability, styled
 from icelab.report.html import figure_item, write_page
 from icelab.report.index import build_index
 from icelab.report.tables import format_value
 from icelab.scenario.metrics import after_fault_metrics, chatter_metrics
+from icelab.sim.metrics import ACTIVE_DEG, ACTIVE_FRACTION, AT_LIMIT_TOL_DEG
 
 CHATTER_RATIO = 2.0
 VISIBLE_FRACTION = 0.05
@@ -34,6 +36,13 @@ CONTROLLERS = ("adp", "indipi")
 SENSOR_SETS = ("ideal", "imu", "imu_unsync", "imu_uncalibrated")
 FAULTS = ("stuck", "stuck_told", "hardover", "hardover_told")
 ATT = ("mu", "alpha", "beta")
+ONSET_BEFORE_S, ONSET_AFTER_S = 2.0, 3.0  # the window around a run's own onset
+ATTRIBUTION_HREF = "paper.html#beyond-attribution"
+
+
+def stability_text(m: Mapping[str, Any]) -> str:
+    """'limit cycle onset 41.3 s, 4.4 Hz (q)', else the verdict ('stable', 'diverged'), else '-'."""
+    return onset_text(dict(m)) or str(m.get("stability") or "-")
 
 
 def _rss_after(run: Any, effector: str, t_s: float) -> float:
@@ -48,6 +57,7 @@ def _sensor_rows(runs: Mapping[str, Any], seeds: Sequence[int], dt: float) -> li
             per = [runs.get(f"sensors/{c}/{s}/{seed}") for seed in seeds]
             got = [r for r in per if r is not None]
             ch = [chatter_metrics(r.data, dt) for r in got]
+            seeded = [(seed, r) for seed, r in zip(seeds, per) if r is not None]
             rows.append({
                 "controller": c, "sensors": s, "n": len(got),
                 "q_hp": [m["q_hp_rms_dps"] for m in ch], "r_hp": [m["r_hp_rms_dps"] for m in ch],
@@ -55,6 +65,8 @@ def _sensor_rows(runs: Mapping[str, Any], seeds: Sequence[int], dt: float) -> li
                 "rate": [m["effector_rate_rms_dps"] for m in ch],
                 "cost": [r.metrics.get("effector_cost_integral", float("nan")) for r in got],
                 "status": [r.status for r in got],
+                "onsets": [(seed, run_stability(r).get("stability_onset_s"), stability_text(run_stability(r)))
+                           for seed, r in seeded],
             })  # fmt: skip
     return rows
 
@@ -88,7 +100,10 @@ def _fault_rows(runs: Mapping[str, Any]) -> list[dict[str, Any]]:
             keeps = run.status == "completed" and ratio <= KEEP_RATIO
             rows.append({"controller": c, "fault": f, "status": run.status, "err_deg": err, "healthy_deg": ref,
                          "ratio": ratio, "keeps": keeps, "travel_deg": run.metrics.get("fault_effector_travel_deg"),
-                         "cost": run.metrics.get("effector_cost_integral")})  # fmt: skip
+                         "cost": run.metrics.get("effector_cost_integral"),
+                         "stability": stability_text(run_stability(run)),
+                         "at_limit": run.metrics.get(f"frac_at_limit_{eff}"),
+                         "on_stop": run.metrics.get(f"frac_on_stop_{eff}")})  # fmt: skip
     return rows
 
 
@@ -97,7 +112,7 @@ def _manoeuvre_rows(manoeuvres: Mapping[tuple[str, str], Mapping[str, Any]]) -> 
     for (name, c), m in sorted(manoeuvres.items()):
         err = float(np.sqrt(sum(float(m.get(f"rms_{a}_err_deg", np.nan)) ** 2 for a in ATT)))
         rows.append({"manoeuvre": name, "controller": c, "status": m.get("status"), "err_deg": err,
-                     "cost": float(m.get("effector_cost_integral", np.nan))})  # fmt: skip
+                     "cost": float(m.get("effector_cost_integral", np.nan)), "stability": stability_text(m)})  # fmt: skip
     return rows
 
 
@@ -156,6 +171,11 @@ def answers(data: Mapping[str, Any]) -> list[str]:
         out.append(f"Sensors {s}: INDIPI {verdict} by the rule: its high-passed q RMS / ADP's = {_span(ch[s])} "
                    f"(rule >= {CHATTER_RATIO:g}), / its own q RMS = {_span(data['visible'][s])} (rule >= "
                    f"{VISIBLE_FRACTION:g}); median [min, max] over seeds.")  # fmt: skip
+        for r in data["sensor_rows"]:
+            named = [f"seed {seed}: {text}" for seed, onset, text in r["onsets"] if onset is not None]
+            if r["sensors"] == s and named:  # a limit cycle is not the paper's chatter: name it
+                out.append(f"Sensors {s}: {r['controller']} enters a limit cycle on {len(named)}/{r['n']} seeds "
+                           f"({'; '.join(named)}); its chatter numbers include it.")  # fmt: skip
         if data["adp_chatters"][s]:  # the same rule the other way round
             out.append(f"Sensors {s}: the ADP chatters by the same rule the other way round: its high-passed q RMS "
                        f"is {_span([1.0 / x for x in ch[s]])} x INDIPI's and {_span(data['adp_visible'][s])} of "
@@ -172,18 +192,22 @@ def answers(data: Mapping[str, Any]) -> list[str]:
 
 def _tables(data: Mapping[str, Any]) -> list[dict[str, Any]]:
     s_head = ["controller", "sensors", "runs", "q high-passed RMS (deg/s)", "its / q RMS", "r high-passed RMS (deg/s)",
-              "effector rate RMS (deg/s)", "effector cost integral", "statuses"]  # fmt: skip
+              "effector rate RMS (deg/s)", "effector cost integral", "statuses", "stability per seed"]  # fmt: skip
     s_rows = [[r["controller"], r["sensors"], r["n"], _span(r["q_hp"]), _span(r["q_visible"]), _span(r["r_hp"]),
-               _span(r["rate"]),
-               _span(r["cost"]), ", ".join(sorted(set(r["status"])))] for r in data["sensor_rows"]]  # fmt: skip
+               _span(r["rate"]), _span(r["cost"]), ", ".join(sorted(set(r["status"]))),
+               "; ".join(f"seed {seed}: {text}" for seed, _, text in r["onsets"])]
+              for r in data["sensor_rows"]]  # fmt: skip
     f_head = ["controller", "fault", "status", "attitude error after fault (deg)", "healthy, same window (deg)",
-              "ratio", "keeps tracking", "faulty elevon travel (deg)", "effector cost integral"]  # fmt: skip
+              "ratio", "keeps tracking", "faulty elevon travel (deg)", "faulty elevon frac_at_limit / frac_on_stop",
+              "effector cost integral", "stability"]  # fmt: skip
     f_rows = [[r["controller"], r["fault"], r["status"], format_value(r["err_deg"]), format_value(r["healthy_deg"]),
                format_value(r["ratio"]), "yes" if r["keeps"] else "no", format_value(r["travel_deg"]),
-               format_value(r["cost"])] for r in data["fault_rows"]]  # fmt: skip
-    m_head = ["manoeuvre", "controller", "status", "attitude RMS error, RSS (deg)", "effector cost integral"]
-    m_rows = [[r["manoeuvre"], r["controller"], r["status"], format_value(r["err_deg"]), format_value(r["cost"])]
-              for r in data["manoeuvre_rows"]]  # fmt: skip
+               f"{format_value(r['at_limit'])} / {format_value(r['on_stop'])}", format_value(r["cost"]),
+               r["stability"]] for r in data["fault_rows"]]  # fmt: skip
+    m_head = ["manoeuvre", "controller", "status", "attitude RMS error, RSS (deg)", "effector cost integral",
+              "stability"]  # fmt: skip
+    m_rows = [[r["manoeuvre"], r["controller"], r["status"], format_value(r["err_deg"]), format_value(r["cost"]),
+               r["stability"]] for r in data["manoeuvre_rows"]]  # fmt: skip
     return [
         {"id": "sensors", "title": "Sensors: chatter and effort", "header": s_head, "rows": s_rows},
         {"id": "faults", "title": "Faults: the left elevon from t = 10 s", "header": f_head, "rows": f_rows},
@@ -191,23 +215,58 @@ def _tables(data: Mapping[str, Any]) -> list[dict[str, Any]]:
     ]
 
 
+def _sensor_runs(runs: Mapping[str, Any], seed: int) -> list[tuple[str, str, Any]]:
+    return [(c, s, runs[f"sensors/{c}/{s}/{seed}"]) for s in SENSOR_SETS for c in CONTROLLERS
+            if f"sensors/{c}/{s}/{seed}" in runs]  # fmt: skip
+
+
 @styled
-def plot_q_chatter(runs: Mapping[str, Any], seed: int, window_s=(20.0, 25.0)) -> Figure | None:
-    """q over a window: INDIPI and ADP under each sensor set (seed `seed`)."""
-    fig = new_figure(9.0, 5.0)
-    axes = fig.subplots(2, 1, sharex=True)
-    for ax, c in zip(axes, CONTROLLERS):
-        for i, s in enumerate(SENSOR_SETS):
-            run = runs.get(f"sensors/{c}/{s}/{seed}")
+def plot_q_runs(runs: Mapping[str, Any], seed: int) -> Figure | None:
+    """q over the whole run, one panel per sensor set and controller (seed ``seed``), each run's limit-cycle
+    onset drawn and named (icelab.report.figures.mark_failure) and in the panel's title."""
+    got = _sensor_runs(runs, seed)
+    if not got:
+        return None
+    fig = new_figure(10.0, 1.7 * len(SENSOR_SETS) + 0.9)
+    axes = fig.subplots(len(SENSOR_SETS), len(CONTROLLERS), sharex=True, sharey="row", squeeze=False)
+    for i, s in enumerate(SENSOR_SETS):
+        for k, c in enumerate(CONTROLLERS):
+            ax, run = axes[i][k], runs.get(f"sensors/{c}/{s}/{seed}")
+            ax.set_title(f"{c}, sensors={s}" + (f": {stability_text(run_stability(run))}" if run else ": no run"),
+                         fontsize=8)  # fmt: skip
             if run is None:
                 continue
-            t, q = run.data["t_s"], run.data["q_dps"]
-            sel = (t >= window_s[0]) & (t <= window_s[1])
-            ax.plot(t[sel], q[sel], color=CYCLE[i % len(CYCLE)], lw=1.0, label=s)
-        ax.set_ylabel(f"{c}: q (deg/s)")
-        ax.legend(loc="upper right", fontsize=8)
+            ax.plot(*decimate(run.data["t_s"], run.data["q_dps"]), color=CONTROLLER_COLORS[c], lw=0.7)
+            mark_failure(ax, run, "#6a1b9a")
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(loc="upper left", fontsize=7)
+        axes[i][0].set_ylabel("q (deg/s)")
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    fit(fig, top_in=0.3, hspace=0.6)
+    return fig
+
+
+@styled
+def plot_onset_windows(runs: Mapping[str, Any], seed: int) -> Figure | None:
+    """q of each run of seed ``seed`` with a limit-cycle onset, over [onset - ONSET_BEFORE_S, onset +
+    ONSET_AFTER_S] of that run's own onset (None when no run has one)."""
+    got = [(c, s, r, run_stability(r)) for c, s, r in _sensor_runs(runs, seed)]
+    got = [g for g in got if g[3].get("stability_onset_s") is not None]
+    if not got:
+        return None
+    fig = new_figure(9.0, 1.6 * len(got) + 0.8)
+    axes = fig.subplots(len(got), 1, squeeze=False)[:, 0]
+    for ax, (c, s, run, m) in zip(axes, got):
+        onset = float(m["stability_onset_s"])
+        t = run.data["t_s"]
+        sel = (t >= onset - ONSET_BEFORE_S) & (t <= onset + ONSET_AFTER_S)  # this run's own onset
+        ax.plot(t[sel], run.data["q_dps"][sel], color=CONTROLLER_COLORS[c], lw=0.9)
+        mark_failure(ax, run, "#6a1b9a")
+        ax.set_title(f"{c}, sensors={s}: {onset_text(m)}", fontsize=8)
+        ax.set_ylabel("q (deg/s)")
     axes[-1].set_xlabel("t (s)")
-    fit(fig, top_in=0.3)
+    fit(fig, top_in=0.3, hspace=0.7)
     return fig
 
 
@@ -261,20 +320,61 @@ def plot_manoeuvre_frontier(data: Mapping[str, Any]) -> Figure | None:
     return fig
 
 
+def stored_attribution(reports_dir: Path) -> dict[str, Any] | None:
+    """Which variant removes each effect, from a stored study's attribution (reports_dir/study/study.json,
+    "beyond"; icelab.study.beyond.attribution): per axis value, the mechanisms whose variant is stable on every
+    seed. None without a stored study or one without the table; nothing is typed by hand."""
+    import json
+
+    path = Path(reports_dir) / "study" / "study.json"
+    try:
+        beyond = json.loads(path.read_text(encoding="utf-8")).get("beyond") or {}
+    except (OSError, ValueError, AttributeError):
+        return None
+    if "attribution" not in beyond:
+        return None
+    paper = Path(reports_dir) / "paper.html"
+    effects = [{"axis": r["axis"], "value": r["value"], "unstable": f"{r['default_unstable']}/{r['n']}",
+                "removed_by": [v["mechanism"] for v in r["variants"] if v["removes"]]}
+               for r in beyond["attribution"]]  # fmt: skip
+    return {"href": ATTRIBUTION_HREF, "scenario_s": beyond.get("scenario_s"), "effects": effects,
+            "paper_has_it": paper.is_file() and 'id="beyond-attribution"' in paper.read_text(encoding="utf-8")}  # fmt: skip
+
+
+def stop_fractions_note() -> str:
+    """Why frac_at_limit_<e> and frac_on_stop_<e> differ (icelab.sim.metrics), from its constants."""
+    return (f"frac_at_limit_<e> counts the samples where both the position and the clipped command are within "
+            f"{AT_LIMIT_TOL_DEG:g} deg of a limit, and only for an active effector (one whose deflection departs "
+            f"from its initial value by more than {ACTIVE_DEG:g} deg for more than {ACTIVE_FRACTION:.0%} of the "
+            f"run; 0 otherwise). frac_on_stop_<e> counts every sample where the position alone is within "
+            f"{AT_LIMIT_TOL_DEG:g} deg of a limit, for every effector. So a surface resting on a stop it never "
+            "leaves (a one-sided SSD at 0) has frac_on_stop 1 and frac_at_limit 0, and "
+            "one the actuator lag keeps on a stop after its command has left counts only in frac_on_stop.")  # fmt: skip
+
+
 def render_scenarios_page(data: Mapping[str, Any], runs: Mapping[str, Any], out_path: Path, sweep_href: str = ""):
     seed = data["seeds"][0] if data["seeds"] else 0
+    onset = "Dash-dot-dot lines: limit-cycle onsets (icelab.sim.stability), named in the legend and the title."
     figures = [
-        figure_item("q-chatter", "Pitch rate under each sensor set", lambda: plot_q_chatter(runs, seed),
-                    f"Seed {seed}, a 5 s window. Paper Fig. 10: q chatters all the time under INDIPI.", "Fig. 10"),
+        figure_item("q-chatter", "Pitch rate under each sensor set", lambda: plot_q_runs(runs, seed),
+                    f"Seed {seed}, the whole run of each controller and sensor set; one row per sensor set, its two "
+                    f"panels on one scale. {onset} Paper Fig. 10: q chatters all the time under INDIPI.", "Fig. 10"),
+        figure_item("q-onsets", "Pitch rate around each limit-cycle onset", lambda: plot_onset_windows(runs, seed),
+                    f"Seed {seed}: each panel is one run from {ONSET_BEFORE_S:g} s before to {ONSET_AFTER_S:g} s "
+                    "after its own onset, so the cycle's shape and frequency can be read; the window is chosen "
+                    "from that run alone. The whole runs are in the figure above.",
+                    note=f"No run of seed {seed} enters a limit cycle."),
         figure_item("fault-errors", "Tracking errors with the left elevon hard-over", lambda: plot_fault_errors(runs),
-                    "Dotted line: the fault (t = 10 s). told: faults.controller_knows=true."),
+                    f"The whole runs. Dotted line: the fault (t = 10 s). told: faults.controller_knows=true. {onset}"),
         figure_item("manoeuvres", "Tracking vs effort per manoeuvre", lambda: plot_manoeuvre_frontier(data),
-                    "Circles ADP, triangles INDIPI; one colour per manoeuvre."),
+                    "Circles ADP, triangles INDIPI; one colour per manoeuvre; each point is the whole run."),
     ]  # fmt: skip
     page_meta = {"kind": "scenarios", "title": "Scenarios beyond the paper: sensors, faults, manoeuvres",
                  "experiment": "sim1", "status": "", "bad": False}  # fmt: skip
     page = write_page("scenarios.html", out_path, page_meta, answers=answers(data), tables=_tables(data),
                       figures=figures, sweep_href=sweep_href, chatter_ratio=CHATTER_RATIO,
-                      visible_fraction=VISIBLE_FRACTION, keep_ratio=KEEP_RATIO)  # fmt: skip
+                      visible_fraction=VISIBLE_FRACTION, keep_ratio=KEEP_RATIO,
+                      attribution=stored_attribution(out_path.parent), attribution_href=ATTRIBUTION_HREF,
+                      stop_note=stop_fractions_note())  # fmt: skip
     build_index(out_path.parent)
     return page
