@@ -95,3 +95,89 @@ def test_readme_scenario_commands_compose():
             over = [a for a in argv[2:] if a != "-m"]
             first = expand_sweep(argv[1], over)[0]
             compose.validate(compose.compose_config(argv[1], first))
+
+
+ONSET_S = 12.0
+
+
+def _runs_with_onset():
+    """_runs, with the ADP under sensors=imu (seed 0) entering a 6 Hz, 5 deg/s pitch cycle at ONSET_S."""
+    runs = _runs(0.1, 0.01, hard_err=0.4)
+    q = runs["sensors/adp/imu/0"].data["q_dps"]
+    runs["sensors/adp/imu/0"].data["q_dps"] = q + np.where(T >= ONSET_S, 5.0 * np.sin(2 * np.pi * 6.0 * T), 0.0)
+    return runs
+
+
+def _lines(fig):
+    return [(ax, line) for ax in fig.axes for line in ax.get_lines() if len(line.get_xdata()) > 2]
+
+
+def test_q_figure_spans_every_run_and_names_its_onset():
+    """Every panel draws its run from t = 0 to the run's end; the limit-cycling run's panel draws a vertical
+    line at its onset, named in its legend and title; the calm runs' panels say stable."""
+    runs = _runs_with_onset()
+    fig = R.plot_q_runs(runs, 0)
+    drawn = _lines(fig)
+    assert len(drawn) == len(R.SENSOR_SETS) * len(R.CONTROLLERS)
+    for _, line in drawn:
+        t = np.asarray(line.get_xdata())
+        assert t.min() <= T[0] + 1e-9 and t.max() >= T[-1] - 1e-9
+    titles = {ax.get_title(): ax for ax in fig.axes}
+    lc = next(ax for title, ax in titles.items() if title.startswith("adp, sensors=imu:"))
+    assert "limit cycle onset 12.0 s, 6.0 Hz (q)" in lc.get_title()
+    onsets = [ln for ln in lc.get_lines() if len(ln.get_xdata()) == 2 and ln.get_xdata()[0] == ln.get_xdata()[1]]
+    assert len(onsets) == 1 and abs(onsets[0].get_xdata()[0] - ONSET_S) < 0.05
+    assert "limit cycle onset 12.0 s" in onsets[0].get_label()
+    assert titles["indipi, sensors=imu: stable"] is not None
+
+
+def test_onset_window_is_each_runs_own():
+    """The window figure has one panel per run with an onset, spanning that run's onset -2 s .. +3 s."""
+    fig = R.plot_onset_windows(_runs_with_onset(), 0)
+    drawn = _lines(fig)
+    assert len(drawn) == 1 and drawn[0][0].get_title().startswith("adp, sensors=imu: limit cycle onset 12.0 s")
+    t = np.asarray(drawn[0][1].get_xdata())
+    onset = R.run_stability(_runs_with_onset()["sensors/adp/imu/0"])["stability_onset_s"]
+    assert abs(t.min() - (onset - R.ONSET_BEFORE_S)) < 2 * DT and abs(t.max() - (onset + R.ONSET_AFTER_S)) < 2 * DT
+    assert R.plot_onset_windows(_runs(0.1, 0.01, hard_err=0.4), 0) is None
+
+
+def test_page_names_onsets_and_says_why_each_window(tmp_path):
+    runs = _runs_with_onset()
+    d = R.scenario_data(runs, {}, seeds=(0, 1))
+    text = R.render_scenarios_page(d, runs, tmp_path / "scenarios.html").read_text()
+    assert "seed 0: limit cycle onset 12.0 s, 6.0 Hz (q)" in text  # the table and the answers
+    assert "Sensors imu: adp enters a limit cycle on 1/2 seeds (seed 0: limit cycle onset 12.0 s" in text
+    assert "the whole run of each controller and sensor set" in text
+    assert "after its own onset" in text and "the window is chosen from that run alone" in text
+    assert text.count("<svg") == 3 and "No run of seed 0 enters a limit cycle" not in text  # no manoeuvres
+    assert "issue 15" not in text.lower() and "Issue" not in text.split('id="answers"')[1][:400]
+
+
+def test_page_says_which_variant_removes_each_effect(tmp_path):
+    """From a stored study's attribution: the mechanisms whose variant is stable on every seed, and the link;
+    without a study, the command that makes it."""
+    import json
+
+    runs = _runs(0.1, 0.01, hard_err=0.4)
+    d = R.scenario_data(runs, {}, seeds=(0, 1))
+    text = R.render_scenarios_page(d, runs, tmp_path / "scenarios.html").read_text()
+    assert "No stored study" in text and 'href="paper.html#beyond-attribution"' in text
+    variants = [{"mechanism": "sensor delay", "n": 2, "unstable": 0, "removes": True},
+                {"mechanism": "learning at all (fixed W0)", "n": 2, "unstable": 1, "removes": False}]  # fmt: skip
+    study = {"beyond": {"scenario_s": 150.0, "attribution": [
+        {"axis": "sensors", "value": "imu", "n": 2, "default_unstable": 2, "variants": variants}]}}  # fmt: skip
+    (tmp_path / "study").mkdir()
+    (tmp_path / "study" / "study.json").write_text(json.dumps(study))
+    text = R.render_scenarios_page(d, runs, tmp_path / "scenarios.html").read_text()
+    assert "No stored study" not in text and 'href="paper.html#beyond-attribution"' in text
+    assert "sensors=imu (default ADP unstable on 2/2 seeds): removed by sensor delay." in text
+    assert "paper.html does not show it yet" in text
+
+
+def test_page_explains_the_two_stop_fractions(tmp_path):
+    runs = _runs(0.1, 0.01, hard_err=0.4)
+    text = R.render_scenarios_page(R.scenario_data(runs, {}, (0, 1)), runs, tmp_path / "s.html").read_text()
+    note = text.split('id="stop-fractions">')[1].split("</p>")[0]
+    assert f"within {R.AT_LIMIT_TOL_DEG:g} deg of a limit, and only for an active effector" in note
+    assert "the position alone is within" in note and "frac_on_stop 1 and frac_at_limit 0" in note

@@ -21,8 +21,17 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from icelab.report.figures import CONTROLLER_COLORS, CYCLE, decimate, fit, mark_failure, new_figure, onset_text
-from icelab.report.figures import run_stability, styled
+from icelab.report.figures import (
+    CONTROLLER_COLORS,
+    CYCLE,
+    decimate,
+    fit,
+    mark_failure,
+    new_figure,
+    onset_text,
+    run_stability,
+    styled,
+)
 from icelab.report.html import figure_item, write_page
 from icelab.report.index import build_index
 from icelab.report.tables import format_value
@@ -112,7 +121,8 @@ def _manoeuvre_rows(manoeuvres: Mapping[tuple[str, str], Mapping[str, Any]]) -> 
     for (name, c), m in sorted(manoeuvres.items()):
         err = float(np.sqrt(sum(float(m.get(f"rms_{a}_err_deg", np.nan)) ** 2 for a in ATT)))
         rows.append({"manoeuvre": name, "controller": c, "status": m.get("status"), "err_deg": err,
-                     "cost": float(m.get("effector_cost_integral", np.nan)), "stability": stability_text(m)})  # fmt: skip
+                     "cost": float(m.get("effector_cost_integral", np.nan)),
+                     "stability": stability_text(m)})  # fmt: skip
     return rows
 
 
@@ -337,8 +347,9 @@ def stored_attribution(reports_dir: Path) -> dict[str, Any] | None:
     effects = [{"axis": r["axis"], "value": r["value"], "unstable": f"{r['default_unstable']}/{r['n']}",
                 "removed_by": [v["mechanism"] for v in r["variants"] if v["removes"]]}
                for r in beyond["attribution"]]  # fmt: skip
+    shown = paper.is_file() and 'id="beyond-attribution"' in paper.read_text(encoding="utf-8")
     return {"href": ATTRIBUTION_HREF, "scenario_s": beyond.get("scenario_s"), "effects": effects,
-            "paper_has_it": paper.is_file() and 'id="beyond-attribution"' in paper.read_text(encoding="utf-8")}  # fmt: skip
+            "paper_has_it": shown}  # fmt: skip
 
 
 def stop_fractions_note() -> str:
