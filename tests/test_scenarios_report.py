@@ -181,3 +181,12 @@ def test_page_explains_the_two_stop_fractions(tmp_path):
     note = text.split('id="stop-fractions">')[1].split("</p>")[0]
     assert f"within {R.AT_LIMIT_TOL_DEG:g} deg of a limit, and only for an active effector" in note
     assert "the position alone is within" in note and "frac_on_stop 1 and frac_at_limit 0" in note
+
+
+def test_fault_table_shows_both_stop_fractions_and_stability():
+    runs = _runs(0.1, 0.01, hard_err=0.4)
+    runs["faults/adp/hardover"].metrics.update({"frac_at_limit_elevon_l": 0.0, "frac_on_stop_elevon_l": 0.9})
+    table = next(t for t in R._tables(R.scenario_data(runs, {}, (0, 1))) if t["id"] == "faults")
+    row = next(r for r in table["rows"] if r[:2] == ["adp", "hardover"])
+    col = table["header"].index("faulty elevon frac_at_limit / frac_on_stop")
+    assert row[col] == "0 / 0.9" and row[table["header"].index("stability")] == "stable"
