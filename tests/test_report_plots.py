@@ -235,3 +235,20 @@ def test_a_2d_sweep_averages_seeds_and_colours_groups():
     assert lines["delta_bar=5.6"].get_color() != lines["delta_bar=17.8"].get_color()
     for line in lines.values():  # joined in x order: no zigzag
         assert list(line.get_xdata()) == [1, 2, 3]
+
+
+@pytest.mark.parametrize(
+    "fn",
+    [plots.plot_attitude, plots.plot_rates, plots.plot_rate_error, plots.plot_effector_cost, plots.plot_effectors,
+     plots.plot_critic_weights, lambda runs: plots.plot_signal(runs, "q_dps", "q_c_dps")],
+)  # fmt: skip
+def test_time_plots_draw_each_run_whole(fn, trio):
+    """No fixed time window on run and comparison pages: every drawn time series (more than two points) starts
+    at its run's first sample and ends at its last, for one run and for the three overlaid."""
+    for arg in ([trio[0]], trio):
+        spans = {(float(r.t[0]), float(r.t[-1])) for r in arg}
+        lines = [ln for ax in fn(arg).axes for ln in ax.get_lines() if len(ln.get_xdata()) > 2]
+        assert lines
+        for ln in lines:
+            x = np.asarray(ln.get_xdata(), dtype=float)
+            assert (float(x.min()), float(x.max())) in spans, (ln.get_label(), x.min(), x.max(), spans)
