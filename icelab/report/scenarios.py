@@ -50,8 +50,11 @@ ATTRIBUTION_HREF = "paper.html#beyond-attribution"
 
 
 def stability_text(m: Mapping[str, Any]) -> str:
-    """'limit cycle onset 41.3 s, 4.4 Hz (q)', else the verdict ('stable', 'diverged'), else '-'."""
-    return onset_text(dict(m)) or str(m.get("stability") or "-")
+    """'limit cycle onset 41.3 s, 4.4 Hz (q)', 'diverged', 'diverged after limit cycle onset ...', 'stable' or '-'."""
+    onset, verdict = onset_text(dict(m)), str(m.get("stability") or "-")
+    if verdict == "diverged" and onset:
+        return f"diverged after {onset}"
+    return onset or verdict
 
 
 def _rss_after(run: Any, effector: str, t_s: float) -> float:
@@ -259,8 +262,8 @@ def plot_q_runs(runs: Mapping[str, Any], seed: int) -> Figure | None:
 
 @styled
 def plot_onset_windows(runs: Mapping[str, Any], seed: int) -> Figure | None:
-    """q of each run of seed ``seed`` with a limit-cycle onset, over [onset - ONSET_BEFORE_S, onset +
-    ONSET_AFTER_S] of that run's own onset (None when no run has one)."""
+    """The onset's axis rate (limit_cycle_axis) of each run of seed ``seed`` with a limit-cycle onset, over
+    [onset - ONSET_BEFORE_S, onset + ONSET_AFTER_S] of that run's own onset (None when no run has one)."""
     got = [(c, s, r, run_stability(r)) for c, s, r in _sensor_runs(runs, seed)]
     got = [g for g in got if g[3].get("stability_onset_s") is not None]
     if not got:
@@ -271,10 +274,12 @@ def plot_onset_windows(runs: Mapping[str, Any], seed: int) -> Figure | None:
         onset = float(m["stability_onset_s"])
         t = run.data["t_s"]
         sel = (t >= onset - ONSET_BEFORE_S) & (t <= onset + ONSET_AFTER_S)  # this run's own onset
-        ax.plot(t[sel], run.data["q_dps"][sel], color=CONTROLLER_COLORS[c], lw=0.9)
+        axis = m.get("limit_cycle_axis") or "q"
+        ax.plot(t[sel], run.data[f"{axis}_dps"][sel], color=CONTROLLER_COLORS[c], lw=0.9)
         mark_failure(ax, run, "#6a1b9a")
-        ax.set_title(f"{c}, sensors={s}: {onset_text(m)}", fontsize=8)
-        ax.set_ylabel("q (deg/s)")
+        ax.set_xlim(onset - ONSET_BEFORE_S, onset + ONSET_AFTER_S)
+        ax.set_title(f"{c}, sensors={s}: {stability_text(m)}", fontsize=8)
+        ax.set_ylabel(f"{axis} (deg/s)")
     axes[-1].set_xlabel("t (s)")
     fit(fig, top_in=0.3, hspace=0.7)
     return fig
@@ -369,11 +374,13 @@ def render_scenarios_page(data: Mapping[str, Any], runs: Mapping[str, Any], out_
     figures = [
         figure_item("q-chatter", "Pitch rate under each sensor set", lambda: plot_q_runs(runs, seed),
                     f"Seed {seed}, the whole run of each controller and sensor set; one row per sensor set, its two "
-                    f"panels on one scale. {onset} Paper Fig. 10: q chatters all the time under INDIPI.", "Fig. 10"),
-        figure_item("q-onsets", "Pitch rate around each limit-cycle onset", lambda: plot_onset_windows(runs, seed),
+                    f"panels on one scale. {onset} The axis in parentheses is the one whose onset came "
+                    f"first (p, q or r). Paper Fig. 10: q chatters all the time under INDIPI.", "Fig. 10"),
+        figure_item("q-onsets", "Body rate around each limit-cycle onset", lambda: plot_onset_windows(runs, seed),
                     f"Seed {seed}: each panel is one run from {ONSET_BEFORE_S:g} s before to {ONSET_AFTER_S:g} s "
                     "after its own onset, so the cycle's shape and frequency can be read; the window is chosen "
-                    "from that run alone. The whole runs are in the figure above.",
+                    "from that run alone. Each panel draws the rate of the onset's axis (in parentheses); the "
+                    "whole runs are in the figure above.",
                     note=f"No run of seed {seed} enters a limit cycle."),
         figure_item("fault-errors", "Tracking errors with the left elevon hard-over", lambda: plot_fault_errors(runs),
                     f"The whole runs. Dotted line: the fault (t = 10 s). told: faults.controller_knows=true. {onset}"),
