@@ -10,9 +10,11 @@ from typing import Any
 
 from icelab.batch.experiment import HEADLINE
 from icelab.result import metric_shape
+from icelab.safe_text import escape_controls
 from icelab.store import StoredRun, list_runs
 from icelab.store.naming import shorten_id
 from icelab.store.query import TABLE_DIGITS
+from icelab.store.runs import unreadable_entries
 from icelab.text_table import table
 
 MANY = 40  # more rows than this: the count line points to --last
@@ -42,7 +44,7 @@ def runs_table(
     frame = select_runs(root, where, status, sort, limit, last)
     if frame.empty:
         what = " matching" if where or status else ""
-        return f"no{what} runs in {root}"
+        return f"no{what} runs in {root}" + unreadable_note(root)
     metric_cols = [k for k in HEADLINE if k in frame.columns]
     skip = {
         "run_id",
@@ -86,7 +88,16 @@ def runs_table(
         count += f" ({matched} match; --limit/--last shows {len(rows)})" if matched != len(rows) else ""
     n_damaged = sum(r.damaged for r in stored)
     damaged = f" ({n_damaged} damaged: icelab check {root})" if n_damaged else ""
-    return text + f"\n{count} in {root}{damaged}" + _sweeps_note(root)
+    return text + f"\n{count} in {root}{damaged}" + unreadable_note(root) + _sweeps_note(root)
+
+
+def unreadable_note(root: Path) -> str:
+    """A line naming the entries of root no reader can look into (skipped), or ''."""
+    skipped = unreadable_entries(root)
+    if not skipped:
+        return ""
+    names = ", ".join(f"{p.name} ({why})" for p, why in skipped[:5]) + (" ..." if len(skipped) > 5 else "")
+    return escape_controls(f"\nskipped {len(skipped)} unreadable entries: {names}", keep="\n")
 
 
 def select_runs(
@@ -116,6 +127,16 @@ def _sorted_column(sort: str | None) -> str:
 
     key = (sort or "").lstrip("-")
     return "" if key in HEADERS else ALIASES.get(key, key)
+
+
+def json_ready(obj: Any) -> Any:
+    """obj with every NaN or infinite float as None, for strict JSON (metrics.json keeps NaN; `show --json`
+    must print what any JSON reader parses)."""
+    if isinstance(obj, dict):
+        return {k: json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [json_ready(v) for v in obj]
+    return None if isinstance(obj, float) and not math.isfinite(obj) else obj
 
 
 def _nan_none(v: Any) -> Any:
@@ -167,7 +188,7 @@ def describe_run(run: StoredRun) -> str:
     lines += ["", "metrics"]
     for key, value in run.metrics.items():
         lines.append(f"  {key:28s} {_metric_text(value)}")
-    return "\n".join(lines)
+    return "\n".join(escape_controls(line) for line in lines)  # stored text never drives the terminal
 
 
 def _metric_text(value: Any) -> str:

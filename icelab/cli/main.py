@@ -48,7 +48,7 @@ app = typer.Typer(
 
 def _version(value: bool) -> None:
     if value:
-        from icelab import __version__
+        from icelab._version import __version__
 
         typer.echo(f"icelab {__version__}")
         raise typer.Exit(EXIT_OK)
@@ -175,12 +175,16 @@ def _notice_compile(configs: list[dict]) -> None:
 
 def _single(experiment: str, overrides: list[str], config: dict, out: Path, force: bool) -> int:
     from icelab.batch.experiment import run_single, single_summary
+    from icelab.store import StoreWriteError
 
     try:
         rec = run_single(experiment, overrides, config, out, force=force)
     except KeyboardInterrupt:
         _err("interrupted: nothing stored")
         return EXIT_INTERRUPTED
+    except StoreWriteError as exc:  # the store refused the run's lock before it flew (store.runs.recover)
+        _err(str(exc))
+        return EXIT_RUNS_FAILED
     typer.echo(single_summary(rec))
     return EXIT_OK if rec.status == "completed" else EXIT_RUNS_FAILED
 
@@ -274,7 +278,8 @@ def list_(
 ) -> None:
     """A table of the stored runs: id, experiment, overrides, status, headline metrics, date (oldest first).
     A number in --where matches as the table shows it; a shortened id (start…end) works in show and report."""
-    from icelab.cli.format import runs_table, select_runs
+    from icelab.cli.format import runs_table, select_runs, unreadable_note
+    from icelab.safe_text import escape_controls, json_output
     from icelab.store.runs import not_a_store
     from icelab.text_table import terminal_width
 
@@ -286,7 +291,10 @@ def list_(
         if as_json or as_csv:
             frame = select_runs(directory, where or [], status or [], sort, limit, last)
             text = frame.to_csv(index=False) if as_csv else frame.to_json(orient="records", indent=1)
+            text = escape_controls(text, keep="\n\r") if as_csv else json_output(text)  # see icelab.safe_text
             typer.echo(text.rstrip("\n"))
+            if note := unreadable_note(directory):
+                _say(note.strip())
             return
         table = runs_table(directory, all_metrics, where or [], status or [], sort, terminal_width(), limit, last)
         typer.echo(table)
@@ -304,7 +312,8 @@ def show(
     as_json: bool = typer.Option(False, "--json", help="One JSON object: status, metrics, meta, overrides."),
 ) -> None:
     """One run's status, metrics and provenance."""
-    from icelab.cli.format import describe_run
+    from icelab.cli.format import describe_run, json_ready
+    from icelab.safe_text import json_output
     from icelab.store import read_run, resolve_run
 
     with _bad_input():
@@ -321,7 +330,7 @@ def show(
             "metrics": run.metrics,
             "meta": run.meta,
         }
-        typer.echo(json.dumps(body, indent=2, default=str))
+        typer.echo(json_output(json.dumps(json_ready(body), indent=2, default=str, allow_nan=False)))
     else:
         typer.echo(describe_run(run))
 

@@ -25,14 +25,13 @@ import numpy as np
 
 from icelab import choices, schema
 from icelab.aero.kernels import njit
-from icelab.cfgutil import coerce
-from icelab.config import SensorConfig
 from icelab.control.base import Measurement
+from icelab.scenario.checks import check_sensors
+from icelab.units import DEG
 
 KINDS = choices.SENSOR_KINDS
 RATE0, POS0 = schema.IDX["p_rps"], schema.ACT_POS.start
 SENSOR_STREAM = 0x5E45  # the second word of the sensor noise seed (the command noise uses the seed alone)
-DEG = np.pi / 180.0
 I_RATES = slice(schema.IDX["p_rps"], schema.IDX["p_rps"] + 3)
 
 
@@ -68,17 +67,9 @@ class SensorState(NamedTuple):
 
 def make_sensors(sensor_cfg: Any, n_steps: int, dt_s: float, seed: int) -> SensorModel | None:
     """The SensorModel of a `sensors` config, or None for ideal (the loop then passes the truth through)."""
-    cfg = coerce(SensorConfig, sensor_cfg)
-    if cfg.kind not in KINDS:
-        raise ValueError(f"sensors.kind must be one of {KINDS}, not {cfg.kind!r}")
+    cfg = check_sensors(sensor_cfg)
     if cfg.kind == "ideal":
         return None
-    sigmas = (cfg.gyro_noise_dps_rthz, cfg.gyro_bias_dps, cfg.attitude_noise_deg, cfg.airdata_noise_deg,
-              cfg.airspeed_noise_fps)  # fmt: skip
-    if any(not (np.isfinite(v) and v >= 0) for v in sigmas) or cfg.delay_steps < 0:
-        raise ValueError("sensors: noise, bias and delay_steps must be >= 0")
-    if not (cfg.accel_filter_omega_rps > 0 and cfg.accel_filter_zeta > 0):
-        raise ValueError("sensors.accel_filter_omega_rps and accel_filter_zeta must be > 0")
 
     def rng(channel: int) -> np.random.Generator:  # one stream per channel: a longer run extends each
         return np.random.default_rng((int(seed), SENSOR_STREAM, channel))

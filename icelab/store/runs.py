@@ -67,6 +67,7 @@ from icelab.store.naming import HASH_LEN, run_name
 
 FINISHED = ("completed", "diverged")  # deterministic outcomes: reused unless --force
 DAMAGED = "damaged"  # what read_run calls a run directory that cannot be trusted
+MAX_ID_BYTES = 200  # a run id, so that .trash-<id>-<token>, <id>.lock and .damaged/<id>-<token> fit in 255 bytes
 RUN_FILES = ("status.json", "manifest.json", "config.yaml", "meta.json", "metrics.json", "timeseries.parquet")
 HASH_EXCLUDE = ("hydra", "out", "output_dir")  # top-level keys that are paths, not physics
 # byte_stream_split makes float64 compress well (the sizes a stored run must stay under: tests/test_store.py)
@@ -130,7 +131,13 @@ def make_run_id(config: dict[str, Any], digest: str | None = None, tag: str = ""
     digest = digest or config_hash(config)
     exp = str(config.get("experiment", "custom"))
     ctrl = str(config.get("controller", {}).get("name", "run"))
-    return _one_component("-".join(p for p in (exp, ctrl, tag, digest[:HASH_LEN]) if p))
+    readable = _one_component("-".join(p for p in (exp, ctrl, tag) if p))
+    return f"{fit_bytes(readable, MAX_ID_BYTES - HASH_LEN - 1)}-{digest[:HASH_LEN]}"
+
+
+def fit_bytes(text: str, n: int) -> str:
+    """text cut to at most n bytes of UTF-8, at a character boundary (a file name is at most 255 bytes)."""
+    return text.encode("utf-8", "surrogateescape")[:n].decode("utf-8", "ignore")
 
 
 def _one_component(name: str) -> str:
@@ -151,13 +158,9 @@ def _json_text(obj: Any) -> str:
     return json.dumps(obj, indent=2, default=_json_default, allow_nan=True) + "\n"
 
 
-def write_json(path: Path, obj: Any) -> None:
-    write_text(path, _json_text(obj))
-
-
 def write_text(path: Path, text: str) -> None:
     """Write via a temp file in the same directory, then rename (atomic on POSIX)."""
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp = path.with_name(f".{path.name}.tmp-{token()}")  # one per writer, on any host
     try:
         tmp.write_text(text)
         os.replace(tmp, path)
@@ -352,11 +355,16 @@ def _complete(path: Path) -> bool:
 
 def recover(root: Path, run_id: str) -> None:
     """Under the id's lock: restore a run cut short in a swap, remove the id's temp and trash leftovers
-    (their writers are gone: a live writer holds the lock)."""
+    (their writers are gone: a live writer holds the lock). Raises StoreWriteError (one line) where the store
+    refuses it (``.locks`` a file, a lock that is a symlink, a read-only store)."""
     if not Path(root).is_dir():
         return
-    with id_lock(root, run_id):
-        recover_swap(root, run_id, _complete)
+    try:
+        with id_lock(root, run_id):
+            recover_swap(root, run_id, _complete)
+    except OSError as exc:
+        where = exc.filename or root
+        raise StoreWriteError(f"cannot lock run {run_id} in {root}: {where}: {exc.strerror or exc}") from None
 
 
 def _read_json(path: Path) -> Any:
@@ -374,12 +382,38 @@ def not_a_store(path: Path) -> OSError | None:
     return FileNotFoundError(f"no run store {path}")
 
 
-def is_run_dir(path: Path) -> bool:
-    """A directory that holds (or held) a run: not hidden, not sweeps/, with a run file in it."""
-    path = Path(path)
+def _holds_run_files(path: Path) -> bool:
+    """Not hidden, not sweeps/, a directory with a run file in it; raises OSError where it cannot look."""
     if path.name.startswith(".") or path.name == "sweeps" or path.is_symlink() or not path.is_dir():
         return False
     return any((path / name).exists() for name in RUN_FILES)
+
+
+def is_run_dir(path: Path) -> bool:
+    """A directory that holds (or held) a run: not hidden, not sweeps/, with a run file in it. One that cannot
+    be looked into (another user's, mode 000) is none: readers skip it, and unreadable_entries names it."""
+    try:
+        return _holds_run_files(Path(path))
+    except OSError:
+        return False
+
+
+def why_unreadable(path: Path) -> str:
+    """Why path cannot be looked into for run files ('' if it can, or is no directory)."""
+    try:
+        _holds_run_files(Path(path))
+    except OSError as exc:
+        return exc.strerror or type(exc).__name__
+    return ""
+
+
+def unreadable_entries(root: Path) -> list[tuple[Path, str]]:
+    """The entries directly under root that every reader skips because they cannot be looked into: (path, why)."""
+    try:
+        entries = sorted(Path(root).iterdir())
+    except OSError:
+        return []
+    return [(p, why) for p in entries if (why := why_unreadable(p))]
 
 
 def _problem(path: Path, status: Any, hashes: bool) -> str:
@@ -485,8 +519,18 @@ def list_runs(root: Path) -> list[StoredRun]:
     root = Path(root)
     if not root.is_dir():
         return []
-    runs = [r for p in root.iterdir() if (r := read_run(p))]
+    runs = [_confirmed(root, r) if r.damaged else r for p in root.iterdir() if (r := read_run(p))]
     return sorted(runs, key=lambda r: (str(r.meta.get("started_at", "")), r.run_id))
+
+
+def _confirmed(root: Path, run: StoredRun) -> StoredRun:
+    """A run read as damaged without the lock, read again under the id's shared lock: files read in the middle
+    of a swap (the old run's status, the new one's manifest) made it look damaged. Kept where no lock can be had."""
+    try:
+        with id_lock(root, run.path.name, shared=True):
+            return read_run(run.path) or run
+    except OSError:
+        return run
 
 
 def resolve_run(ref: str | Path, root: Path = Path("runs")) -> Path:
@@ -496,6 +540,9 @@ def resolve_run(ref: str | Path, root: Path = Path("runs")) -> Path:
     path = Path(ref)
     if is_run_dir(path):
         return path
+    for p in (path, Path(root) / str(ref)) if str(ref) else ():
+        if why := why_unreadable(p):
+            raise StoreError(f"run {ref}: cannot read {p} ({why})")
     if str(ref) and is_run_dir(Path(root) / str(ref)):
         return Path(root) / str(ref)
     runs = list_runs(root)
