@@ -201,17 +201,18 @@ def test_lambda_min_every_steps_must_be_a_positive_integer(bad):
         setup_run(make_cfg("adp", 0.1, **{"controller.adp.lambda_min_every_steps": bad}))
 
 
+SCENARIO_S = 1.2
 SCENARIOS = {
     "imu": {"sensors.kind": "imu", "sensors.delay_steps": 1, "sensors.gyro_noise_dps_rthz": 0.004},
     "imu-unsync": {"sensors.kind": "imu", "sensors.sync_actuators": False, "sensors.gyro_bias_dps": 0.1},
     "imu-delay3-noisy-airdata": {"sensors.kind": "imu", "sensors.delay_steps": 3, "sensors.airdata_noise_deg": 0.05},
-    "stuck": {"faults.kind": "stuck", "faults.t_s": 1.0},
-    "hardover-known": {"faults.kind": "stuck", "faults.t_s": 1.0, "faults.position_deg": 10.0,
+    "stuck": {"faults.kind": "stuck", "faults.t_s": 0.5},
+    "hardover-known": {"faults.kind": "stuck", "faults.t_s": 0.5, "faults.position_deg": 10.0,
                        "faults.controller_knows": True},
-    "loe": {"faults.kind": "loe", "faults.t_s": 1.0, "faults.factor": 0.3},
-    "loe-known": {"faults.kind": "loe", "faults.t_s": 1.0, "faults.factor": 0.3, "faults.controller_knows": True},
-    "floating-rudder": {"faults.kind": "floating", "faults.t_s": 1.0, "faults.effector": "ssd_l"},
-    "imu-and-stuck": {"sensors.kind": "imu", "faults.kind": "stuck", "faults.t_s": 1.0},
+    "loe": {"faults.kind": "loe", "faults.t_s": 0.5, "faults.factor": 0.3},
+    "loe-known": {"faults.kind": "loe", "faults.t_s": 0.5, "faults.factor": 0.3, "faults.controller_knows": True},
+    "floating-rudder": {"faults.kind": "floating", "faults.t_s": 0.5, "faults.effector": "ssd_l"},
+    "imu-and-stuck": {"sensors.kind": "imu", "faults.kind": "stuck", "faults.t_s": 0.5},
 }  # fmt: skip
 
 
@@ -221,8 +222,10 @@ def test_fast_engine_flies_sensors_and_faults_as_the_reference(controller, scena
     """Sensors and faults on the compiled engine (no handover), the reference loop's time series to RTOL. Both
     call the same compiled sensor step and fault law (icelab.scenario); the rest agrees as above."""
     over = {"disturbance.kind": "sinusoidal", "command.mu_amp_deg": 20.0, **SCENARIOS[scenario]}
-    with caplog.at_level(logging.WARNING):
-        fast, ref = _pair(controller, **over)
+    with caplog.at_level(logging.WARNING):  # 1.2 s: the fault engages at 0.5 s, the sensors act from the start
+        fast, ref = (
+            simulate(make_cfg(controller, SCENARIO_S, **{"sim.engine": e, **over})) for e in ("fast", "reference")
+        )
     assert "reference engine" not in caplog.text
     assert (fast.metrics["engine_used"], ref.metrics["engine_used"]) == ("fast", "reference")
     _assert_same(fast, ref)
