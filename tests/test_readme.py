@@ -38,9 +38,10 @@ def readme_commands(title: str = "Three habits") -> list[tuple[list[str], str]]:
 def short_conf(tmp_path, monkeypatch):
     conf = tmp_path / "conf"
     shutil.copytree(ROOT / "conf", conf)
-    for yaml in [*conf.glob("experiment/*.yaml"), conf / "sim" / "default.yaml"]:
-        text = yaml.read_text()
-        yaml.write_text(re.sub(r"duration_s: [0-9.]+", "duration_s: 0.2", text))
+    for yaml in conf.glob("experiment/*.yaml"):
+        yaml.write_text(re.sub(r"duration_s: [0-9.]+", "duration_s: 0.2", yaml.read_text()))
+    with open(conf / "sim" / "default.yaml", "a") as f:  # the schema's 50 s for a run with no experiment
+        f.write("duration_s: 0.2\n")
     monkeypatch.setenv("ICELAB_CONF_DIR", str(conf))
     return conf
 

@@ -4,7 +4,4 @@ defaults:
 kind: doublet
 axis: alpha
 amp_deg: 2.0
-t0_s: 5.0
 width_s: 2.0
-shape_omega_rps: 2.0
-shape_zeta: 1.0

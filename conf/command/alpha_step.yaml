@@ -4,6 +4,3 @@ defaults:
 kind: step
 axis: alpha
 amp_deg: 2.0
-t0_s: 5.0
-shape_omega_rps: 2.0
-shape_zeta: 1.0

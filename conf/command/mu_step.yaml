@@ -3,7 +3,3 @@ defaults:
   - /schema/command@_here_
 kind: step
 axis: mu
-amp_deg: 10.0
-t0_s: 5.0
-shape_omega_rps: 2.0
-shape_zeta: 1.0

@@ -4,7 +4,4 @@ defaults:
   - /schema/command@_here_
 kind: turn
 amp_deg: 30.0
-t0_s: 5.0
 shape_omega_rps: 1.0
-shape_zeta: 1.0
-turn_alpha_zero_lift_deg: null

@@ -2,6 +2,3 @@
 defaults:
   - /schema/disturbance@_here_
 kind: sinusoidal
-amplitude_rps2: [0.06, 0.04, 0.03]
-omega_rps: 20.0
-phase: [sin, cos, sin]

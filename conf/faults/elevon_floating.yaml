@@ -2,6 +2,3 @@
 defaults:
   - /schema/faults@_here_
 kind: floating
-effector: elevon_l
-t_s: 10.0
-controller_knows: false

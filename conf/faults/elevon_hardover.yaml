@@ -2,7 +2,4 @@
 defaults:
   - /schema/faults@_here_
 kind: stuck
-effector: elevon_l
-t_s: 10.0
 position_deg: 10.0
-controller_knows: false

@@ -2,7 +2,3 @@
 defaults:
   - /schema/faults@_here_
 kind: loe
-effector: elevon_l
-t_s: 10.0
-factor: 0.5
-controller_knows: false

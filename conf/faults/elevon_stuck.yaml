@@ -2,7 +2,3 @@
 defaults:
   - /schema/faults@_here_
 kind: stuck
-effector: elevon_l
-t_s: 10.0
-position_deg: null
-controller_knows: false

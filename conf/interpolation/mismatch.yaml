@@ -2,6 +2,3 @@
 # INDIPI gets the plant's model (Simulation 1: "INDIPI could obtain accurate model information").
 defaults:
   - /schema/interpolation@_here_
-plant: cubic
-controller: linear
-indipi_uses_plant_model: true

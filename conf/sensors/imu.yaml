@@ -11,7 +11,6 @@ gyro_bias_dps: 0.028
 delay_steps: 1
 accel_filter_omega_rps: 50.27
 accel_filter_zeta: 0.7071
-sync_actuators: true
 attitude_noise_deg: 0.1
 airdata_noise_deg: 0.1
 airspeed_noise_fps: 1.0

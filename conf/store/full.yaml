@@ -2,6 +2,3 @@
 # the paper's own runs (icelab paper). Not physics: left out of the run's hash and name.
 defaults:
   - /schema/store@_here_
-every_steps: 1
-precision: float64
-columns: [all]
