@@ -2,7 +2,14 @@
 loops, starts processes or renders whole sites is slow as a whole (SLOW_MODULES, measured with
 `pytest --durations`); a single slow test elsewhere carries @pytest.mark.slow itself."""
 
+import os
+
 import pytest
+
+# pytest-xdist's workers inherit COLUMNS=80 and LINES=24 from execnet; without a terminal the CLI picks its own
+# width, and the tests read that (a test of a narrow terminal sets COLUMNS itself).
+for _name in ("COLUMNS", "LINES"):
+    os.environ.pop(_name, None)
 
 SLOW_MODULES = {
     "test_readme", "test_cli_docs", "test_engines_paper_runs", "test_cli", "test_cli_habits", "test_input_faults",
