@@ -17,11 +17,10 @@ from typing import TypeVar
 import typer
 
 from icelab.batch.executors import EXECUTORS
+from icelab.cli.single import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, EXIT_RUNS_FAILED, RUNS_DIR, fly_one
 from icelab.cli.usage import OneLineUsage
 
-RUNS_DIR = Path("runs")  # default run store, relative to the current directory
 REPORTS_DIR = Path("reports")  # default report directory (icelab.report), relative to the current directory
-EXIT_OK, EXIT_RUNS_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 def folder(text: str | Path) -> Path:
@@ -150,37 +149,28 @@ def run(
     if (executor != "process" or address or shared_store != "auto") and not multirun:
         _err("--executor and --address apply to sweeps: add -m")
         raise typer.Exit(EXIT_BAD_INPUT)
+    if not multirun:
+        raise typer.Exit(fly_one(experiment, overrides, out, force, typer.echo))  # the quick path's too
     with _bad_input():
-        if multirun:
-            from icelab.composition import sweep  # Hydra's override parser: a single run from the cache needs none
+        from icelab.composition import sweep  # Hydra's override parser: a single run from the cache needs none
 
-            sweep.check_sweep_size(overrides, max_jobs)
-            composed = sweep.compose_sweep(experiment, overrides)
-        else:
-            from icelab.composition.cache import composed as cached_compose
-
-            composed = [(overrides, cached_compose(experiment, overrides))]
+        sweep.check_sweep_size(overrides, max_jobs)
+        composed = sweep.compose_sweep(experiment, overrides)
         for _, cfg in composed:
             compose.check_aero(cfg)
         plain = [(job, compose.to_plain(cfg)) for job, cfg in composed]
         for _, cfg in plain:
             compose.check_memory(cfg)
         ensure_writable(out)
-    if multirun:
-        from icelab.composition.unread import unread_warning
+    from icelab.composition.unread import unread_warning
 
-        if warning := unread_warning([cfg for _, cfg in plain]):
-            _say(warning)
+    if warning := unread_warning([cfg for _, cfg in plain]):
+        _say(warning)
     _notice_compile([cfg for _, cfg in plain])
-    notice = compose.memory_notice([cfg for _, cfg in plain], jobs if multirun else 1)
+    notice = compose.memory_notice([cfg for _, cfg in plain], jobs)
     if notice:
         _say(notice)
-    code = (
-        _sweep(experiment, overrides, plain, out, jobs, executor, (address, shared_store), resume, force)
-        if multirun
-        else (_single(experiment, overrides, plain[0][1], out, force))
-    )
-    raise typer.Exit(code)
+    raise typer.Exit(_sweep(experiment, overrides, plain, out, jobs, executor, (address, shared_store), resume, force))
 
 
 def _notice_compile(configs: list[dict]) -> None:
@@ -189,22 +179,6 @@ def _notice_compile(configs: list[dict]) -> None:
     notice = compile_notice(configs)
     if notice:
         _say(notice)
-
-
-def _single(experiment: str, overrides: list[str], config: dict, out: Path, force: bool) -> int:
-    from icelab.batch.experiment import run_single, single_summary
-    from icelab.store import StoreWriteError
-
-    try:
-        rec = run_single(experiment, overrides, config, out, force=force)
-    except KeyboardInterrupt:
-        _err("interrupted: nothing stored")
-        return EXIT_INTERRUPTED
-    except StoreWriteError as exc:  # the store refused the run's lock before it flew (store.runs.recover)
-        _err(str(exc))
-        return EXIT_RUNS_FAILED
-    typer.echo(single_summary(rec))
-    return EXIT_OK if rec.status == "completed" else EXIT_RUNS_FAILED
 
 
 def _sweep(experiment, overrides, plain, out, jobs, executor, dask, resume, force) -> int:
