@@ -6,12 +6,26 @@ fingerprint without importing each other.
 
 from __future__ import annotations
 
+import email
 import functools
 import hashlib
 from importlib import metadata
 from pathlib import Path
 
 NUMERIC_PACKAGES = ("numpy", "scipy", "numba", "llvmlite")
+
+
+@functools.cache
+def package_version(name: str) -> str | None:
+    """importlib.metadata.version(name), or None when it is not installed; once per process (the fingerprint,
+    the caches' keys and the provenance ask for the same packages). The metadata is parsed up to the first empty
+    line, where its headers end: the description after it (60 KB for scipy) made each call cost milliseconds."""
+    try:
+        dist = metadata.distribution(name)
+    except metadata.PackageNotFoundError:
+        return None
+    text = dist.read_text("METADATA") or dist.read_text("PKG-INFO") or dist.read_text("") or ""
+    return email.message_from_string(text.partition("\n\n")[0])["Version"]
 
 
 @functools.lru_cache(maxsize=1)
@@ -26,8 +40,6 @@ def code_fingerprint() -> str:
         h.update(str(path.relative_to(root)).encode())
         h.update(path.read_bytes())
     for name in NUMERIC_PACKAGES:
-        try:
-            h.update(f"{name}={metadata.version(name)}".encode())
-        except metadata.PackageNotFoundError:
-            pass
+        if (version := package_version(name)) is not None:
+            h.update(f"{name}={version}".encode())
     return h.hexdigest()[:16]

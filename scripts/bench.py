@@ -199,6 +199,15 @@ def bench_sweep(quick: bool) -> dict:
         return {"measured": True, **json.loads(out.read_text())}
 
 
+def user_env() -> dict:
+    """This environment as a user's shell has it: Python writes bytecode. A session that sets
+    PYTHONDONTWRITEBYTECODE compiles every icelab module from source again in each timed process (about 0.1 s
+    of `icelab run`); an installed package, or a checkout after its first run, reads them from __pycache__."""
+    env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
 def _wall(cmd: list[str], env: dict | None = None, cwd: Path | None = None) -> tuple[float, str]:
     t0 = time.perf_counter()
     res = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=cwd)
@@ -223,14 +232,14 @@ def bench_cli(repeats: int) -> dict:
     cfg = user_config("sim1")
     simulate(cfg)
     in_proc, _ = median_time(lambda _i: simulate(cfg), repeats)
-    walls, floors = [], []
+    walls, floors, env = [], [], user_env()
     with tempfile.TemporaryDirectory(prefix="icelab-bench-") as root:
         cmd = [ICELAB, "run", "sim1", "--force", "-o", str(Path(root) / "runs")]
-        _wall(cmd)  # fills the compose and aero caches, like any earlier run on this install
+        _wall(cmd, env)  # fills the compose and aero caches and __pycache__, like any earlier run on this install
         for _ in range(repeats):
-            walls.append(_wall(cmd)[0])
-            floors.append(_wall([sys.executable, "-c", FLOOR_CODE])[0])
-        helps = [_wall([ICELAB, "--help"])[0] for _ in range(repeats)]
+            walls.append(_wall(cmd, env)[0])
+            floors.append(_wall([sys.executable, "-c", FLOOR_CODE], env)[0])
+        helps = [_wall([ICELAB, "--help"], env)[0] for _ in range(repeats)]
     whole = statistics.median(walls)
     return {
         "numba_floor_s": statistics.median(floors),  # any process that runs one cached kernel
@@ -413,7 +422,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="reports/bench.json")
     ap.add_argument("--quick", action="store_true", help="fewer repeats, shorter runs (smoke test)")
     ap.add_argument("--no-first-run", action="store_true", help="skip the fresh-install compile (about 30 s of CPU)")
+    ap.add_argument("--cli-only", type=int, metavar="REPEATS", help="only the CLI rows (bench_cli), as JSON on stdout")
     a = ap.parse_args(argv)
+    if a.cli_only:
+        print(json.dumps({"machine": machine(), "cli": bench_cli(a.cli_only), "load_avg_1min_end": os.getloadavg()[0]}))
+        return 0
     reps = {"fast": 3, "reference": 1} if a.quick else {"fast": 15, "reference": 3}  # the VM is noisy: 15 samples
     jsb = make_jsbsim()
     res: dict = {"machine": machine()}

@@ -30,3 +30,16 @@ def test_the_study_says_which_machine_generated_it():
     text = machine({"machine": m})
     assert text.startswith("Generated on AMD EPYC 7B13 (avx2 fma), Linux-x86_64, Python 3.11.7, numpy 2.")
     assert "does not say" in machine({})
+
+
+def test_package_versions_are_importlib_metadatas_for_every_installed_distribution():
+    """icelab.fingerprint.package_version parses the metadata's headers only: the same Version as
+    importlib.metadata for every distribution here, None for one that is not installed."""
+    from importlib import metadata
+
+    from icelab.fingerprint import package_version
+
+    names = {d.metadata["Name"] for d in metadata.distributions()}
+    assert len(names) > 10
+    assert {n: package_version(n) for n in names} == {n: metadata.version(n) for n in names}
+    assert package_version("no-such-distribution-icelab") is None

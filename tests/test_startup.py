@@ -140,6 +140,13 @@ def test_aero_models_from_the_cache_are_the_built_ones(tmp_path, monkeypatch):
     assert built == ["linear", "cubic"] and len(list(tmp_path.glob("*.pkl"))) == 1
     again = model_cache.cached_models(tables, path, ("linear", "cubic"), build)
     assert built == ["linear", "cubic"]  # read, not rebuilt
+
+    def unread():  # a loader is called on a miss only: a hit was built from the same file bytes
+        raise AssertionError("the tables were loaded on a cache hit")
+
+    assert model_cache.cached_models(unread, path, ("linear", "cubic"), build).keys() == again.keys()
+    assert model_cache.cached_models(lambda: tables, path, ("cubic",), build)["cubic"].kind == "cubic"
+    assert built == ["linear", "cubic", "cubic"]  # another key: loaded and built
     for kind in ("linear", "cubic"):
         for a, b in zip(first[kind].kernel_args, again[kind].kernel_args, strict=True):
             assert np.array_equal(np.asarray(a), np.asarray(b))

@@ -68,13 +68,16 @@ def compile_notice(configs: list[dict[str, Any]]) -> str:
 
 
 def _step_bar(label: str) -> Callable[[int, int], None]:
-    """A tqdm bar for a long single run; it only appears after 1 s."""
-    from tqdm import tqdm
-
+    """A tqdm bar for a long single run; it only appears after 1 s. A run whose first call is its last (the fast
+    engine calls once, at the end) makes no bar: one made then would close before it showed (nor import tqdm)."""
     state: dict[str, Any] = {}
 
     def progress(k: int, n: int) -> None:
         if "bar" not in state:
+            if k >= n - 500:
+                return
+            from tqdm import tqdm
+
             state["bar"] = tqdm(total=n, desc=label, unit="step", delay=1.0, leave=False, file=sys.stderr)
         bar = state["bar"]
         bar.update(k - bar.n)

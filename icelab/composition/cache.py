@@ -15,7 +15,6 @@ import hashlib
 import json
 import os
 from collections.abc import Sequence
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -52,13 +51,9 @@ def _context() -> list[Any] | None:
 
 @functools.lru_cache(maxsize=1)
 def _versions() -> list[str]:
-    out = []
-    for name in ("hydra-core", "omegaconf"):
-        try:
-            out.append(metadata.version(name))
-        except metadata.PackageNotFoundError:
-            out.append("-")
-    return out
+    from icelab.fingerprint import package_version
+
+    return ["-" if (v := package_version(name)) is None else v for name in ("hydra-core", "omegaconf")]
 
 
 def _interpolated(overrides: Sequence[str]) -> bool:

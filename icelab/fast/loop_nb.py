@@ -24,7 +24,7 @@ from icelab.fast import control_nb as cn
 from icelab.fast import options
 from icelab.fast.aero_values import fast_args
 from icelab.fast.plant_nb import FW, PL, X, actuators_nb, fault_work, pack_plant, plant_deriv_nb
-from icelab.fast.timing import cycles, cycles_per_us
+from icelab.fast.timing import cycles, cycles_per_us, reading, to_us
 from icelab.scenario import faults
 from icelab.scenario.sensors import sensor_step
 from icelab.units import RAD2DEG
@@ -37,6 +37,8 @@ SIG_M, SIG_D = layout.SIGNALS.block(schema.TS_MOMENT), layout.SIGNALS.block(sche
 SIG_U = layout.SIGNALS.block(schema.TS_DELTA_CMD)
 RECORD_SRC, RECORD_SCALE, N_COLUMNS = layout.RECORD_SRC, layout.RECORD_SCALE, layout.N_COLUMNS
 N_SIG = layout.SIGNALS.size
+CTRL_TIME = schema.TIMESERIES_COLUMNS.index("ctrl_time_us")  # recorded unscaled: ticks in, us after to_us
+assert layout.RECORD_SRC[CTRL_TIME] == SIG.ctrl_time_us and layout.RECORD_SCALE[CTRL_TIME] == 1.0
 HOLD = layout.THRUST_MODES.index("hold")
 
 
@@ -307,7 +309,7 @@ def kernel_inputs(s) -> tuple[RunInputs, PlantInputs, ControllerInputs, Scenario
         max_rate_rps=s.max_rate,
         R_units=s.R_units,
         cost_origin_deg=s.cost_origin,
-        cycles_per_us=cycles_per_us(),
+        cycles_per_us=1.0,  # ctrl_time_us in counter ticks; fast_run converts them (timing.to_us)
     )
     run = RunInputs(
         x0=np.ascontiguousarray(s.x0, dtype=float),
@@ -327,7 +329,9 @@ def fast_run(s) -> tuple[np.ndarray, int, int, np.ndarray, np.ndarray]:
     """fast_loop and the controller's final state cs (icelab.layout.CTRL_STATE)."""
     run, plant, ctrl, scen = kernel_inputs(s)
     out = Outputs(rows=np.full((s.n, N_COLUMNS), np.nan), x_fail=np.zeros(NS), cs=np.zeros(layout.CTRL_STATE.size))
+    since = reading()  # the counter's rate is measured over the flight (the first run of a process)
     k_end, code = run_loop_nb(run, plant, ctrl, out, scen)
+    to_us(out.rows[:, CTRL_TIME], cycles_per_us(since))
     return out.rows, int(k_end), int(code), out.x_fail, out.cs
 
 

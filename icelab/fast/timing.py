@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import functools
 import time
 
+import numpy as np
 from numba import njit, types
 from numba.extending import intrinsic
 
@@ -27,11 +27,31 @@ def _read():
     return cycles()
 
 
-@functools.lru_cache(maxsize=1)
-def cycles_per_us() -> float:
-    """Counter ticks per microsecond, measured once per process against perf_counter (~20 ms); 0 if none."""
-    c0, t0 = _read(), time.perf_counter()
-    while time.perf_counter() - t0 < 0.02:
-        pass
-    c1, t1 = _read(), time.perf_counter()
-    return max(0.0, (c1 - c0) / ((t1 - t0) * 1e6))
+def reading() -> tuple[int, float]:
+    """(counter, perf_counter) now."""
+    return _read(), time.perf_counter()
+
+
+_RATE: list[float] = []  # the rate, once measured
+
+
+def cycles_per_us(since: tuple[int, float] | None = None) -> float:
+    """Counter ticks per microsecond, measured once per process against perf_counter over at least 20 ms; 0 if
+    none. ``since``: an earlier reading() to measure from (icelab.fast.loop_nb.fast_run takes one before the
+    run flies, so the interval is the flight's, not a wait); else from now."""
+    if not _RATE:
+        c0, t0 = reading() if since is None else since
+        while time.perf_counter() - t0 < 0.02:
+            pass
+        c1, t1 = reading()
+        _RATE.append(max(0.0, (c1 - c0) / ((t1 - t0) * 1e6)))
+    return _RATE[0]
+
+
+def to_us(ticks: np.ndarray, rate: float) -> None:
+    """Counter ticks to microseconds in place at ``rate`` (cycles_per_us): ticks / rate, NaN without a counter
+    (rate 0); the same values as dividing each step's ticks by the rate inside the kernel."""
+    if rate > 0.0:
+        ticks /= rate
+    else:
+        ticks[:] = np.nan

@@ -11,11 +11,11 @@ from __future__ import annotations
 import hashlib
 import os
 import pickle
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from icelab.diskcache import bound, mark_used
+from icelab.fingerprint import package_version
 
 PKG = Path(__file__).resolve().parents[1]  # icelab/
 SOURCES = ("aero/model.py", "aero/kernels.py", "aero/tables.py", "schema.py")
@@ -24,10 +24,8 @@ MAX_ENTRIES, KEEP = 8, 6  # ~3.4 MB an entry; every table file a test writes mak
 
 
 def _version(name: str) -> str:
-    try:
-        return metadata.version(name)
-    except metadata.PackageNotFoundError:
-        return "-"
+    version = package_version(name)
+    return "-" if version is None else version
 
 
 def cache_key(table_file: Path, kinds: tuple[str, ...]) -> str:
@@ -41,10 +39,20 @@ def cache_key(table_file: Path, kinds: tuple[str, ...]) -> str:
 
 
 def cached_models(tables: Any, table_file: Path, kinds: tuple[str, ...], build) -> dict[str, Any]:
-    """{kind: build(tables, kind)}, from the cache when an entry of this key is there; stores a new build."""
+    """{kind: build(tables, kind)}, from the cache when an entry of this key is there; stores a new build.
+    ``tables`` may be a function that loads them: called on a miss only (a hit was built from the same bytes,
+    loaded and validated then, and the loader's source is part of the key)."""
+    if callable(tables):
+        load = tables
+    else:
+
+        def load():
+            return tables
+
     try:
         path = CACHE_DIR / f"{cache_key(table_file, kinds)}.pkl"
     except OSError:
+        tables = load()
         return {k: build(tables, k) for k in kinds}
     try:
         with open(path, "rb") as fh:
@@ -54,6 +62,7 @@ def cached_models(tables: Any, table_file: Path, kinds: tuple[str, ...], build) 
             return models
     except Exception:  # noqa: BLE001 - a missing, truncated or stale entry: rebuild below
         pass
+    tables = load()
     models = {k: build(tables, k) for k in kinds}
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

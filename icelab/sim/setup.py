@@ -41,9 +41,8 @@ def _aero_models(source: str, mtime: float, kinds: tuple[str, ...]) -> dict[str,
     from icelab.aero.tables import surrogate_path
     from icelab.sim.model_cache import cached_models
 
-    tables = load_tables(source)
     path = surrogate_path() if source == "surrogate" else Path(source)
-    return cached_models(tables, path, kinds, make_aero_model)
+    return cached_models(functools.partial(load_tables, source), path, kinds, make_aero_model)
 
 
 def aero_models(source: str) -> dict[str, Any]:

@@ -9,12 +9,11 @@ import socket
 import subprocess
 import sys
 from datetime import datetime, timezone
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from icelab._version import __version__
-from icelab.fingerprint import code_fingerprint
+from icelab.fingerprint import code_fingerprint, package_version
 
 PACKAGES = ("numpy", "scipy", "pandas", "pyarrow", "hydra-core", "omegaconf", "numba", "typer", "distributed")
 
@@ -71,12 +70,7 @@ def cpu() -> str:
 
 @functools.lru_cache(maxsize=1)
 def environment() -> dict[str, Any]:
-    versions = {}
-    for name in PACKAGES:
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            continue
+    versions = {name: v for name in PACKAGES if (v := package_version(name)) is not None}
     return {
         "icelab_version": __version__,
         **git_state(),
