@@ -43,3 +43,19 @@ def test_package_versions_are_importlib_metadatas_for_every_installed_distributi
     assert len(names) > 10
     assert {n: package_version(n) for n in names} == {n: metadata.version(n) for n in names}
     assert package_version("no-such-distribution-icelab") is None
+
+
+def test_the_git_state_comes_from_one_status_call_as_from_rev_parse_and_status():
+    from icelab.store.provenance import _git, git_state, git_state_from_status
+
+    head = "# branch.oid 8978c9f0\n# branch.head main\n# branch.upstream origin/main\n"
+    assert git_state_from_status(head) == {"git_commit": "8978c9f0", "git_dirty": False}
+    changed = head + "1 .M N... 100644 100644 100644 a1 a1 icelab/cli/quick.py\n"
+    assert git_state_from_status(changed) == {"git_commit": "8978c9f0", "git_dirty": True}
+    assert git_state_from_status("# branch.oid (initial)\n# branch.head main\n") is None  # no commit yet
+    commit = _git("rev-parse", "HEAD")  # this checkout, the two calls it took before
+    status = _git("status", "--porcelain", "--untracked-files=no")
+    if not commit:
+        assert git_state() == {"git_commit": None, "git_dirty": None}
+    else:
+        assert git_state() == {"git_commit": commit, "git_dirty": bool(status) if status is not None else None}

@@ -31,9 +31,24 @@ def _git(*args: str) -> str | None:
     return out.stdout.strip() if out.returncode == 0 else None
 
 
+def git_state_from_status(text: str) -> dict[str, Any] | None:
+    """Commit and dirty flag from `git status --porcelain=v2 --branch --untracked-files=no`: the commit is its
+    branch.oid line (HEAD), dirty when it lists an entry (what --porcelain lists); None without a commit."""
+    lines = text.splitlines()
+    oid = next((ln.split()[2] for ln in lines if ln.startswith("# branch.oid ")), None)
+    if oid is None or oid == "(initial)":
+        return None
+    return {"git_commit": oid, "git_dirty": any(ln and not ln.startswith("#") for ln in lines)}
+
+
 @functools.lru_cache(maxsize=1)
 def git_state() -> dict[str, Any]:
-    """Commit and dirty flag of the icelab source tree, when it is a git checkout."""
+    """Commit and dirty flag of the icelab source tree, when it is a git checkout: one git call (a git older
+    than 2.11 has no porcelain v2: rev-parse and status then)."""
+    status = _git("status", "--porcelain=v2", "--branch", "--untracked-files=no")
+    state = git_state_from_status(status) if status is not None else None
+    if state is not None:
+        return state
     commit = _git("rev-parse", "HEAD")
     if not commit:
         return {"git_commit": None, "git_dirty": None}
