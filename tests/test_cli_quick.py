@@ -19,7 +19,8 @@ from icelab.cli import quick
 ROOT = Path(icelab.__file__).resolve().parents[1]  # this checkout, whatever the subprocess's working directory
 
 SHORT = "sim.duration_s=0.2"
-NOT_ON_THE_QUICK_PATH = ("typer", "click", "pydantic", "rich", "icelab.cli.main", "tqdm")  # tqdm: a long run only
+# tqdm: for a long run only; multiprocessing: for a sweep's pool
+NOT_ON_THE_QUICK_PATH = ("typer", "click", "pydantic", "rich", "icelab.cli.main", "tqdm", "multiprocessing")
 
 # argv -> sys.modules of NOT_ON_THE_QUICK_PATH in a file, so that stdout and stderr are the command's own
 ENTRY = f"""import json, sys

@@ -6,13 +6,12 @@ replace a process pool broken by a worker that died.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import signal
 import threading
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from concurrent.futures import Executor, Future
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -37,7 +36,11 @@ class SerialExecutor(Executor):
 
 
 def process_pool(jobs: int) -> Callable[[], Executor]:
-    """Spawned workers (a clean interpreter: no inherited threads, BLAS limited before numpy loads)."""
+    """Spawned workers (a clean interpreter: no inherited threads, BLAS limited before numpy loads).
+    multiprocessing is imported here: a single run in process does not need it."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
     ctx = multiprocessing.get_context("spawn")
 
     def make() -> Executor:
