@@ -34,11 +34,15 @@ try:
         from icelab.cli.main import app
         app()
 finally:
-    open(mods, "w").write(json.dumps(sorted(m for m in {NOT_ON_THE_QUICK_PATH!r} if m in sys.modules)))
+    import gc
+    found = sorted(m for m in {NOT_ON_THE_QUICK_PATH!r} if m in sys.modules)
+    open(mods, "w").write(json.dumps([found, gc.isenabled(), gc.get_freeze_count()]))
 """
 
 
-def _icelab(tmp_path: Path, how: str, *args: str) -> tuple[int, str, str, list[str]]:
+def _icelab(tmp_path: Path, how: str, *args: str) -> tuple[int, str, str, list[str], bool, int]:
+    """(exit code, stdout, stderr, the modules of NOT_ON_THE_QUICK_PATH it imported, whether the cyclic garbage
+    collector was on at the end, how many objects it had frozen out of its scans)"""
     mods = tmp_path / f"modules-{how}.json"
     res = subprocess.run(
         [sys.executable, "-c", ENTRY, str(mods), how, *args],
@@ -47,7 +51,7 @@ def _icelab(tmp_path: Path, how: str, *args: str) -> tuple[int, str, str, list[s
         cwd=tmp_path,
         env={**os.environ, "PYTHONPATH": str(ROOT)},
     )
-    return res.returncode, res.stdout, res.stderr, json.loads(mods.read_text())
+    return res.returncode, res.stdout, res.stderr, *json.loads(mods.read_text())
 
 
 @pytest.mark.parametrize(
@@ -62,15 +66,24 @@ def _icelab(tmp_path: Path, how: str, *args: str) -> tuple[int, str, str, list[s
 def test_the_quick_path_prints_what_typer_prints_without_importing_typer(tmp_path, args):
     (tmp_path / "a-file").write_text("")
     _icelab(tmp_path, "app", "run", "sim1", SHORT, "-o", "store")  # both see the same store (the run reused)
-    code, out, err, mods = _icelab(tmp_path, "console", *args)
+    code, out, err, mods, gc_on, frozen = _icelab(tmp_path, "console", *args)
     assert mods == [], err
     assert (code, out, err) == _icelab(tmp_path, "app", *args)[:3]
+    if "--force" in args:  # flown: the collector back on, numba's objects frozen out of its scans
+        assert gc_on and frozen > 100_000
+
+
+def test_a_stored_run_is_reused_without_flying(tmp_path):
+    args = ("run", "sim1", SHORT, "-o", "store")
+    _icelab(tmp_path, "app", *args)
+    code, out, _, _, _, frozen = _icelab(tmp_path, "console", *args)
+    assert code == 0 and "[reused: identical config already stored" in out and frozen == 0
 
 
 def test_what_the_quick_path_does_not_take_goes_to_typer(tmp_path):
-    code, out, err, mods = _icelab(tmp_path, "console", "run", "sim1", "--jobs", "0")
+    code, out, err, mods, *_ = _icelab(tmp_path, "console", "run", "sim1", "--jobs", "0")
     assert "typer" in mods and code == 2 and err == "error: --jobs: must be >= 1\n"
-    code, out, _, mods = _icelab(tmp_path, "console", "run", "--help")
+    code, out, _, mods, *_ = _icelab(tmp_path, "console", "run", "--help")
     assert "typer" in mods and code == 0 and "Examples:" in out
 
 

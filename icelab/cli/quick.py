@@ -10,6 +10,7 @@ are unchanged. On the quick path the exit code, stdout and stderr are the Typer 
 from __future__ import annotations
 
 import errno
+import gc
 import os
 import sys
 from pathlib import Path
@@ -76,8 +77,9 @@ def quick_run(argv: list[str]) -> None:
         return
     from icelab.cli.single import echo, fly_one
 
+    gc.disable()  # until the run flies (_fly): the imports' objects live until the process ends
     try:
-        code = fly_one(q.experiment, q.overrides, q.out, q.force)
+        code = fly_one(q.experiment, q.overrides, q.out, q.force, task=_fly)
     except EOFError:
         echo("", err=True)
         echo("Aborted!", err=True)
@@ -90,6 +92,24 @@ def quick_run(argv: list[str]) -> None:
         sys.stdout, sys.stderr = _Pacified(sys.stdout), _Pacified(sys.stderr)
         code = EXIT_RUNS_FAILED
     sys.exit(code)
+
+
+def _fly(config: dict, progress=None):
+    """The run's task (icelab.batch.runner.default_task's) with the cyclic garbage collector off until the
+    simulator is imported and numba's target initialised (the first compiled call), then those objects frozen
+    out of its scans: its full collections over numba's objects cost ~0.1 s of this process. Only then does the
+    run fly, or compile on a cold cache, with the collector on."""
+    from icelab.batch.runner import default_task
+
+    try:
+        import icelab.sim.loop  # noqa: F401 - the simulator, numpy, numba
+        from icelab.fast.timing import reading
+
+        reading()  # a compiled call: numba's target initialisation (the fast engine reads the counter too)
+    finally:
+        gc.freeze()
+        gc.enable()
+    return default_task()(config, progress)
 
 
 class _Pacified:

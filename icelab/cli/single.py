@@ -32,8 +32,11 @@ def echo(message: str, err: bool = False) -> None:
     stream.flush()
 
 
-def fly_one(experiment: str, overrides: list[str], out: Path, force: bool, echo: Echo = echo) -> int:
-    """Compose, check, fly and store one run; its summary on stdout, notices and errors on stderr; the exit code."""
+def fly_one(
+    experiment: str, overrides: list[str], out: Path, force: bool, echo: Echo = echo, task: Callable | None = None
+) -> int:
+    """Compose, check, fly and store one run; its summary on stdout, notices and errors on stderr; the exit code.
+    ``task``: what flies it (icelab.batch.runner's default when None)."""
     from icelab.composition import compose
     from icelab.composition.cache import composed
     from icelab.composition.compose import ConfigError
@@ -53,15 +56,15 @@ def fly_one(experiment: str, overrides: list[str], out: Path, force: bool, echo:
     for notice in (compile_notice([plain]), compose.memory_notice([plain], 1)):
         if notice:
             echo(notice, err=True)
-    return _single(experiment, overrides, plain, out, force, echo)
+    return _single(experiment, overrides, plain, out, force, echo, task)
 
 
-def _single(experiment: str, overrides: list[str], config: dict, out: Path, force: bool, echo: Echo) -> int:
+def _single(experiment, overrides, config, out, force, echo: Echo, task) -> int:
     from icelab.batch.experiment import run_single, single_summary
     from icelab.store import StoreWriteError
 
     try:
-        rec = run_single(experiment, overrides, config, out, force=force)
+        rec = run_single(experiment, overrides, config, out, force=force, task=task)
     except KeyboardInterrupt:
         echo("error: interrupted: nothing stored", err=True)
         return EXIT_INTERRUPTED
