@@ -9,6 +9,7 @@ from __future__ import annotations
 import email
 import functools
 import hashlib
+import os
 from importlib import metadata
 from pathlib import Path
 
@@ -36,10 +37,20 @@ def code_fingerprint() -> str:
     """
     h = hashlib.sha256()
     root = Path(__file__).parent  # the icelab package
-    for path in sorted(root.rglob("*.py")):
+    for path in sources(root):
         h.update(str(path.relative_to(root)).encode())
         h.update(path.read_bytes())
     for name in NUMERIC_PACKAGES:
         if (version := package_version(name)) is not None:
             h.update(f"{name}={version}".encode())
     return h.hexdigest()[:16]
+
+
+def sources(root: Path) -> list[Path]:
+    """sorted(root.rglob("*.py")) without walking the __pycache__ directories, which hold no sources but
+    thousands of cache files (numba's, the figures')."""
+    found = []
+    for folder, dirs, files in os.walk(root):
+        dirs[:] = [d for d in dirs if d != "__pycache__"]
+        found.extend(Path(folder, f) for f in files if f.endswith(".py"))
+    return sorted(found)

@@ -59,3 +59,14 @@ def test_the_git_state_comes_from_one_status_call_as_from_rev_parse_and_status()
         assert git_state() == {"git_commit": None, "git_dirty": None}
     else:
         assert git_state() == {"git_commit": commit, "git_dirty": bool(status) if status is not None else None}
+
+
+def test_the_code_fingerprint_hashes_every_source_file_of_the_package():
+    """icelab.fingerprint.sources walks the package without its __pycache__ directories: the same files, in
+    the same order, as sorted(rglob("*.py"))."""
+    from pathlib import Path
+
+    import icelab.fingerprint as fingerprint
+
+    root = Path(fingerprint.__file__).parent
+    assert fingerprint.sources(root) == sorted(root.rglob("*.py"))
