@@ -88,7 +88,7 @@ def test_eq32_policy_input_is_the_plant_linearised_at_the_positions():
     x = _off_trim_state(s, OFFSET_DEG + 5.0)
     x[POS] = _first_step(s, x)[0]  # the policy's own distribution of the current moment
     _, st, info0, _ = _first_step(s, x)  # its e0 makes the policy's moment equal the current one: move e
-    st = st._replace(x2_d=x[6:9] - (_axes(info0, "e_{}_rps") + np.array([0.01, -0.005, 0.003])))
+    st = st.with_x2_d(x[6:9] - (_axes(info0, "e_{}_rps") + np.array([0.01, -0.005, 0.003])))
     u, st2, info = s.ctrl.step(st, s.dt, _meas(s, x), _ref(x))
     assert np.all((u > s.ctrl.prm.lo_deg) & (u < s.ctrl.prm.hi_deg))
     step = np.max(np.abs(u - x[POS]))
@@ -196,7 +196,7 @@ def _clipping_step(s, e_p):
     """A step at trim (SSDs on their 0 deg stop) with the critic's error e = (e_p, 0, 0): -> (u, info, delta_total)."""
     ctrl, x = s.ctrl, s.x0.copy()
     _, st, _ = ctrl.step(ctrl.reset(), 0.0, _meas(s, x), _ref(x))
-    st = st._replace(x2_d=x[6:9] - np.array([e_p, 0.0, 0.0]))
+    st = st.with_x2_d(x[6:9] - np.array([e_p, 0.0, 0.0]))
     u, _, info = ctrl.step(st, s.dt, _meas(s, x), _ref(x))
     prm = ctrl.prm
     G_u = moment_model(x, x[POS], prm.aero, s.plant)[1] / prm.unit_per_deg

@@ -132,21 +132,23 @@ def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path, monkeypat
 
 
 def test_every_compiled_module_is_in_the_cache_check():
-    """A kernel module missing from icelab.fast.cache would keep stale compiled code after an edit."""
+    """A kernel module missing from icelab.fast.cache would keep stale compiled code after an edit: every module
+    of icelab/fast and icelab/control with compiled functions is hashed and has its cache files dropped."""
     from pathlib import Path
 
     from icelab.fast import cache
 
-    fast = Path(cache.__file__).parent
-    compiled = sorted(f.stem for f in fast.glob("*.py") if "@njit" in f.read_text())
-    assert compiled and set(compiled) <= set(cache.MODULES)
-    assert all(f"fast/{m}.py" in cache.SOURCES for m in compiled)
+    for pkg, modules in (("fast", cache.MODULES), ("control", cache.CONTROL_MODULES)):
+        here = Path(cache.__file__).parents[1] / pkg
+        compiled = sorted(f.stem for f in here.glob("*.py") if "@njit" in f.read_text())
+        assert compiled and set(compiled) <= set(modules), pkg
+        assert all(f"{pkg}/{m}.py" in cache.SOURCES for m in compiled), pkg
 
 
 def test_closed_form_min_norm_step_is_the_pseudo_inverse():
-    """INDIPI's pinv step B^+ r in closed form (icelab.fast.control_nb.min_norm_step_nb) against numpy's SVD
+    """INDIPI's pinv step B^+ r in closed form (icelab.control.allocation.min_norm_step) against numpy's SVD
     pseudo-inverse; a rank-deficient B is left to the SVD (returns False)."""
-    from icelab.fast.control_nb import min_norm_step_nb
+    from icelab.control.allocation import min_norm_step as min_norm_step_nb
 
     rng = np.random.default_rng(3)
     out = np.zeros(11)

@@ -21,20 +21,24 @@ SOURCES = (
     "aircraft/atmosphere.py",
     "aircraft/params.py",
     "aero/kernels.py",
-    "control/allocation.py",
-    "control/critic.py",  # the critic's law, compiled into the loop kernel
+    "control/allocation.py",  # the controllers' laws (icelab.control), compiled into the loop kernel
+    "control/adp.py",
+    "control/critic.py",
+    "control/indipi.py",
+    "control/ndi.py",
     "scenario/faults.py",  # scale_increment and the fault codes
     "scenario/sensors.py",  # sensor_step
     "fast/simd.py",
     "fast/aero_values.py",
-    "fast/allocation_nb.py",
     "fast/plant_nb.py",
     "fast/control_nb.py",
     "fast/loop_nb.py",
     "fast/timing.py",
 )
-# icelab/fast/<module>.py caches
-MODULES = ("simd", "aero_values", "allocation_nb", "plant_nb", "control_nb", "loop_nb", "timing")
+# icelab/fast/<module>.py caches, and icelab/control/<module>.py's: the laws there read layout offsets and choice
+# indices as constants, and numba keys their cache on their own file only
+MODULES = ("simd", "aero_values", "plant_nb", "control_nb", "loop_nb", "timing")
+CONTROL_MODULES = ("allocation", "adp", "critic", "indipi", "ndi")
 STAMP = "sources.sha256"
 
 
@@ -47,8 +51,9 @@ def sources_digest() -> str:
 
 
 def cache_dirs() -> list[Path]:
-    """Where numba keeps icelab/fast's cache: __pycache__ beside the sources, or under NUMBA_CACHE_DIR."""
-    dirs = [PKG / "fast" / "__pycache__"]
+    """Where numba keeps the cache of icelab/fast and icelab/control: __pycache__ beside the sources, or under
+    NUMBA_CACHE_DIR."""
+    dirs = [PKG / "fast" / "__pycache__", PKG / "control" / "__pycache__"]
     if os.environ.get("NUMBA_CACHE_DIR"):
         dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     return dirs
@@ -63,7 +68,7 @@ def ensure_fresh() -> bool:
             return False
         dropped = False
         for d in cache_dirs():
-            for mod in MODULES:
+            for mod in MODULES + CONTROL_MODULES:
                 for f in list(d.rglob(f"{mod}.*.nbi")) + list(d.rglob(f"{mod}.*.nbc")) if d.is_dir() else []:
                     f.unlink(missing_ok=True)
                     dropped = True
