@@ -8,7 +8,7 @@ so a renamed field cannot fall back to a default). Names carry their units (``lo
 
 How to extend (one line each; docs/architecture.md, "Engines"):
 - a controller parameter: add ``("name_unit", size)`` to its field list below, give it to `pack` in
-  icelab/fast/control_nb.py and declare its config option in icelab/fast/options.py;
+  icelab/control/adp.py or indipi.py (pack_params) and declare its config option in icelab/fast/options.py;
 - a plant parameter: add it to PLANT_FIELDS and to `pack_plant` (icelab/fast/plant_nb.py);
 - a recorded column: add its name to a TS_* tuple in icelab/schema.py. It becomes a signal of the same name
   (NaN until an engine writes ``sig[SIG.<name>]``), unless it is derived from the state (``alpha_deg`` from
@@ -123,8 +123,8 @@ SIM_FIELDS = [
 SIM = Layout("Sim", SIM_FIELDS)
 THRUST_MODES = ("hold", "autothrottle")
 
-# Controller parameters (icelab.fast.control_nb.pack_controller), one layout per kind. Both start with the
-# NDI outer loop's fields, which icelab.fast.control_nb.rate_command_nb reads.
+# Controller parameters (icelab.control.adp.pack_params, icelab.control.indipi.pack_params), one layout per kind.
+# Both start with the NDI outer loop's fields, which icelab.fast.control_nb.rate_command_nb reads.
 NDI_FIELDS = [("K1_per_s", 3)]  # mu, alpha, beta
 ADP_FIELDS = NDI_FIELDS + [
     ("lam_per_s", 1),

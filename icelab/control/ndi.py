@@ -6,7 +6,7 @@ attitude-error bandwidth; the default 2/s sits well below the rate loops (about 
 loops separate in time scale. Shared by ADP, proportional and INDIPI.
 
 One law: `rate_command_into` (compiled, numba) is what both engines fly; `rate_command` is its readable entry.
-The numpy formulation through icelab.aircraft.kinematics.f1_g1 is its oracle in tests/test_ndi.py.
+The numpy formulation through icelab.aircraft.kinematics.f1_g1 is its oracle (tests/test_control_oracles.py).
 """
 
 from __future__ import annotations
