@@ -266,7 +266,7 @@ def adp_work(nw, m):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined into the fused loop: a call passing its arrays costs ~0.3 us
 def adp_law(cs, x, x2c, g2_pos, G_deg, qbar, cp, E, prm, learn, u, sig, wk):
     """One ADP / proportional step: the command u (deg) and cs; W, lambda_min and the diagnostics into sig.
 

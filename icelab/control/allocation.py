@@ -145,12 +145,18 @@ AXIS_CONTROL_POWER = AXIS_WEIGHTS.index("control_power")
 GRAM_COND_MIN = 1e-6  # det(G) / trace(G)^3 <= lambda_min / lambda_max of G = B B^T: below, use the SVD
 
 
+@njit(cache=True, inline="always")
+def box_bounds(lo_lim, hi_lim, rate, prev, dt):
+    """One effector's admissible (lo, hi): its position limits intersected with prev +- rate * dt."""
+    lo = max(lo_lim, prev - rate * dt)
+    return lo, max(min(hi_lim, prev + rate * dt), lo)
+
+
 @njit(cache=True)
 def admissible_box_into(lo_lim, hi_lim, rate, prev, dt, lo, hi):
-    """admissible_box into (lo, hi): position limits intersected with prev +- rate * dt."""
+    """admissible_box into (lo, hi), by box_bounds."""
     for j in range(lo.shape[0]):
-        lo[j] = max(lo_lim[j], prev[j] - rate[j] * dt)
-        hi[j] = max(min(hi_lim[j], prev[j] + rate[j] * dt), lo[j])
+        lo[j], hi[j] = box_bounds(lo_lim[j], hi_lim[j], rate[j], prev[j], dt)
 
 
 @njit(cache=True)
@@ -182,7 +188,7 @@ def min_norm_step(B, r, out):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined into the fused loop: a call passing its arrays costs ~0.3 us
 def pinv_into(B, d_nu, pos, lo, hi, u):
     """pinv_allocate into u: clip(pos + B^+ d_nu) to [lo, hi]; B^+ d_nu by min_norm_step, or by the SVD
     pseudo-inverse (rcond PINV_RCOND) when B is near rank-deficient."""

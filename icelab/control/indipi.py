@@ -78,7 +78,7 @@ def pack_params(prm: INDIPIParams) -> np.ndarray:
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined into the fused loop: a call passing its arrays costs ~0.3 us
 def indipi_increment(cs, x, xdot, x2c, cp, d_nu, lo, hi):
     """The first half of the step: the increment d_nu = nu - x2_dot (3,) and the admissible box (lo, hi) around
     the previous command (the positions at the first step). m = lo.shape[0] effectors."""
@@ -89,12 +89,12 @@ def indipi_increment(cs, x, xdot, x2c, cp, d_nu, lo, hi):
         if cp[CPI.feedforward] != 0.0 and started:
             nu = nu + (x2c[i] - cs[CS.prev_x2_c_rps + i]) / cp[CPI.dt_s]
         d_nu[i] = nu - xdot[X.p_rps + i]
-    prev = cs[CS.prev_cmd_deg : CS.prev_cmd_deg + m] if started else x[X.act_pos_deg : X.act_pos_deg + m]
-    A.admissible_box_into(cp[CPI.lo_deg : CPI.lo_deg + m], cp[CPI.hi_deg : CPI.hi_deg + m],
-                          cp[CPI.rate_dps : CPI.rate_dps + m], prev, cp[CPI.dt_s], lo, hi)  # fmt: skip
+    for j in range(m):
+        prev = cs[CS.prev_cmd_deg + j] if started else x[X.act_pos_deg + j]
+        lo[j], hi[j] = A.box_bounds(cp[CPI.lo_deg + j], cp[CPI.hi_deg + j], cp[CPI.rate_dps + j], prev, cp[CPI.dt_s])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined into the fused loop: a call passing its arrays costs ~0.3 us
 def indipi_finish(cs, x2c, u):
     """The second half: the command u becomes the previous command, x2_c the previous rate command."""
     m = u.shape[0]
@@ -103,7 +103,7 @@ def indipi_finish(cs, x2c, u):
     cs[CS.started] = 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined into the fused loop: a call passing its arrays costs ~0.3 us
 def indipi_law(cs, x, xdot, x2c, B, cp, base, u):
     """One INDIPI step into u (deg) and cs, with the allocator coded in cp: B (3, m) the moment Jacobian at the
     positions, rad/s^2 per deg; base (m,) the increment's base delta_0."""
