@@ -1,6 +1,6 @@
 """controller.adp.W0_convention: the printed W0 read in another unit, converted at the first step.
 
-Source of truth: the hand derivation in icelab.control.adp.convention_scale, evaluated here from the trim
+Source of truth: the hand derivation in icelab.control.adp.convention_scale_into, evaluated here from the trim
 state with the atmosphere and geometry computed independently of the controller's code path.
 """
 
