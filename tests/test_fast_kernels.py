@@ -116,8 +116,8 @@ def test_compiled_plant_derivative_matches_reference(models):
 
 
 def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path, monkeypatch):
-    """numba keys a cached kernel on its own file only; icelab.fast.cache drops it when any source changes."""
-    from icelab.fast import cache
+    """numba keys a cached kernel on its own file only; icelab.kernel_cache drops it when any source changes."""
+    from icelab import kernel_cache as cache
 
     monkeypatch.setattr(cache, "cache_dirs", lambda: [tmp_path])
     files = [tmp_path / "loop_nb.run_loop_nb-1.py311.nbi", tmp_path / "loop_nb.run_loop_nb-1.py311.1.nbc"]
@@ -132,14 +132,14 @@ def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path, monkeypat
 
 
 def test_every_compiled_module_is_in_the_cache_check():
-    """A kernel module missing from icelab.fast.cache would keep stale compiled code after an edit: every module
+    """A kernel module missing from icelab.kernel_cache would keep stale compiled code after an edit: every module
     of icelab/fast and icelab/control with compiled functions is hashed and has its cache files dropped."""
     from pathlib import Path
 
-    from icelab.fast import cache
+    from icelab import kernel_cache as cache
 
     for pkg, modules in (("fast", cache.MODULES), ("control", cache.CONTROL_MODULES)):
-        here = Path(cache.__file__).parents[1] / pkg
+        here = Path(cache.__file__).parent / pkg
         compiled = sorted(f.stem for f in here.glob("*.py") if "@njit" in f.read_text())
         assert compiled and set(compiled) <= set(modules), pkg
         assert all(f"{pkg}/{m}.py" in cache.SOURCES for m in compiled), pkg
@@ -182,3 +182,18 @@ def test_find_span_with_any_hint_is_find_span(models):
                 for hint in (-1, 0, k - 1, k, int(rng.integers(k, ncoef[a])), ncoef[a] - 1, ncoef[a], 10**6):
                     plain, hinted = both(x, knots, koff[a], k, ncoef[a], hint)
                     assert plain == hinted, (a, x, hint)
+
+
+def test_the_reference_engine_checks_the_cache_too():
+    """The reference engine imports icelab.control, not icelab.fast, and icelab.control's compiled laws read the
+    layout's offsets: importing it runs the same check (icelab.kernel_cache.ensure_fresh)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, icelab.kernel_cache as k; calls = []; f = k.ensure_fresh; "
+        "k.ensure_fresh = lambda: calls.append(1) or f(); import icelab.control.adp; "
+        "print(len(calls), any(m.startswith('icelab.fast') for m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["1", "False"]

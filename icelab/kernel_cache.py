@@ -1,9 +1,12 @@
-"""Keep numba's on-disk cache of the fast engine consistent with the sources it was compiled from.
+"""Keep numba's on-disk cache of the compiled laws and the fast engine consistent with their sources.
 
 numba's ``cache=True`` keys each function on its own file only: a kernel compiled together with callees or
 constants from another file (the aero kernels, schema sizes, atmosphere constants) keeps the old ones after
 that file changes. `ensure_fresh` hashes every source the fast engine compiles from and, when the hash
 differs from the stamp left by the last check, deletes the fast engine's cache files so they are rebuilt.
+
+Run on importing icelab.fast and icelab.control (the reference engine imports only the latter), before either
+loads a kernel; a data-layer module (stdlib only) so that both may import it.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ import os
 import sys
 from pathlib import Path
 
-PKG = Path(__file__).resolve().parents[1]  # icelab/
+PKG = Path(__file__).resolve().parent  # icelab/
 SOURCES = (
     "schema.py",
     "layout.py",
