@@ -3,10 +3,10 @@
 Source of truth: the reference engine. Tolerance: every column except ctrl_time_us agrees within
 RTOL = 1e-9 of that column's largest magnitude over the run; the critic weights W1..W7 are one vector (one
 eigenbasis rotates all seven in the exact step of icelab.control.critic), so their scale is max |W| over all
-seven. The engines are not bit-identical: the kernel uses closed forms for the 3x3 inverse / solve of the NDI
-loop and the cross products, numba's LAPACK (scipy's) for eigh / pinv where numpy has its own, and a
-different summation order, so values differ at the 1e-16 level per step and the closed loop carries that to
-about 1e-13 over a few seconds (W: 2e-14 of max |W|).
+seven. The engines are not bit-identical: both fly the same compiled control laws (icelab.control), but the
+plant, the aero lookups and the controller's moment model are each engine's own (closed forms and a different
+summation order in the kernel), so values differ at the 1e-16 level per step and the closed loop carries that
+to about 1e-12 over a few seconds (W: 2e-14 of max |W|).
 lambda_min_P is the smallest eigenvalue of a filter matrix that starts rank one. eigvalsh resolves it only to
 about eps * lambda_max(P), and on these short runs lambda_min / lambda_max is 1e-14 (2.5 s) to 1e-19 (the
 forced divergence, 0.18 s): it is rounding noise in both engines. It is compared with LAMBDA_RTOL on the
