@@ -1,9 +1,12 @@
-"""Keep numba's on-disk cache of the fast engine consistent with the sources it was compiled from.
+"""Keep numba's on-disk cache of the compiled laws and the fast engine consistent with their sources.
 
 numba's ``cache=True`` keys each function on its own file only: a kernel compiled together with callees or
 constants from another file (the aero kernels, schema sizes, atmosphere constants) keeps the old ones after
 that file changes. `ensure_fresh` hashes every source the fast engine compiles from and, when the hash
 differs from the stamp left by the last check, deletes the fast engine's cache files so they are rebuilt.
+
+Run on importing icelab.fast and icelab.control (the reference engine imports only the latter), before either
+loads a kernel; a data-layer module (stdlib only) so that both may import it.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ import os
 import sys
 from pathlib import Path
 
-PKG = Path(__file__).resolve().parents[1]  # icelab/
+PKG = Path(__file__).resolve().parent  # icelab/
 SOURCES = (
     "schema.py",
     "layout.py",
@@ -21,20 +24,24 @@ SOURCES = (
     "aircraft/atmosphere.py",
     "aircraft/params.py",
     "aero/kernels.py",
-    "control/allocation.py",
-    "control/critic.py",  # the critic's law, compiled into the loop kernel
+    "control/allocation.py",  # the controllers' laws (icelab.control), compiled into the loop kernel
+    "control/adp.py",
+    "control/critic.py",
+    "control/indipi.py",
+    "control/ndi.py",
     "scenario/faults.py",  # scale_increment and the fault codes
     "scenario/sensors.py",  # sensor_step
     "fast/simd.py",
     "fast/aero_values.py",
-    "fast/allocation_nb.py",
     "fast/plant_nb.py",
     "fast/control_nb.py",
     "fast/loop_nb.py",
     "fast/timing.py",
 )
-# icelab/fast/<module>.py caches
-MODULES = ("simd", "aero_values", "allocation_nb", "plant_nb", "control_nb", "loop_nb", "timing")
+# icelab/fast/<module>.py caches, and icelab/control/<module>.py's: the laws there read layout offsets and choice
+# indices as constants, and numba keys their cache on their own file only
+MODULES = ("simd", "aero_values", "plant_nb", "control_nb", "loop_nb", "timing")
+CONTROL_MODULES = ("allocation", "adp", "critic", "indipi", "ndi")
 STAMP = "sources.sha256"
 
 
@@ -47,8 +54,9 @@ def sources_digest() -> str:
 
 
 def cache_dirs() -> list[Path]:
-    """Where numba keeps icelab/fast's cache: __pycache__ beside the sources, or under NUMBA_CACHE_DIR."""
-    dirs = [PKG / "fast" / "__pycache__"]
+    """Where numba keeps the cache of icelab/fast and icelab/control: __pycache__ beside the sources, or under
+    NUMBA_CACHE_DIR."""
+    dirs = [PKG / "fast" / "__pycache__", PKG / "control" / "__pycache__"]
     if os.environ.get("NUMBA_CACHE_DIR"):
         dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     return dirs
@@ -63,7 +71,7 @@ def ensure_fresh() -> bool:
             return False
         dropped = False
         for d in cache_dirs():
-            for mod in MODULES:
+            for mod in MODULES + CONTROL_MODULES:
                 for f in list(d.rglob(f"{mod}.*.nbi")) + list(d.rglob(f"{mod}.*.nbc")) if d.is_dir() else []:
                     f.unlink(missing_ok=True)
                     dropped = True
