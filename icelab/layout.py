@@ -9,7 +9,7 @@ so a renamed field cannot fall back to a default). Names carry their units (``lo
 How to extend (one line each; docs/architecture.md, "Engines"):
 - a controller parameter: add ``("name_unit", size)`` to its field list below, give it to `pack` in
   icelab/fast/control_nb.py and declare its config option in icelab/fast/options.py;
-- a plant parameter: add it to PLANT_FIELDS and to `pack_plant` (icelab/fast/plant_nb.py);
+- a plant parameter: add it to PLANT_FIELDS and to `pack_plant` (icelab/dynamics/plant.py);
 - a recorded column: add its name to a TS_* tuple in icelab/schema.py. It becomes a signal of the same name
   (NaN until an engine writes ``sig[SIG.<name>]``), unless it is derived from the state (``alpha_deg`` from
   ``alpha_rad``, ``delta_<e>_deg`` from the actuator positions) or from the attitude command
@@ -86,7 +86,7 @@ PQR = slice(X.p_rps, X.r_rps + 1)  # the body rates (p, q, r), rad/s
 X1_AXES = ("mu", "alpha", "beta")  # x1 = (mu, alpha, beta), the attitude command's order
 X2_AXES = ("p", "q", "r")
 
-# The plant's frozen parameters (icelab.dynamics.plant.Plant), packed by icelab.fast.plant_nb.pack_plant.
+# The plant's frozen parameters (icelab.dynamics.plant.Plant), packed by icelab.dynamics.plant.pack_plant.
 PLANT_FIELDS = [
     ("mass_slug", 1),
     ("g_fps2", 1),

@@ -208,7 +208,7 @@ def _wall(cmd: list[str], env: dict | None = None, cwd: Path | None = None) -> t
     return wall, res.stderr
 
 
-FLOOR_CODE = "from icelab.fast.plant_nb import density_nb; density_nb(0.0)"
+FLOOR_CODE = "from icelab.aircraft.atmosphere import density_slugft3; density_slugft3(0.0)"
 FLOOR_NOTE = "a fresh Python that imports numba and calls one cached icelab kernel (numba's target initialisation)"
 
 

@@ -50,3 +50,77 @@ def critic_step(st: CriticState, Y: np.ndarray, Lam: float, prm: CriticParams) -
     c1 = c * np.exp(-s * h) - b * h * phi(s * h)
     W1 = sk * (Vec @ c1)
     return CriticState(P=P1, Q=Q1, W=W1), -sk * sk * (Q1 + P1 @ W1)
+
+
+# The plant: the numpy formulation the readable engine flew before its laws were compiled (icelab.aircraft,
+# icelab.dynamics), over the frame matrices of icelab.aircraft.kinematics and plain numpy. The state's fields
+# are read by position as icelab.schema lists them (V, alpha, beta, mu, gamma, chi, p, q, r, north, east, h,
+# then the actuator positions and rates), not through icelab.layout, so a wrong offset there shows here.
+
+
+def density_slugft3(h_ft: float) -> float:
+    """ISA density: the troposphere's polytrope T = T0 - L h (rho ~ T^4.2559), then isothermal above the
+    tropopause (scale height 20806 ft)."""
+    from icelab.aircraft.atmosphere import H_TROPOPAUSE_FT as h_tp
+    from icelab.aircraft.atmosphere import LAPSE_R_PER_FT as L
+    from icelab.aircraft.atmosphere import RHO0_SLUGFT3 as rho0
+    from icelab.aircraft.atmosphere import T0_R as T0
+
+    if h_ft <= h_tp:
+        return rho0 * ((T0 - L * h_ft) / T0) ** 4.2559
+    return rho0 * ((T0 - L * h_tp) / T0) ** 4.2559 * np.exp(-(h_ft - h_tp) / 20806.0)
+
+
+def actuator_derivative(pos, rate, cmd, act) -> tuple[np.ndarray, np.ndarray]:
+    """(pos_dot, rate_dot): gain u - a b pos - (a + b) rate with u clipped to the limits, the rate held at its
+    limit, a hard stop at the position limits (act: icelab.aircraft.actuators.ActuatorArrays)."""
+    u = np.minimum(np.maximum(cmd, act.lo), act.hi)
+    rate_dot = act.gain * u - act.a * act.b * pos - (act.a + act.b) * rate
+    held = ((rate >= act.rate) & (rate_dot > 0.0)) | ((rate <= -act.rate) & (rate_dot < 0.0))
+    rate_dot = np.where(held, 0.0, rate_dot)
+    pos_dot = np.minimum(np.maximum(rate, -act.rate), act.rate)
+    stopped = ((pos >= act.hi) & (pos_dot > 0.0)) | ((pos <= act.lo) & (pos_dot < 0.0))
+    return np.where(stopped, 0.0, pos_dot), rate_dot
+
+
+def rigid_body_derivative(xr, F_v, M_b, d, mass, J, J_inv) -> np.ndarray:
+    """Eqs. (1), (2), (5) with the frame matrices and a linear solve: d/dt of the 12 rigid states."""
+    from icelab.aircraft.kinematics import body_to_velocity, velocity_frame_rate, wind_rate_matrix
+    from icelab.aircraft.params import G0_FPS2 as g
+
+    V, alpha, beta, mu, gamma, chi = xr[:6]
+    w = np.asarray(xr[6:9])
+    sg, cg = np.sin(gamma), np.cos(gamma)
+    V_dot = F_v[0] / mass - g * sg
+    chi_dot = F_v[1] / (mass * V * cg)
+    gamma_dot = -F_v[2] / (mass * V) - g * cg / V
+    w_rel = w - body_to_velocity(alpha, beta, mu).T @ velocity_frame_rate(gamma, chi_dot, gamma_dot)
+    mu_dot, alpha_dot, beta_dot = np.linalg.solve(wind_rate_matrix(alpha, beta), w_rel)
+    w_dot = J_inv @ (M_b - np.cross(w, J @ w)) + d
+    pos = V * np.array([cg * np.cos(chi), cg * np.sin(chi), sg])
+    return np.concatenate([[V_dot, alpha_dot, beta_dot, mu_dot, gamma_dot, chi_dot], w_dot, pos])
+
+
+def forces_moments(x, C, thrust, plant) -> tuple[np.ndarray, np.ndarray]:
+    """(F_v, M_b) from the coefficients C at x: wind-axis (-D, Y, -L) to body, thrust on body x, to the
+    velocity frame; moments q S (b, c, b) (Cl, Cm, Cn)."""
+    from icelab.aircraft.kinematics import body_to_velocity, body_to_wind
+
+    alpha, beta, mu, V, h = x[1], x[2], x[3], x[0], x[11]
+    qS = 0.5 * density_slugft3(h) * V * V * plant.ac.mg.S_ft2
+    F_b = body_to_wind(alpha, beta).T @ (qS * np.array([-C[1], C[2], -C[0]]))
+    F_b[0] += thrust
+    return body_to_velocity(alpha, beta, mu) @ F_b, qS * plant.ref_len_ft * np.asarray(C[3:6])
+
+
+def plant_derivative(x, u, thrust, d, plant) -> np.ndarray:
+    """d/dt of the whole plant state: the aero model's coefficients at x (angles deg, p b / 2V ...), then the
+    forces, the EOM and the actuators above."""
+    V, b, c = x[0], plant.ac.mg.span_ft, plant.ac.mg.mac_ft
+    n = len(plant.act.a)
+    pos, rate = x[12 : 12 + n], x[12 + n : 12 + 2 * n]
+    C = plant.aero.coefficients(np.degrees(x[1]), np.degrees(x[2]), pos, x[6] * b / (2 * V), x[7] * c / (2 * V),
+                                x[8] * b / (2 * V))  # fmt: skip
+    F_v, M_b = forces_moments(x, C, thrust, plant)
+    rigid = rigid_body_derivative(x[:12], F_v, M_b, d, plant.mass_slug, plant.J, plant.J_inv)
+    return np.concatenate([rigid, *actuator_derivative(pos, rate, u, plant.act)])

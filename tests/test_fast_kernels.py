@@ -1,5 +1,7 @@
 """The compiled pieces of the fast engine against their reference: values-only aero lookup vs
-icelab.aero.kernels.evaluate, compiled plant derivative vs icelab.dynamics.plant.plant_derivative.
+icelab.aero.kernels.evaluate, the fast engine's plant derivative (its own lookup, then the plant's laws both
+engines share) vs icelab.dynamics.plant.plant_derivative (the aero model's lookup, then the same laws; the laws
+themselves are held to numpy oracles in tests/test_plant_oracle.py).
 
 Tolerance 1e-13 relative to each output's magnitude (floor 1e-12 absolute): the kernels sum in another
 order, nothing else differs. The fast engine's lookups (evaluate_values8, evaluate_jac8: fused multiply-adds,
@@ -116,8 +118,8 @@ def test_compiled_plant_derivative_matches_reference(models):
 
 
 def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path, monkeypatch):
-    """numba keys a cached kernel on its own file only; icelab.fast.cache drops it when any source changes."""
-    from icelab.fast import cache
+    """numba keys a cached kernel on its own file only; icelab.kernel_cache drops it when any source changes."""
+    from icelab import kernel_cache as cache
 
     monkeypatch.setattr(cache, "cache_dirs", lambda: [tmp_path])
     files = [tmp_path / "loop_nb.run_loop_nb-1.py311.nbi", tmp_path / "loop_nb.run_loop_nb-1.py311.1.nbc"]
@@ -132,15 +134,19 @@ def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path, monkeypat
 
 
 def test_every_compiled_module_is_in_the_cache_check():
-    """A kernel module missing from icelab.fast.cache would keep stale compiled code after an edit."""
+    """A kernel module missing from icelab.kernel_cache would keep stale compiled code after an edit: every module
+    of icelab/fast, and every compiled law of icelab/aircraft and icelab/dynamics (they read icelab.layout)."""
     from pathlib import Path
 
-    from icelab.fast import cache
+    from icelab import kernel_cache as cache
 
-    fast = Path(cache.__file__).parent
-    compiled = sorted(f.stem for f in fast.glob("*.py") if "@njit" in f.read_text())
+    root = Path(cache.__file__).parent
+    compiled = sorted(
+        f"{pkg}/{f.stem}" for pkg in ("fast", "aircraft", "dynamics") for f in (root / pkg).glob("*.py")
+        if "@njit" in f.read_text()
+    )  # fmt: skip
     assert compiled and set(compiled) <= set(cache.MODULES)
-    assert all(f"fast/{m}.py" in cache.SOURCES for m in compiled)
+    assert all(f"{m}.py" in cache.SOURCES for m in compiled)
 
 
 def test_closed_form_min_norm_step_is_the_pseudo_inverse():

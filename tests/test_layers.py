@@ -17,7 +17,8 @@ ROOT = Path(__file__).resolve().parents[1] / "icelab"
 PACKAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("data", ("icelab.schema", "icelab.fingerprint", "icelab.layout", "icelab.config", "icelab.choices",
               "icelab.cfgutil", "icelab.suggest", "icelab.text_table", "icelab.result", "icelab.diskcache",
-              "icelab.units", "icelab.table1", "icelab._version", "icelab.safe_text")),
+              "icelab.units", "icelab.table1", "icelab._version", "icelab.safe_text",
+              "icelab.kernel_cache")),
     ("registry", ("icelab.control.registry",)),  # names of controllers and allocators; a leaf config checks read
     ("scenario_checks", ("icelab.scenario.checks",)),  # the fault and sensor value checks, without their laws
     ("aero", ("icelab.aero",)),
@@ -49,7 +50,7 @@ ALLOWED: dict[str, set[str]] = {
     "dynamics": {"aero", "aircraft"},
     "control": {"registry", "aero", "aircraft", "dynamics"},
     "scenario": {"aero", "control", "scenario_checks"},
-    "fast": {"aero", "aircraft", "control", "scenario"},
+    "fast": {"aero", "aircraft", "control", "dynamics", "scenario"},  # dynamics: the plant's laws
     "sim": {"aero", "aircraft", "control", "dynamics", "fast", "scenario"},
     "composition": {"registry", "aero", "aircraft", "scenario_checks"},  # aircraft: plant_uncertainty's check
     "claims": {"sim"},

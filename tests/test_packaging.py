@@ -126,9 +126,9 @@ def test_compile_pending_is_false_once_the_loop_kernel_is_loaded():
 
 
 def test_the_file_check_of_the_loop_kernel_cache_follows_the_sources(tmp_path, monkeypatch):
-    """icelab.fast.cache.loop_kernel_cached (what a sweep client asks, without numba): True with the kernel in
+    """icelab.kernel_cache.loop_kernel_cached (what a sweep client asks, without numba): True with the kernel in
     numba's cache for these sources; False when the sources changed since, or when the cache has no index."""
-    from icelab.fast import cache
+    from icelab import kernel_cache as cache
     from icelab.sim.loop import simulate
 
     simulate(make_cfg("adp", 0.05, **{"sim.engine": "fast"}))  # compiles or loads: the index is there

@@ -1,8 +1,14 @@
-"""ISA atmosphere (troposphere and lower stratosphere), imperial units."""
+"""ISA atmosphere (troposphere and lower stratosphere), imperial units.
+
+density_slugft3 is compiled (numba): the one definition both engines call (icelab.fast flies it inside its
+fused loop); `density_slugft3.py_func` steps through it in a debugger.
+"""
 
 from __future__ import annotations
 
 import math
+
+from numba import njit  # a core dependency: the compiled laws are never run as plain Python
 
 RHO0_SLUGFT3 = 0.0023769  # sea-level density
 T0_R = 518.67  # sea-level temperature, Rankine
@@ -10,6 +16,7 @@ LAPSE_R_PER_FT = 0.00356616
 H_TROPOPAUSE_FT = 36089.24
 
 
+@njit(cache=True)
 def density_slugft3(h_ft: float) -> float:
     """ISA density at geometric altitude h (ft), slug/ft^3."""
     if h_ft <= H_TROPOPAUSE_FT:

@@ -1,11 +1,25 @@
 """Frame transformations and the attitude kinematics of the paper, eqs. (2)-(4), (9), (10).
 
-Angles in rad. x1 = (mu, alpha, beta) throughout, as in the paper.
+Angles in rad. x1 = (mu, alpha, beta) throughout, as in the paper. The matrices below are the readable
+statement (the NDI outer loop's f1, g1 use them); the compiled plant laws (icelab.dynamics.eom,
+icelab.dynamics.plant) write the same products out over `angle_trig`.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit  # a core dependency: the compiled laws are never run as plain Python
+
+from icelab.layout import X
+
+
+@njit(cache=True, inline="always")
+def angle_trig(x):
+    """(cos, sin) of alpha, beta and mu at the state x (icelab.layout.STATE): (ca, sa, cb, sb, cm, sm)."""
+    al, be, mu = x[X.alpha_rad], x[X.beta_rad], x[X.mu_rad]
+    return math.cos(al), math.sin(al), math.cos(be), math.sin(be), math.cos(mu), math.sin(mu)
 
 
 def body_to_wind(alpha: float, beta: float) -> np.ndarray:

@@ -58,7 +58,7 @@ def compile_notice(configs: list[dict[str, Any]]) -> str:
     """COMPILE_NOTICE when a run of these configs will compile the fast engine first, else ''."""
     if not any((c.get("sim") or {}).get("engine") == "fast" for c in configs):
         return ""
-    from icelab.fast.cache import loop_kernel_cached
+    from icelab.kernel_cache import loop_kernel_cached
 
     if loop_kernel_cached():  # a file check: a sweep client does not import numba to ask
         return ""

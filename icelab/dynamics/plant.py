@@ -1,20 +1,33 @@
-"""The plant: aircraft forces and moments feeding the pure EOM, plus actuators (a pure derivative)."""
+"""The plant: aircraft forces and moments feeding the pure EOM, plus actuators (a pure derivative).
+
+One law: the per-step functions (dynamic_pressure_psf, aero_inputs, forces_moments_into, thrust_lbf and
+plant_rates, over the layouts of icelab.layout) are compiled and called by both engines (icelab.fast flies
+them inside its fused loop, after its own aero lookup; the readable functions below call them after the
+aero model's). `.py_func` steps through them in a debugger. The numpy formulation of the plant derivative
+is kept as an independent oracle in tests/oracles.py.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
-from icelab import schema
-from icelab.aircraft.actuators import ActuatorArrays, actuator_derivative
+from icelab import layout, schema
+from icelab.aero.kernels import njit
+from icelab.aircraft.actuators import ActuatorArrays, actuator_rates
 from icelab.aircraft.atmosphere import density_slugft3
-from icelab.aircraft.kinematics import body_to_velocity, body_to_wind
-from icelab.aircraft.params import Aircraft
-from icelab.dynamics.eom import rigid_body_derivative
+from icelab.aircraft.kinematics import angle_trig
+from icelab.aircraft.params import G0_FPS2, Aircraft
+from icelab.dynamics.eom import rigid_body_rates
 from icelab.layout import X
 from icelab.units import RAD2DEG
+
+NE = schema.N_EFF
+PL = layout.PLANT.at
+HOLD = layout.THRUST_MODES.index("hold")
 
 
 @dataclass(frozen=True, eq=False)  # identity hash: plants are cached per config
@@ -42,56 +55,127 @@ class Plant:
             ref_len_ft=np.array([ac.mg.span_ft, ac.mg.mac_ft, ac.mg.span_ft]),
         )
 
+    @cached_property
+    def prm(self) -> np.ndarray:
+        """The parameter vector the compiled laws read (icelab.layout.PLANT), packed once per plant."""
+        return pack_plant(self)
 
-def dynamic_pressure_psf(x: np.ndarray) -> float:
+
+def pack_plant(plant: Plant) -> np.ndarray:
+    """plant's parameters as icelab.layout.PLANT (a new vector)."""
+    mg, a = plant.ac.mg, plant.act
+    return layout.PLANT.pack(
+        mass_slug=plant.mass_slug,
+        g_fps2=G0_FPS2,
+        S_ft2=mg.S_ft2,
+        span_ft=mg.span_ft,
+        mac_ft=mg.mac_ft,
+        J_slugft2=plant.J,
+        J_inv=plant.J_inv,
+        act_a=a.a,
+        act_b=a.b,
+        act_gain=a.gain,
+        act_lo_deg=a.lo,
+        act_hi_deg=a.hi,
+        act_rate_dps=a.rate,
+    )
+
+
+@njit(cache=True)
+def dynamic_pressure_psf(x):
     """q_bar = rho(h) V^2 / 2 (lbf/ft^2) of a plant state."""
     return 0.5 * density_slugft3(x[X.h_ft]) * x[X.V_fps] * x[X.V_fps]
 
 
-def _aero_inputs(x: np.ndarray, plant: Plant) -> tuple[float, float, float, float, float, float]:
+@njit(cache=True, inline="always")
+def aero_inputs(x, prm):
+    """(alpha, beta deg, deflections deg (a view of x), p_hat, q_hat, r_hat) of the aero model at the state x:
+    the arguments of an aero model's coefficients (deflections = actuator positions)."""
     V = x[X.V_fps]
-    b, c = plant.ac.mg.span_ft, plant.ac.mg.mac_ft
-    p_hat, q_hat, r_hat = x[X.p_rps] * b / (2 * V), x[X.q_rps] * c / (2 * V), x[X.r_rps] * b / (2 * V)
-    return x[X.alpha_rad] * RAD2DEG, x[X.beta_rad] * RAD2DEG, p_hat, q_hat, r_hat, dynamic_pressure_psf(x)
+    b, c = prm[PL.span_ft], prm[PL.mac_ft]
+    al, be, dl = x[X.alpha_rad] * RAD2DEG, x[X.beta_rad] * RAD2DEG, x[X.act_pos_deg : X.act_pos_deg + NE]
+    return al, be, dl, x[X.p_rps] * b / (2 * V), x[X.q_rps] * c / (2 * V), x[X.r_rps] * b / (2 * V)
+
+
+@njit(cache=True)
+def forces_moments_into(x, thrust, prm, C, qbar, Fv, Mb, trig):
+    """Velocity-frame force (aero + thrust) into Fv and body moment into Mb from the coefficients C at x.
+
+    Aero forces act in wind axes as (-D, Y, -L); thrust acts along the body x axis through the c.g.
+    qbar: dynamic_pressure_psf(x); trig: angle_trig(x)."""
+    qS = qbar * prm[PL.S_ft2]
+    ca, sa, cb, sb, cm, sm = trig
+    Fw0, Fw1, Fw2 = -qS * C[1], qS * C[2], -qS * C[0]
+    # body = T_wb^T F_w, rows of T_wb: x_w, y_w, z_w in body axes
+    Fb0 = ca * cb * Fw0 - ca * sb * Fw1 - sa * Fw2 + thrust
+    Fb1 = sb * Fw0 + cb * Fw1
+    Fb2 = sa * cb * Fw0 - sa * sb * Fw1 + ca * Fw2
+    # velocity = T_vb F_b
+    Fv[0] = ca * cb * Fb0 + sb * Fb1 + sa * cb * Fb2
+    Fv[1] = (-ca * sb * cm + sa * sm) * Fb0 + cb * cm * Fb1 + (-sa * sb * cm - ca * sm) * Fb2
+    Fv[2] = (-ca * sb * sm - sa * cm) * Fb0 + cb * sm * Fb1 + (-sa * sb * sm + ca * cm) * Fb2
+    Mb[0] = qS * prm[PL.span_ft] * C[3]
+    Mb[1] = qS * prm[PL.mac_ft] * C[4]
+    Mb[2] = qS * prm[PL.span_ft] * C[5]
+
+
+@njit(cache=True)
+def plant_rates(x, u, thrust, d, prm, C, qbar, Fv, Mb, out):
+    """d/dt of the full plant state x into out (icelab.layout.STATE) from the coefficients C at x (and
+    qbar = dynamic_pressure_psf(x)): forces and moments (into Fv, Mb), the EOM and the actuators under u."""
+    trig = angle_trig(x)  # once for the forces and the EOM (the same values)
+    forces_moments_into(x, thrust, prm, C, qbar, Fv, Mb, trig)
+    rigid_body_rates(x, Fv, Mb, d, prm, out, trig)
+    actuator_rates(x, u, prm, out)
+
+
+@njit(cache=True, inline="always")
+def thrust_lbf(mode, trim_lbf, gain_lbf_per_fps, V_trim_fps, V_fps):
+    """The thrust (lbf): the trim thrust (mode layout.THRUST_MODES 'hold'), or the autothrottle law on the
+    airspeed error, never negative."""
+    if mode == HOLD:
+        return trim_lbf
+    return max(0.0, trim_lbf + gain_lbf_per_fps * (V_trim_fps - V_fps))
+
+
+def _vec(v) -> np.ndarray:
+    return np.ascontiguousarray(v, dtype=float)
+
+
+def _coefficients(x: np.ndarray, plant: Plant, aero: Any) -> np.ndarray:
+    return _vec(aero.coefficients(*aero_inputs(x, plant.prm)))
 
 
 def forces_moments(x: np.ndarray, thrust_lbf: float, plant: Plant, aero: Any = None) -> tuple[np.ndarray, np.ndarray]:
-    """(F_v, M_b): aero + thrust force in the velocity frame (lbf) and aero moment in body axes (ft lbf).
-
-    Deflections are the actuator positions in x. Aero forces act in wind axes as (-D, Y, -L);
-    thrust acts along the body x axis through the c.g.
-    """
-    aero = plant.aero if aero is None else aero
-    alpha_deg, beta_deg, p_hat, q_hat, r_hat, qbar = _aero_inputs(x, plant)
-    C = aero.coefficients(alpha_deg, beta_deg, x[schema.ACT_POS], p_hat, q_hat, r_hat)
-    qS = qbar * plant.ac.mg.S_ft2
-    F_w = qS * np.array([-C[1], C[2], -C[0]])
-    alpha, beta, mu = x[X.alpha_rad], x[X.beta_rad], x[X.mu_rad]
-    F_b = body_to_wind(alpha, beta).T @ F_w
-    F_b[0] += thrust_lbf
-    M_b = qS * plant.ref_len_ft * C[3:6]
-    return body_to_velocity(alpha, beta, mu) @ F_b, M_b
+    """(F_v, M_b): aero + thrust force in the velocity frame (lbf) and aero moment in body axes (ft lbf),
+    by forces_moments_into; the coefficients from ``aero`` (default the plant's model)."""
+    x = _vec(x)
+    C = _coefficients(x, plant, plant.aero if aero is None else aero)
+    F_v, M_b = np.empty(3), np.empty(3)
+    forces_moments_into(x, float(thrust_lbf), plant.prm, C, dynamic_pressure_psf(x), F_v, M_b, angle_trig(x))
+    return F_v, M_b
 
 
 def plant_derivative(
     x: np.ndarray, delta_cmd_deg: np.ndarray, thrust_lbf: float, d_rps2: np.ndarray, plant: Plant
 ) -> np.ndarray:
-    """d/dt of the full plant state (schema layout): rigid body + actuators."""
-    F_v, M_b = forces_moments(x, thrust_lbf, plant)
-    return derivative_from_forces(x, F_v, M_b, delta_cmd_deg, d_rps2, plant)
+    """d/dt of the full plant state (schema layout): rigid body + actuators, by plant_rates."""
+    x = _vec(x)
+    out, F_v, M_b = np.empty(schema.N_STATE), np.empty(3), np.empty(3)
+    C = _coefficients(x, plant, plant.aero)
+    plant_rates(x, _vec(delta_cmd_deg), float(thrust_lbf), _vec(d_rps2), plant.prm, C, dynamic_pressure_psf(x),
+                F_v, M_b, out)  # fmt: skip
+    return out
 
 
 def derivative_from_forces(
     x: np.ndarray, F_v: np.ndarray, M_b: np.ndarray, delta_cmd_deg: np.ndarray, d_rps2: np.ndarray, plant: Plant
 ) -> np.ndarray:
     """plant_derivative given forces_moments(x, ...): for a caller that needs the moments too."""
+    x = _vec(x)
     out = np.empty(schema.N_STATE)
-    out[: schema.N_RIGID] = rigid_body_derivative(
-        x[: schema.N_RIGID], F_v, M_b, d_rps2, plant.mass_slug, plant.J, plant.J_inv
-    )
-    out[schema.ACT_POS], out[schema.ACT_RATE] = actuator_derivative(
-        x[schema.ACT_POS], x[schema.ACT_RATE], delta_cmd_deg, plant.act
-    )
+    rigid_body_rates(x, _vec(F_v), _vec(M_b), _vec(d_rps2), plant.prm, out, angle_trig(x))
+    actuator_rates(x, _vec(delta_cmd_deg), plant.prm, out)
     return out
 
 
@@ -101,9 +185,10 @@ def moment_model(x: np.ndarray, delta_deg: np.ndarray, aero: Any, plant: Plant) 
     Returns g2 = J^-1 M_a (rad/s^2) at deflections ``delta_deg`` and G_delta = d g2 / d delta
     (3 x 11, rad/s^2 per deg), from the given aero model (the controller's interpolation).
     """
-    alpha_deg, beta_deg, p_hat, q_hat, r_hat, qbar = _aero_inputs(x, plant)
+    x = _vec(x)
+    alpha_deg, beta_deg, _, p_hat, q_hat, r_hat = aero_inputs(x, plant.prm)
     C, dC = aero.coefficients_and_jacobian(alpha_deg, beta_deg, delta_deg, p_hat, q_hat, r_hat)
-    scale = qbar * plant.ac.mg.S_ft2 * plant.ref_len_ft
+    scale = dynamic_pressure_psf(x) * plant.ac.mg.S_ft2 * plant.ref_len_ft
     g2 = plant.J_inv @ (scale * C[3:6])
     G = plant.J_inv @ (scale[:, None] * dC[3:6, :])
     return g2, G

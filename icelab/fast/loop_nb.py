@@ -3,9 +3,9 @@
 Per step, as in the reference loop: a fault engaged at its first step, the plant derivative at x (the
 measurement, and k1's rigid part), the sensors (icelab.scenario.sensors.sensor_step, the law the reference
 loop calls too) when they are not ideal, the controller, the row, RK4 with k1 reused, then the divergence
-test of `loss_of_control` (a code; the message is formatted by the reference function from the returned
-state). Commands are the reference arrays; the disturbance is tabulated at t, t + dt/2 and t + dt of every
-step before the run.
+test (icelab.dynamics.envelope.loss_code; the reference loop's loss_of_control formats its message from the
+returned state). Commands are the reference arrays; the disturbance is tabulated at t, t + dt/2 and t + dt of
+every step before the run. The plant's laws are icelab.dynamics' and icelab.aircraft's (the reference loop's).
 
 ctrl_time_us is measured per step inside the kernel with the CPU's time-stamp counter (icelab.fast.timing);
 it covers the controller section only (NDI, moment model, control law, critic update / allocation).
@@ -20,10 +20,13 @@ import numpy as np
 
 from icelab import layout, schema
 from icelab.aero.kernels import njit
+from icelab.aircraft.actuators import actuator_rates
+from icelab.dynamics.envelope import loss_code
+from icelab.dynamics.plant import thrust_lbf
 from icelab.fast import control_nb as cn
 from icelab.fast import options
 from icelab.fast.aero_values import fast_args
-from icelab.fast.plant_nb import FW, PL, X, actuators_nb, fault_work, pack_plant, plant_deriv_nb
+from icelab.fast.plant_nb import FW, PL, X, fault_work, pack_plant, plant_deriv_nb
 from icelab.fast.timing import cycles, cycles_per_us
 from icelab.scenario import faults
 from icelab.scenario.sensors import sensor_step
@@ -37,7 +40,6 @@ SIG_M, SIG_D = layout.SIGNALS.block(schema.TS_MOMENT), layout.SIGNALS.block(sche
 SIG_U = layout.SIGNALS.block(schema.TS_DELTA_CMD)
 RECORD_SRC, RECORD_SCALE, N_COLUMNS = layout.RECORD_SRC, layout.RECORD_SCALE, layout.N_COLUMNS
 N_SIG = layout.SIGNALS.size
-HOLD = layout.THRUST_MODES.index("hold")
 
 
 class RunInputs(NamedTuple):
@@ -89,33 +91,6 @@ class Outputs(NamedTuple):
     cs: np.ndarray  # the controller's final state, icelab.layout.CTRL_STATE
 
 
-@njit(cache=True)
-def loss_code_nb(x, sp):
-    """icelab.sim.loop.loss_of_control as a code: 0 healthy, else the first failing test, in its order."""
-    for i in range(x.shape[0]):
-        if not np.isfinite(x[i]):
-            return 1
-    alpha, beta = x[X.alpha_rad] * RAD2DEG, x[X.beta_rad] * RAD2DEG
-    if not (sp[T.alpha_lo_deg] <= alpha <= sp[T.alpha_hi_deg]):
-        return 2
-    if not (sp[T.beta_lo_deg] <= beta <= sp[T.beta_hi_deg]):
-        return 3
-    if max(abs(x[X.p_rps]), abs(x[X.q_rps]), abs(x[X.r_rps])) > sp[T.max_rate_rps]:
-        return 4
-    if x[X.V_fps] <= 0.0 or x[X.h_ft] < 0.0:
-        return 5
-    return 0
-
-
-@njit(cache=True, inline="always")
-def thrust_nb(x, sp):
-    """icelab.sim.loop._thrust: the trim thrust, or the autothrottle law on the airspeed error."""
-    T0 = sp[T.thrust_trim_lbf]
-    if sp[T.thrust_mode] == HOLD:
-        return T0
-    return max(0.0, T0 + sp[T.autothrottle_gain_lbf_per_fps] * (sp[T.V_trim_fps] - x[X.V_fps]))
-
-
 @njit(cache=True, inline="always")
 def stage_nb(x, h, k, out):
     """out = x + h k (an RK4 stage state), without a temporary."""
@@ -158,7 +133,8 @@ def run_loop_nb(run, plant, ctrl, out, scen):
         if k == scen.fault_k_start and scen.fault_kind != faults.NONE:
             engage_nb(scen, x, prm, fwp[0], fwc[0])
         share = share0 and fwp[0][FW.mode] == fwc[0][FW.mode]  # a fault the controller does not know: its own
-        thrust = thrust_nb(x, sp)
+        thrust = thrust_lbf(sp[T.thrust_mode], sp[T.thrust_trim_lbf], sp[T.autothrottle_gain_lbf_per_fps],
+                            sp[T.V_trim_fps], x[X.V_fps])  # fmt: skip
         d0, dh, d1 = D[k, 0], D[k, 1], D[k, 2]
         plant_deriv_nb(x, x[XD : XD + NE], thrust, d0, prm, akp, C, Jc, Fv, Mb, xdot, share, fwp)
         xm, xdm, delta_0 = x, xdot, x[XD : XD + NE]
@@ -196,7 +172,7 @@ def run_loop_nb(run, plant, ctrl, out, scen):
             row[c] = sig[RECORD_SRC[c]] * RECORD_SCALE[c]
         # RK4 (ode4), u held over the step; k1's rigid part is the measurement derivative
         k1[:XD] = xdot[:XD]
-        actuators_nb(x, u, prm, k1)
+        actuator_rates(x, u, prm, k1)
         stage_nb(x, 0.5 * dt, k1, xs)
         plant_deriv_nb(xs, u, thrust, dh, prm, akp, C, Jc, Fv, Mb, k2, False, fwp)
         stage_nb(x, 0.5 * dt, k2, xs)
@@ -206,7 +182,8 @@ def run_loop_nb(run, plant, ctrl, out, scen):
         h6 = dt / 6.0
         for i in range(NS):
             xs[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        code = loss_code_nb(xs, sp)
+        code = loss_code(xs, sp[T.alpha_lo_deg], sp[T.alpha_hi_deg], sp[T.beta_lo_deg], sp[T.beta_hi_deg],
+                         sp[T.max_rate_rps])  # fmt: skip
         if code != 0:
             out.x_fail[:] = xs
             return k + 1, code

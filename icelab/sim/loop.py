@@ -14,7 +14,8 @@ from icelab.aircraft.actuators import actuator_derivative
 from icelab.choices import ENGINES
 from icelab.control.base import Measurement, Reference
 from icelab.control.factory import learned_gain
-from icelab.dynamics.plant import Plant, derivative_from_forces, forces_moments, plant_derivative
+from icelab.dynamics import envelope
+from icelab.dynamics.plant import Plant, derivative_from_forces, forces_moments, plant_derivative, thrust_lbf
 from icelab.layout import PQR, X
 from icelab.result import RunResult
 from icelab.scenario.metrics import scenario_metrics
@@ -43,30 +44,32 @@ def rk4_step(x, u, thrust, d_fn, t, dt, plant: Plant, k1=None):
 
 
 def loss_of_control(x: np.ndarray, plant: Plant, max_rate_rps: float) -> str:
-    """'' while the state is healthy, else the reason the run has diverged."""
-    if not np.all(np.isfinite(x)):
-        return "non-finite state"
+    """'' while the state is healthy, else the reason the run has diverged (the test is envelope.loss_code)."""
     a_lo, a_hi = plant.aero.alpha_range_deg
     b_lo, b_hi = plant.aero.beta_range_deg
-    alpha, beta = x[X.alpha_rad] * RAD2DEG, x[X.beta_rad] * RAD2DEG
-    if not (a_lo <= alpha <= a_hi):
-        return f"alpha {alpha:.1f} deg left the aero table [{a_lo:g}, {a_hi:g}]"
-    if not (b_lo <= beta <= b_hi):
-        return f"beta {beta:.1f} deg left the aero table [{b_lo:g}, {b_hi:g}]"
-    rate = np.max(np.abs(x[PQR]))
-    if rate > max_rate_rps:
+    x = np.ascontiguousarray(x, dtype=float)
+    code = envelope.loss_code(x, float(a_lo), float(a_hi), float(b_lo), float(b_hi), float(max_rate_rps))
+    if code == envelope.HEALTHY:
+        return ""
+    if code == envelope.NON_FINITE:
+        return "non-finite state"
+    if code == envelope.ALPHA_OUT:
+        return f"alpha {x[X.alpha_rad] * RAD2DEG:.1f} deg left the aero table [{a_lo:g}, {a_hi:g}]"
+    if code == envelope.BETA_OUT:
+        return f"beta {x[X.beta_rad] * RAD2DEG:.1f} deg left the aero table [{b_lo:g}, {b_hi:g}]"
+    if code == envelope.RATE_OUT:
+        rate = np.max(np.abs(x[PQR]))
         return f"body rate {rate * RAD2DEG:.0f} deg/s beyond {max_rate_rps * RAD2DEG:.0f} deg/s"
-    if x[X.V_fps] <= 0.0 or x[X.h_ft] < 0.0:
-        return "airspeed or altitude non-positive"
-    return ""
+    return "airspeed or altitude non-positive"
 
 
 def _thrust(cfg, tp, V_fps: float) -> float:
-    if cfg.aircraft.thrust_mode == "hold":
-        return tp.thrust_lbf
-    if cfg.aircraft.thrust_mode == "autothrottle":
-        return max(0.0, tp.thrust_lbf + cfg.aircraft.autothrottle_gain_lbf_per_fps * (tp.V_fps - V_fps))
-    raise ValueError(f"aircraft.thrust_mode must be 'hold' or 'autothrottle', not {cfg.aircraft.thrust_mode!r}")
+    """The thrust of the configured mode (icelab.dynamics.plant.thrust_lbf)."""
+    mode = cfg.aircraft.thrust_mode
+    if mode not in layout.THRUST_MODES:
+        raise ValueError(f"aircraft.thrust_mode must be 'hold' or 'autothrottle', not {mode!r}")
+    gain = float(cfg.aircraft.autothrottle_gain_lbf_per_fps)
+    return thrust_lbf(layout.THRUST_MODES.index(mode), float(tp.thrust_lbf), gain, float(tp.V_fps), float(V_fps))
 
 
 class RunSetup(NamedTuple):

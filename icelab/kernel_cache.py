@@ -1,9 +1,11 @@
-"""Keep numba's on-disk cache of the fast engine consistent with the sources it was compiled from.
+"""Keep numba's on-disk cache of the compiled laws and the fast engine consistent with their sources.
 
 numba's ``cache=True`` keys each function on its own file only: a kernel compiled together with callees or
-constants from another file (the aero kernels, schema sizes, atmosphere constants) keeps the old ones after
-that file changes. `ensure_fresh` hashes every source the fast engine compiles from and, when the hash
-differs from the stamp left by the last check, deletes the fast engine's cache files so they are rebuilt.
+constants from another file (the aero kernels, the layout's offsets, schema sizes, atmosphere constants)
+keeps the old ones after that file changes. `ensure_fresh` hashes every source the compiled code is built
+from and, when the hash differs from the stamp left by the last check, deletes the cache files of MODULES so
+they are rebuilt. It runs once per process before any of them is loaded: on importing icelab.aircraft,
+icelab.dynamics (the plant's laws, over icelab.layout) or icelab.fast (`ensure_fresh_once`).
 """
 
 from __future__ import annotations
@@ -13,13 +15,19 @@ import os
 import sys
 from pathlib import Path
 
-PKG = Path(__file__).resolve().parents[1]  # icelab/
+PKG = Path(__file__).resolve().parent  # icelab/
 SOURCES = (
     "schema.py",
     "layout.py",
     "choices.py",  # its choice lists' indices are constants of the kernels
+    "units.py",
     "aircraft/atmosphere.py",
     "aircraft/params.py",
+    "aircraft/actuators.py",
+    "aircraft/kinematics.py",
+    "dynamics/eom.py",
+    "dynamics/plant.py",
+    "dynamics/envelope.py",
     "aero/kernels.py",
     "control/allocation.py",
     "control/critic.py",  # the critic's law, compiled into the loop kernel
@@ -33,8 +41,22 @@ SOURCES = (
     "fast/loop_nb.py",
     "fast/timing.py",
 )
-# icelab/fast/<module>.py caches
-MODULES = ("simd", "aero_values", "allocation_nb", "plant_nb", "control_nb", "loop_nb", "timing")
+# the modules whose caches are dropped: icelab/<package>/<module>.py
+MODULES = (
+    "aircraft/atmosphere",
+    "aircraft/actuators",
+    "aircraft/kinematics",
+    "dynamics/eom",
+    "dynamics/plant",
+    "dynamics/envelope",
+    "fast/simd",
+    "fast/aero_values",
+    "fast/allocation_nb",
+    "fast/plant_nb",
+    "fast/control_nb",
+    "fast/loop_nb",
+    "fast/timing",
+)
 STAMP = "sources.sha256"
 
 
@@ -47,8 +69,9 @@ def sources_digest() -> str:
 
 
 def cache_dirs() -> list[Path]:
-    """Where numba keeps icelab/fast's cache: __pycache__ beside the sources, or under NUMBA_CACHE_DIR."""
-    dirs = [PKG / "fast" / "__pycache__"]
+    """Where numba keeps MODULES' caches: __pycache__ beside the sources (the first holds the stamp), or under
+    NUMBA_CACHE_DIR."""
+    dirs = [PKG / "fast" / "__pycache__", PKG / "aircraft" / "__pycache__", PKG / "dynamics" / "__pycache__"]
     if os.environ.get("NUMBA_CACHE_DIR"):
         dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     return dirs
@@ -63,7 +86,7 @@ def ensure_fresh() -> bool:
             return False
         dropped = False
         for d in cache_dirs():
-            for mod in MODULES:
+            for mod in (m.rsplit("/", 1)[-1] for m in MODULES):
                 for f in list(d.rglob(f"{mod}.*.nbi")) + list(d.rglob(f"{mod}.*.nbc")) if d.is_dir() else []:
                     f.unlink(missing_ok=True)
                     dropped = True
@@ -72,6 +95,15 @@ def ensure_fresh() -> bool:
         return dropped
     except OSError:
         return False
+
+
+_CHECKED: list[bool] = []
+
+
+def ensure_fresh_once() -> None:
+    """ensure_fresh, the first time a process asks."""
+    if not _CHECKED:
+        _CHECKED.append(ensure_fresh())
 
 
 def loop_kernel_cached() -> bool:
