@@ -119,10 +119,11 @@ def forces_moments_into(x, thrust, prm, C, qbar, Fv, Mb, trig):
     Mb[2] = qS * prm[PL.span_ft] * C[5]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def plant_rates(x, u, thrust, d, prm, C, qbar, Fv, Mb, out):
     """d/dt of the full plant state x into out (icelab.layout.STATE) from the coefficients C at x (and
-    qbar = dynamic_pressure_psf(x)): forces and moments (into Fv, Mb), the EOM and the actuators under u."""
+    qbar = dynamic_pressure_psf(x)): forces and moments (into Fv, Mb), the EOM and the actuators under u.
+    Inlined into a compiled caller (a call cost the fast engine about 0.3 us per step)."""
     trig = angle_trig(x)  # once for the forces and the EOM (the same values)
     forces_moments_into(x, thrust, prm, C, qbar, Fv, Mb, trig)
     rigid_body_rates(x, Fv, Mb, d, prm, out, trig)

@@ -19,14 +19,14 @@ from icelab.scenario import faults
 
 NE, NS = schema.N_EFF, schema.N_STATE
 PL, X = layout.PLANT.at, layout.STATE.at
-__all__ = ["FW", "PL", "X", "aero_nb", "fault_work", "pack_plant", "plant_deriv_nb", "qbar_nb"]
+__all__ = ["FW", "PL", "X", "aero_model_nb", "aero_nb", "fault_work", "pack_plant", "plant_deriv_nb", "qbar_nb"]
 
 
-@njit(cache=True, inline="always")
-def healthy_aero_nb(x, prm, ak, C, Jc, want_jac):
-    """The coefficients of the model itself (no fault) at the state x into C, dC/ddelta into Jc if want_jac;
-    returns q_bar. ak: the model's icelab.fast.aero_values.fast_args (kernel_args and padded coefficients).
-    Inlined: the common path makes no call."""
+def _aero(x, prm, ak, C, Jc, want_jac, fw=None):
+    """The coefficients at the state x into C, dC/ddelta into Jc if want_jac; returns q_bar. ak: the model's
+    icelab.fast.aero_values.fast_args (kernel_args and padded coefficients). fw: None (the model itself) or a
+    fault's work (fault_work): its scaled increment (icelab.scenario.faults, loe and floating) and its dropped
+    Jacobian column (a stuck effector the controller knows of)."""
     al, be, dl, ph, qh, rh = aero_inputs(x, prm)
     k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, bp = ak
     if want_jac:
@@ -35,26 +35,26 @@ def healthy_aero_nb(x, prm, ak, C, Jc, want_jac):
         evaluate_values8(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, c8, off8, bp, C)
     else:
         evaluate_values(al, be, dl, ph, qh, rh, k, kn, ko, nc, co, tb, do, B, dB, st, tmp, C)
-    return qbar_nb(x)
-
-
-@njit(cache=True)
-def aero_nb(x, prm, ak, C, Jc, want_jac, fw=None):
-    """healthy_aero_nb under a fault: fw None (a healthy model) or a fault's work (fault_work): its scaled
-    increment (icelab.scenario.faults, loe and floating) and its dropped Jacobian column (a stuck effector the
-    controller knows of). Returns q_bar."""
-    qbar = healthy_aero_nb(x, prm, ak, C, Jc, want_jac)
     if fw is not None:
         fs, xz, C0, J0 = fw
         i = int(fs[FW.index])
         if fs[FW.mode] == faults.SCALED:
             xz[:] = x
             xz[X.act_pos_deg + i] = 0.0
-            healthy_aero_nb(xz, prm, ak, C0, J0, want_jac)
+            aero_model_nb(xz, prm, ak, C0, J0, want_jac)  # the model itself at the effector's zero
             faults.scale_increment(C, Jc, C0, J0, i, fs[FW.factor], want_jac)
         if want_jac and fs[FW.drop] != 0.0:
             Jc[:, i] = 0.0
-    return qbar
+    return qbar_nb(x)
+
+
+# One definition, two dispatchers: aero_nb is the lookup the engine calls (with or without a fault);
+# aero_model_nb, the same function called without fw only (its fault branch pruned), is the fault's evaluation
+# of the model itself. The lookup is written once and the common path makes no call (an inlined or called
+# shared helper cost 0.25-0.4 us per ADP step: the 14-field ak passes through a call); a dispatcher calling
+# itself could not be loaded from numba's cache (a segfault).
+aero_nb = njit(cache=True)(_aero)
+aero_model_nb = njit(cache=True)(_aero)
 
 
 FaultWorkFields = namedtuple("FaultWorkFields", "mode index factor drop")
