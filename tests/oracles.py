@@ -124,3 +124,12 @@ def plant_derivative(x, u, thrust, d, plant) -> np.ndarray:
     F_v, M_b = forces_moments(x, C, thrust, plant)
     rigid = rigid_body_derivative(x[:12], F_v, M_b, d, plant.mass_slug, plant.J, plant.J_inv)
     return np.concatenate([rigid, *actuator_derivative(pos, rate, u, plant.act)])
+
+
+def moment_model(x, delta, aero, plant) -> tuple[np.ndarray, np.ndarray]:
+    """(g2 = J^-1 q S (b, c, b) (Cl, Cm, Cn), its Jacobian in the deflections) from the aero model at x, delta."""
+    V, b, c = x[0], plant.ac.mg.span_ft, plant.ac.mg.mac_ft
+    C, dC = aero.coefficients_and_jacobian(np.degrees(x[1]), np.degrees(x[2]), delta, x[6] * b / (2 * V),
+                                           x[7] * c / (2 * V), x[8] * b / (2 * V))  # fmt: skip
+    scale = 0.5 * density_slugft3(x[11]) * V * V * plant.ac.mg.S_ft2 * plant.ref_len_ft
+    return plant.J_inv @ (scale * C[3:6]), plant.J_inv @ (scale[:, None] * dC[3:6, :])

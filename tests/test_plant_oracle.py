@@ -1,5 +1,6 @@
 """The compiled plant laws (the ones both engines fly: icelab.aircraft.atmosphere, actuators; icelab.dynamics.eom,
-plant, envelope) against the numpy oracles of tests/oracles.py, the readable engine's former formulation.
+plant, envelope; and the controllers' moment model) against the numpy oracles of tests/oracles.py, the readable
+engine's former formulation.
 
 Tolerances: the actuators and the density are the same operations in the same order (equal to 1e-15); the EOM
 and the forces write the frame products out and solve eq. (2) in closed form where the oracle multiplies
@@ -18,7 +19,13 @@ from icelab.aircraft.params import Actuators
 from icelab.config import Config
 from icelab.dynamics import envelope
 from icelab.dynamics.eom import rigid_body_derivative
-from icelab.dynamics.plant import dynamic_pressure_psf, forces_moments_into, plant_derivative, thrust_lbf
+from icelab.dynamics.plant import (
+    dynamic_pressure_psf,
+    forces_moments_into,
+    moment_model,
+    plant_derivative,
+    thrust_lbf,
+)
 from icelab.sim.setup import build_plant, trim_plant
 
 X = layout.X
@@ -30,6 +37,11 @@ def flown():
     cfg = Config()
     plant, _ = build_plant(cfg)
     return plant, trim_plant(plant, cfg)
+
+
+@pytest.fixture(scope="module")
+def controller_model():
+    return build_plant(Config())[1]  # the controllers' (linear) aero model
 
 
 def _states(tp, rng, n):
@@ -113,6 +125,19 @@ def test_plant_derivative_matches_the_oracle(flown):
         ref = oracles.plant_derivative(x, u, tp.thrust_lbf, d, plant)
         for part in (slice(0, 6), layout.PQR, slice(9, 12), schema.ACT_POS, schema.ACT_RATE):
             _close(ours[part], ref[part])
+
+
+def test_moment_model_matches_the_oracle(flown, controller_model):
+    """The controllers' moment model (moment_rates after the model's lookup with the Jacobian)."""
+    plant, tp = flown
+    rng = np.random.default_rng(9)
+    for x in _states(tp, rng, 50):
+        delta = x[schema.ACT_POS] + rng.uniform(-5.0, 5.0, size=schema.N_EFF)
+        g2, G = moment_model(x, delta, controller_model, plant)
+        ref_g2, ref_G = oracles.moment_model(x, delta, controller_model, plant)
+        _close(g2, ref_g2)
+        for i in range(3):  # each axis on its own scale
+            _close(G[i], ref_G[i])
 
 
 def test_thrust_holds_or_follows_the_airspeed_error_and_never_pulls():

@@ -1,9 +1,9 @@
 """The plant: aircraft forces and moments feeding the pure EOM, plus actuators (a pure derivative).
 
-One law: the per-step functions (dynamic_pressure_psf, aero_inputs, forces_moments_into, thrust_lbf and
-plant_rates, over the layouts of icelab.layout) are compiled and called by both engines (icelab.fast flies
-them inside its fused loop, after its own aero lookup; the readable functions below call them after the
-aero model's). `.py_func` steps through them in a debugger. The numpy formulation of the plant derivative
+One law: the per-step functions (dynamic_pressure_psf, aero_inputs, forces_moments_into, plant_rates,
+moment_rates and thrust_lbf, over the layouts of icelab.layout) are compiled and called by both engines
+(icelab.fast flies them inside its fused loop, after its own aero lookup; the readable functions below call
+them after the aero model's). `.py_func` steps through them in a debugger. The numpy formulation of the plant derivative
 is kept as an independent oracle in tests/oracles.py.
 """
 
@@ -130,6 +130,23 @@ def plant_rates(x, u, thrust, d, prm, C, qbar, Fv, Mb, out):
     actuator_rates(x, u, prm, out)
 
 
+@njit(cache=True)
+def moment_rates(C, Jc, qbar, prm, g2, G):
+    """A moment model's angular acceleration g2 = J^-1 M_a (rad/s^2) from the coefficients C and its deflection
+    Jacobian G = d g2 / d delta (3 x 11, rad/s^2 per deg) from dC/ddelta Jc (rows 3-5: Cl, Cm, Cn), at the
+    dynamic pressure qbar, on the airframe prm (icelab.layout.PLANT: S, b, c, J^-1)."""
+    qS = qbar * prm[PL.S_ft2]
+    s0, s1, s2 = qS * prm[PL.span_ft], qS * prm[PL.mac_ft], qS * prm[PL.span_ft]
+    Ji = prm[PL.J_inv : PL.J_inv + 9]
+    m0, m1, m2 = s0 * C[3], s1 * C[4], s2 * C[5]
+    for i in range(3):
+        g2[i] = Ji[3 * i] * m0 + Ji[3 * i + 1] * m1 + Ji[3 * i + 2] * m2
+    for j in range(NE):
+        a0, a1, a2 = s0 * Jc[3, j], s1 * Jc[4, j], s2 * Jc[5, j]
+        for i in range(3):
+            G[i, j] = Ji[3 * i] * a0 + Ji[3 * i + 1] * a1 + Ji[3 * i + 2] * a2
+
+
 @njit(cache=True, inline="always")
 def thrust_lbf(mode, trim_lbf, gain_lbf_per_fps, V_trim_fps, V_fps):
     """The thrust (lbf): the trim thrust (mode layout.THRUST_MODES 'hold'), or the autothrottle law on the
@@ -184,12 +201,11 @@ def moment_model(x: np.ndarray, delta_deg: np.ndarray, aero: Any, plant: Plant) 
     """A controller's model of the aero angular acceleration and its deflection Jacobian.
 
     Returns g2 = J^-1 M_a (rad/s^2) at deflections ``delta_deg`` and G_delta = d g2 / d delta
-    (3 x 11, rad/s^2 per deg), from the given aero model (the controller's interpolation).
+    (3 x 11, rad/s^2 per deg), from the given aero model (the controller's interpolation), by moment_rates.
     """
     x = _vec(x)
     alpha_deg, beta_deg, _, p_hat, q_hat, r_hat = aero_inputs(x, plant.prm)
     C, dC = aero.coefficients_and_jacobian(alpha_deg, beta_deg, delta_deg, p_hat, q_hat, r_hat)
-    scale = dynamic_pressure_psf(x) * plant.ac.mg.S_ft2 * plant.ref_len_ft
-    g2 = plant.J_inv @ (scale * C[3:6])
-    G = plant.J_inv @ (scale[:, None] * dC[3:6, :])
+    g2, G = np.empty(3), np.empty((3, NE))
+    moment_rates(_vec(C), np.ascontiguousarray(dC, dtype=float), dynamic_pressure_psf(x), plant.prm, g2, G)
     return g2, G
