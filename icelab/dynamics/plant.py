@@ -1,10 +1,11 @@
 """The plant: aircraft forces and moments feeding the pure EOM, plus actuators (a pure derivative).
 
-One law: the per-step functions (dynamic_pressure_psf, aero_inputs, forces_moments_into, plant_rates,
-moment_rates and thrust_lbf, over the layouts of icelab.layout) are compiled and called by both engines
-(icelab.fast flies them inside its fused loop, after its own aero lookup; the readable functions below call
-them after the aero model's). `.py_func` steps through them in a debugger. The numpy formulation of the plant derivative
-is kept as an independent oracle in tests/oracles.py.
+One law: the per-step functions (dynamic_pressure_psf, aero_inputs, forces_moments_into, plant_rates and
+thrust_lbf, over the layouts of icelab.layout) are compiled and called by both engines (icelab.fast flies them
+inside its fused loop, after its own aero lookup; the readable functions below call them after the aero
+model's). moment_rates is the controllers' moment model after their lookup (the readable controllers call it
+through moment_model). `.py_func` steps through a law in a debugger. Their numpy formulation is kept as an
+independent oracle in tests/oracles.py.
 """
 
 from __future__ import annotations
