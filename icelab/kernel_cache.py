@@ -1,12 +1,12 @@
 """Keep numba's on-disk cache of the compiled laws and the fast engine consistent with their sources.
 
 numba's ``cache=True`` keys each function on its own file only: a kernel compiled together with callees or
-constants from another file (the aero kernels, schema sizes, atmosphere constants) keeps the old ones after
-that file changes. `ensure_fresh` hashes every source the fast engine compiles from and, when the hash
-differs from the stamp left by the last check, deletes the fast engine's cache files so they are rebuilt.
-
-Run on importing icelab.fast and icelab.control (the reference engine imports only the latter), before either
-loads a kernel; a data-layer module (stdlib only) so that both may import it.
+constants from another file (the aero kernels, the layout's offsets, schema sizes, atmosphere constants)
+keeps the old ones after that file changes. `ensure_fresh` hashes every source the compiled code is built
+from and, when the hash differs from the stamp left by the last check, deletes the cache files of MODULES so
+they are rebuilt. It runs once per process before any of them is loaded: on importing icelab.aircraft,
+icelab.dynamics (the plant's laws), icelab.control (the controllers' laws; the reference engine imports no
+icelab.fast) or icelab.fast (`ensure_fresh_once`). A data-layer module (stdlib only), so that all may import it.
 """
 
 from __future__ import annotations
@@ -21,8 +21,14 @@ SOURCES = (
     "schema.py",
     "layout.py",
     "choices.py",  # its choice lists' indices are constants of the kernels
+    "units.py",
     "aircraft/atmosphere.py",
     "aircraft/params.py",
+    "aircraft/actuators.py",
+    "aircraft/kinematics.py",
+    "dynamics/eom.py",
+    "dynamics/plant.py",
+    "dynamics/envelope.py",
     "aero/kernels.py",
     "control/allocation.py",  # the controllers' laws (icelab.control), compiled into the loop kernel
     "control/adp.py",
@@ -31,6 +37,9 @@ SOURCES = (
     "control/ndi.py",
     "scenario/faults.py",  # scale_increment and the fault codes
     "scenario/sensors.py",  # sensor_step
+    "scenario/butterworth.py",
+    "scenario/shaping.py",
+    "sim/critic_diag.py",
     "fast/simd.py",
     "fast/aero_values.py",
     "fast/plant_nb.py",
@@ -38,10 +47,33 @@ SOURCES = (
     "fast/loop_nb.py",
     "fast/timing.py",
 )
-# icelab/fast/<module>.py caches, and icelab/control/<module>.py's: the laws there read layout offsets and choice
-# indices as constants, and numba keys their cache on their own file only
-MODULES = ("simd", "aero_values", "plant_nb", "control_nb", "loop_nb", "timing")
-CONTROL_MODULES = ("allocation", "adp", "critic", "indipi", "ndi")
+# the modules whose caches are dropped, icelab/<package>/<module>.py: every module with compiled code (the laws
+# read layout offsets and choice indices as constants; tests/test_fast_kernels.py checks the list is complete)
+MODULES = (
+    "aero/kernels",
+    "aircraft/atmosphere",
+    "aircraft/actuators",
+    "aircraft/kinematics",
+    "dynamics/eom",
+    "dynamics/plant",
+    "dynamics/envelope",
+    "control/allocation",
+    "control/adp",
+    "control/critic",
+    "control/indipi",
+    "control/ndi",
+    "scenario/butterworth",
+    "scenario/faults",
+    "scenario/sensors",
+    "scenario/shaping",
+    "sim/critic_diag",
+    "fast/simd",
+    "fast/aero_values",
+    "fast/plant_nb",
+    "fast/control_nb",
+    "fast/loop_nb",
+    "fast/timing",
+)
 STAMP = "sources.sha256"
 
 
@@ -54,9 +86,10 @@ def sources_digest() -> str:
 
 
 def cache_dirs() -> list[Path]:
-    """Where numba keeps the cache of icelab/fast and icelab/control: __pycache__ beside the sources, or under
+    """Where numba keeps MODULES' caches: __pycache__ beside the sources (the first holds the stamp), or under
     NUMBA_CACHE_DIR."""
-    dirs = [PKG / "fast" / "__pycache__", PKG / "control" / "__pycache__"]
+    packages = dict.fromkeys(["fast", *(m.split("/")[0] for m in MODULES)])  # fast's first: it holds the stamp
+    dirs = [PKG / pkg / "__pycache__" for pkg in packages]
     if os.environ.get("NUMBA_CACHE_DIR"):
         dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     return dirs
@@ -71,7 +104,7 @@ def ensure_fresh() -> bool:
             return False
         dropped = False
         for d in cache_dirs():
-            for mod in MODULES + CONTROL_MODULES:
+            for mod in (m.rsplit("/", 1)[-1] for m in MODULES):
                 for f in list(d.rglob(f"{mod}.*.nbi")) + list(d.rglob(f"{mod}.*.nbc")) if d.is_dir() else []:
                     f.unlink(missing_ok=True)
                     dropped = True
@@ -80,6 +113,15 @@ def ensure_fresh() -> bool:
         return dropped
     except OSError:
         return False
+
+
+_CHECKED: list[bool] = []
+
+
+def ensure_fresh_once() -> None:
+    """ensure_fresh, the first time a process asks."""
+    if not _CHECKED:
+        _CHECKED.append(ensure_fresh())
 
 
 def loop_kernel_cached() -> bool:

@@ -1,11 +1,15 @@
 """The compiled pieces of the fast engine against their reference: values-only aero lookup vs
-icelab.aero.kernels.evaluate, compiled plant derivative vs icelab.dynamics.plant.plant_derivative.
+icelab.aero.kernels.evaluate, the fast engine's plant derivative (its own lookup, then the plant's laws both
+engines share) vs icelab.dynamics.plant.plant_derivative (the aero model's lookup, then the same laws; the laws
+themselves are held to numpy oracles in tests/test_plant_oracle.py).
 
 Tolerance 1e-13 relative to each output's magnitude (floor 1e-12 absolute): the kernels sum in another
 order, nothing else differs. The fast engine's lookups (evaluate_values8, evaluate_jac8: fused multiply-adds,
 the cubic basis from span polynomials) are held to TOL_REL = 1e-12 of the largest |C| (and of the largest
 |J| for the Jacobian) at each point; measured: about 3e-15 (docs/performance.md).
 """
+
+import re
 
 import numpy as np
 import pytest
@@ -133,16 +137,19 @@ def test_stale_kernel_cache_is_dropped_when_a_source_changes(tmp_path, monkeypat
 
 def test_every_compiled_module_is_in_the_cache_check():
     """A kernel module missing from icelab.kernel_cache would keep stale compiled code after an edit: every module
-    of icelab/fast and icelab/control with compiled functions is hashed and has its cache files dropped."""
+    of icelab with compiled functions (the laws read icelab.layout) is hashed and has its cache files dropped."""
     from pathlib import Path
 
     from icelab import kernel_cache as cache
 
-    for pkg, modules in (("fast", cache.MODULES), ("control", cache.CONTROL_MODULES)):
-        here = Path(cache.__file__).parent / pkg
-        compiled = sorted(f.stem for f in here.glob("*.py") if "@njit" in f.read_text())
-        assert compiled and set(compiled) <= set(modules), pkg
-        assert all(f"{pkg}/{m}.py" in cache.SOURCES for m in compiled), pkg
+    root = Path(cache.__file__).parent
+    compiled = sorted(
+        str(f.relative_to(root).with_suffix("")) for f in root.rglob("*.py")
+        if "__pycache__" not in f.parts and re.search(r"@(numba\.)?njit|= njit\(", f.read_text())
+    )  # fmt: skip
+    assert len(compiled) > 10 and set(compiled) <= set(cache.MODULES), set(compiled) - set(cache.MODULES)
+    assert all(f"{m}.py" in cache.SOURCES for m in compiled), [m for m in compiled if f"{m}.py" not in cache.SOURCES]
+    assert {root / m.split("/")[0] / "__pycache__" for m in compiled} <= set(cache.cache_dirs())
 
 
 def test_closed_form_min_norm_step_is_the_pseudo_inverse():

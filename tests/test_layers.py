@@ -47,9 +47,9 @@ ALLOWED: dict[str, set[str]] = {
     "aero": set(),
     "aircraft": set(),
     "dynamics": {"aero", "aircraft"},
-    "control": {"registry", "aero", "aircraft", "dynamics"},
+    "control": {"registry", "aero", "dynamics"},
     "scenario": {"aero", "control", "scenario_checks"},
-    "fast": {"aero", "aircraft", "control", "scenario"},
+    "fast": {"aero", "aircraft", "control", "dynamics", "scenario"},  # dynamics: the plant's laws
     "sim": {"aero", "aircraft", "control", "dynamics", "fast", "scenario"},
     "composition": {"registry", "aero", "aircraft", "scenario_checks"},  # aircraft: plant_uncertainty's check
     "claims": {"sim"},

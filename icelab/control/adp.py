@@ -16,8 +16,9 @@ The command sent is clip(delta_origin + delta) to the position limits.
 
 One law: `adp_law` (compiled, numba) is the step both engines fly, on the packed parameters cp
 (icelab.layout.ADP, `pack_params`), the controller state cs (icelab.layout.CTRL_STATE), the airframe's
-parameters (icelab.layout.PLANT, `plant_vector`) and the step's signals (icelab.layout.SIGNALS); the moment
-model g2, G_delta comes from the caller (each engine's own evaluation of the controller's aero model).
+parameters (icelab.layout.PLANT, `icelab.dynamics.plant.pack_plant`) and the step's signals
+(icelab.layout.SIGNALS); the moment model g2, G_delta comes from the caller (each engine's own evaluation
+of the controller's aero model).
 ADPController is its readable adapter; `.py_func` steps through the compiled functions in a debugger.
 """
 
@@ -30,12 +31,11 @@ import numpy as np
 
 from icelab import layout, schema
 from icelab.aero.kernels import njit
-from icelab.aircraft.params import G0_FPS2
 from icelab.choices import K_SCALINGS, REGRESSOR_INPUTS, W0_CONVENTIONS
 from icelab.control import critic as C
 from icelab.control.base import EffortWeights, Measurement, Reference
 from icelab.control.ndi import NDIParams, rate_command
-from icelab.dynamics.plant import dynamic_pressure_psf, moment_model
+from icelab.dynamics.plant import dynamic_pressure_psf, moment_model, pack_plant
 from icelab.units import RAD2DEG
 
 CPA, CS, X, PL, SIG = layout.ADP.at, layout.CTRL_STATE.at, layout.STATE.at, layout.PLANT.at, layout.SIG
@@ -105,26 +105,6 @@ def pack_params(prm: ADPParams) -> tuple[np.ndarray, np.ndarray]:
         hi_deg=prm.hi_deg,
     )
     return cp, E
-
-
-def plant_vector(plant) -> np.ndarray:
-    """The airframe's parameters as icelab.layout.PLANT (adp_law reads S, span, chord, J and J^-1)."""
-    mg, a = plant.ac.mg, plant.act
-    return layout.PLANT.pack(
-        mass_slug=plant.mass_slug,
-        g_fps2=G0_FPS2,
-        S_ft2=mg.S_ft2,
-        span_ft=mg.span_ft,
-        mac_ft=mg.mac_ft,
-        J_slugft2=plant.J,
-        J_inv=plant.J_inv,
-        act_a=a.a,
-        act_b=a.b,
-        act_gain=a.gain,
-        act_lo_deg=a.lo,
-        act_hi_deg=a.hi,
-        act_rate_dps=a.rate,
-    )
 
 
 def _f(a) -> np.ndarray:
@@ -373,7 +353,7 @@ class ADPController:
         self.prm = prm
         self.name = name
         self.cp, self.E = pack_params(prm)
-        self.plant_prm = plant_vector(prm.plant)
+        self.plant_prm = pack_plant(prm.plant)
         self._wk = adp_work(self.E.shape[0], len(prm.lo_deg))
 
     @property

@@ -19,7 +19,8 @@ import numpy as np
 from icelab import layout, schema
 from icelab.aero.kernels import njit
 from icelab.control import adp, indipi, ndi
-from icelab.fast.plant_nb import FW, PL, X, aero_nb, qbar_nb
+from icelab.dynamics.plant import dynamic_pressure_psf, moment_rates
+from icelab.fast.plant_nb import FW, X, aero_nb
 
 NE = schema.N_EFF
 KIND_ADP, KIND_PROPORTIONAL, KIND_INDIPI = 0, 1, 2
@@ -60,21 +61,12 @@ def moment_model_nb(x, prm, ak, C, Jc, g2, G, have, fw=None):
     have: C and Jc already hold this model's evaluation at x (the plant's, when the controller uses it; its
     fault's scaled increment included, not a dropped column). fw: the controller model's fault (aero_nb)."""
     if have:
-        qbar = qbar_nb(x)
+        qbar = dynamic_pressure_psf(x)
         if fw is not None and fw[0][FW.drop] != 0.0:
             Jc[:, int(fw[0][FW.index])] = 0.0
     else:
         qbar = aero_nb(x, prm, ak, C, Jc, True, fw)
-    qS = qbar * prm[PL.S_ft2]
-    s0, s1, s2 = qS * prm[PL.span_ft], qS * prm[PL.mac_ft], qS * prm[PL.span_ft]
-    Ji = prm[PL.J_inv : PL.J_inv + 9]
-    m0, m1, m2 = s0 * C[3], s1 * C[4], s2 * C[5]
-    for i in range(3):
-        g2[i] = Ji[3 * i] * m0 + Ji[3 * i + 1] * m1 + Ji[3 * i + 2] * m2
-    for j in range(G.shape[1]):
-        a0, a1, a2 = s0 * Jc[3, j], s1 * Jc[4, j], s2 * Jc[5, j]
-        for i in range(3):
-            G[i, j] = Ji[3 * i] * a0 + Ji[3 * i + 1] * a1 + Ji[3 * i + 2] * a2
+    moment_rates(C, Jc, qbar, prm, g2, G)
     return qbar
 
 
