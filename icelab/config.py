@@ -37,6 +37,12 @@ class AircraftConfig:
     actuator_fast_gain: float = 4000.0
     thrust_mode: str = "hold"  # hold (trim thrust) | autothrottle
     autothrottle_gain_lbf_per_fps: float = 200.0
+    # Another aircraft from JSBSim's own data (conf/aircraft/f16.yaml, docs/aero_format.md): "" flies the ICE tables
+    # of aero_db; a name shipped with jsbsim (f16) or a JSBSim XML path flies that definition's aero, mass, inertia
+    # and geometry (the fields above from weight_lbf to S_ft2 and the ICE actuator gains are then not read).
+    jsbsim: str = ""
+    effectors: list[str] = field(default_factory=list)  # jsbsim: the fcs/ properties the controllers command
+    actuator_poles_per_s: list[float] = field(default_factory=lambda: [40.0, 100.0])  # jsbsim: a, b of ab/((s+a)(s+b))
 
 
 @dataclass

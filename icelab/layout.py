@@ -18,8 +18,10 @@ How to extend (one line each; docs/architecture.md, "Engines"):
 
 from __future__ import annotations
 
+import functools
 from collections import namedtuple
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -184,31 +186,56 @@ CTRL_STATE = Layout(
 BASE_SIGNALS = list(STATE.n._asdict().items()) + _scalars([f"{a}_c_rad" for a in X1_AXES])
 
 
-def _source(col: str, base: Layout) -> tuple[str, int, float] | None:
+def _source(col: str, base: Layout, deltas: Sequence[str] = schema.TS_DELTA) -> tuple[str, int, float] | None:
     """(signal, index in it, scale) of a derived column, or None for a column recorded as its own signal."""
     if col in base.names:
         return col, 0, 1.0
-    if col in schema.TS_DELTA:
-        return "act_pos_deg", schema.TS_DELTA.index(col), 1.0
+    if col in deltas:
+        return "act_pos_deg", list(deltas).index(col), 1.0
     for deg, rad in (("_deg", "_rad"), ("_dps", "_rps")):
         if col.endswith(deg) and col[: -len(deg)] + rad in base.names:
             return col[: -len(deg)] + rad, 0, RAD2DEG
     return None
 
 
-_BASE = Layout("Base", BASE_SIGNALS)
-DIRECT_COLUMNS = tuple(c for c in schema.TIMESERIES_COLUMNS if _source(c, _BASE) is None)
-SIGNALS = Layout("Signals", BASE_SIGNALS + _scalars(DIRECT_COLUMNS))
+class Recording(NamedTuple):
+    """The signals and recorded columns of one effector set (the ICE's below; another aircraft's: `recording`)."""
+
+    columns: tuple[str, ...]
+    signals: Layout
+    direct: tuple[str, ...]  # the columns recorded as their own signal
+    src: np.ndarray
+    scale: np.ndarray
+
+
+@functools.lru_cache(maxsize=8)
+def recording(effectors: tuple[str, ...]) -> Recording:
+    """Signals and columns with ``effectors`` as the actuators (schema.timeseries_columns)."""
+    ne = len(effectors)
+    base_fields = _scalars(schema.RIGID_STATES) + [("act_pos_deg", ne), ("act_rate_dps", ne)]
+    base_fields += _scalars([f"{a}_c_rad" for a in X1_AXES])
+    columns = schema.timeseries_columns(effectors)
+    deltas = tuple(f"delta_{e}_deg" for e in effectors)
+    base = Layout("Base", base_fields)
+    direct = tuple(c for c in columns if _source(c, base, deltas) is None)
+    signals = Layout("Signals", base_fields + _scalars(direct))
+    srcs = [_source(c, base, deltas) or (c, 0, 1.0) for c in columns]
+    src = np.array([getattr(signals.at, n) + i for n, i, _ in srcs], dtype=np.int64)
+    return Recording(columns, signals, direct, src, np.array([k for _, _, k in srcs], dtype=np.float64))
+
+
+_ICE = recording(schema.EFFECTORS)
+DIRECT_COLUMNS = _ICE.direct
+SIGNALS = _ICE.signals
 SIG = SIGNALS.at
 SIG_STATE = SIGNALS.at[0]  # x is the first block of the signals
 SIG_X1C = SIGNALS.block([f"{a}_c_rad" for a in X1_AXES])
 # column i of a row = signals[RECORD_SRC[i]] * RECORD_SCALE[i] (both engines; icelab.sim.loop.record_row)
-_SRC = [_source(c, _BASE) or (c, 0, 1.0) for c in schema.TIMESERIES_COLUMNS]
-RECORD_SRC = np.array([getattr(SIG, s) + i for s, i, _ in _SRC], dtype=np.int64)
-RECORD_SCALE = np.array([k for _, _, k in _SRC], dtype=np.float64)
+RECORD_SRC = _ICE.src
+RECORD_SCALE = _ICE.scale
 N_COLUMNS = len(schema.TIMESERIES_COLUMNS)
 
 
-def record_row(sig: np.ndarray, row: np.ndarray) -> None:
+def record_row(sig: np.ndarray, row: np.ndarray, rec: Recording = _ICE) -> None:
     """row = the recorded columns of one step's signals."""
-    row[:] = sig[RECORD_SRC] * RECORD_SCALE
+    row[:] = sig[rec.src] * rec.scale

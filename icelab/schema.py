@@ -132,3 +132,28 @@ TS_GROUPS: dict[str, tuple[str, ...]] = {
 # update over [t_k, t_k + dt] (so row 0 shows W0 only while the first update is zero, as from a trimmed start).
 # lambda_min_P, a diagnostic that feeds nothing back, is computed at rows 0, N, 2N, ... and held in between
 # (N = controller.adp.lambda_min_every_steps, 10 by default; 1 computes it every step).
+
+
+# Another aircraft's effector set (icelab.aircraft.params.Actuators.names): the same layout with n effectors.
+def act_slices(n_eff: int) -> tuple[slice, slice]:
+    """(actuator positions, actuator rates) of a state with n_eff effectors (ACT_POS, ACT_RATE for the ICE)."""
+    return slice(N_RIGID, N_RIGID + n_eff), slice(N_RIGID + n_eff, N_RIGID + 2 * n_eff)
+
+
+def n_effectors_of(x) -> int:
+    """The effector count of a plant state vector (N_RIGID rigid states, then positions and rates)."""
+    return (len(x) - N_RIGID) // 2
+
+
+def timeseries_columns(effectors: tuple[str, ...]) -> tuple[str, ...]:
+    """TIMESERIES_COLUMNS with the effector columns of ``effectors`` (the same tuple for EFFECTORS)."""
+    if tuple(effectors) == EFFECTORS:
+        return TIMESERIES_COLUMNS
+    cmd, pos = tuple(f"delta_c_{e}_deg" for e in effectors), tuple(f"delta_{e}_deg" for e in effectors)
+    i = TIMESERIES_COLUMNS.index(TS_DELTA_CMD[0])  # the two effector groups are consecutive
+    return TIMESERIES_COLUMNS[:i] + cmd + pos + TIMESERIES_COLUMNS[i + 2 * N_EFF :]
+
+
+def effectors_in(data) -> tuple[str, ...]:
+    """The effector names of a run's recorded columns (delta_<name>_deg), in their order."""
+    return tuple(c[6:-4] for c in data if c.startswith("delta_") and not c.startswith("delta_c_") and c[-4:] == "_deg")

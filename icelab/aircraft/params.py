@@ -57,6 +57,7 @@ class Actuators:
     min_deg: tuple[float, ...] = schema.EFFECTOR_MIN_DEG
     max_deg: tuple[float, ...] = schema.EFFECTOR_MAX_DEG
     rate_dps: tuple[float, ...] = schema.EFFECTOR_RATE_DPS
+    names: tuple[str, ...] = schema.EFFECTORS  # another aircraft's effectors: every tuple above has their count
 
 
 @dataclass(frozen=True)
@@ -66,3 +67,5 @@ class Aircraft:
     mg: MassGeometry = field(default_factory=MassGeometry)
     act: Actuators = field(default_factory=Actuators)
     name: str = "ICE (surrogate aero)"
+    # c.g. -> the thrust line, body axes, ft (the ICE's passes through the c.g.)
+    thrust_arm_ft: tuple[float, float, float] = (0.0, 0.0, 0.0)

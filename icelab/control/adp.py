@@ -154,7 +154,7 @@ class ADPController:
         prm, x = self.prm, meas.x
         x2 = x[PQR]
         x2_c = rate_command(prm.ndi, meas, ref)
-        pos = x[schema.ACT_POS]
+        pos = x[schema.N_RIGID : schema.N_RIGID + schema.n_effectors_of(x)]
         g2_pos, G_deg = moment_model(x, pos, prm.aero, prm.plant)
         G_u = G_deg / prm.unit_per_deg
         if state.x2_d is None:  # first step (the trimmed start): W0 by the bandwidth rule, x2_d at the trim moment

@@ -30,8 +30,8 @@ Builder = Callable[[Config, Any, Any, np.ndarray, float], Controller]
 def make_controller(cfg: Config, plant: Any, ctrl_aero: Any, trim_delta_deg: np.ndarray, dt_s: float) -> Controller:
     """The Controller of ``cfg.controller.name``, built from the whole typed Config.
 
-    ctrl_aero: the controller's aero model (``interpolation.controller``); trim_delta_deg: the 11 trim
-    deflections, deg. Other config shapes (a dict, a DictConfig) are converted at the edge
+    ctrl_aero: the controller's aero model (``interpolation.controller``); trim_delta_deg: the trim
+    deflections (one per plant effector), deg. Other config shapes (a dict, a DictConfig) are converted at the edge
     (icelab.sim.setup.to_config).
     """
     if not isinstance(cfg, Config):
@@ -39,14 +39,21 @@ def make_controller(cfg: Config, plant: Any, ctrl_aero: Any, trim_delta_deg: np.
     build = CONTROLLERS.get(cfg.controller.name)
     if build is None:
         raise ValueError(f"controller.name must be one of {tuple(CONTROLLERS)}, not {cfg.controller.name!r}")
-    return build(cfg, plant, ctrl_aero, _trim_delta(trim_delta_deg), float(dt_s))
+    return build(cfg, plant, ctrl_aero, _trim_delta(trim_delta_deg, plant), float(dt_s))
 
 
-def _trim_delta(trim_delta_deg: Any) -> np.ndarray:
+def _trim_delta(trim_delta_deg: Any, plant: Any = None) -> np.ndarray:
     d = np.asarray(trim_delta_deg, dtype=float)
-    if d.shape != (schema.N_EFF,):
-        raise ValueError(f"trim deflections must have shape ({schema.N_EFF},), not {d.shape}")
+    n = schema.N_EFF if plant is None else len(plant.effectors)
+    if d.shape != (n,):
+        raise ValueError(f"trim deflections must have shape ({n},), not {d.shape}")
     return d
+
+
+def effector_limits(plant: Any) -> EffectorLimits:
+    """The position and rate limits the controllers know: the plant's aircraft's (the ICE's: schema's)."""
+    a = plant.act
+    return EffectorLimits(lo_deg=np.array(a.lo), hi_deg=np.array(a.hi), rate_dps=np.array(a.rate))
 
 
 def _ndi(ccfg: ControllerConfig) -> NDIParams:
@@ -56,7 +63,7 @@ def _ndi(ccfg: ControllerConfig) -> NDIParams:
 def build_adp(cfg: Config, plant: Any, ctrl_aero: Any, trim_delta: np.ndarray, dt_s: float) -> ADPController:
     """ADP (learning) or proportional (the same law with W frozen at W0), by controller.name."""
     ccfg = cfg.controller
-    prm = _adp_params(ccfg, _ndi(ccfg), plant, ctrl_aero, trim_delta, dt_s, EffectorLimits.from_schema())
+    prm = _adp_params(ccfg, _ndi(ccfg), plant, ctrl_aero, trim_delta, dt_s, effector_limits(plant))
     return ADPController(prm, name=ccfg.name)
 
 
@@ -69,7 +76,7 @@ def build_indipi(cfg: Config, plant: Any, ctrl_aero: Any, trim_delta: np.ndarray
         K_rate_per_s=np.asarray(c.K_rate_per_s, dtype=float),
         feedforward=bool(c.feedforward),
         allocate=make_allocator(c.allocator, _allocation_cost(ccfg, trim_delta)),
-        limits=EffectorLimits.from_schema(),
+        limits=effector_limits(plant),
         dt_s=dt_s,
         aero=plant.aero if cfg.interpolation.indipi_uses_plant_model else ctrl_aero,
         plant=plant,
@@ -82,7 +89,7 @@ def effort_weights(ccfg: ControllerConfig, trim_delta: np.ndarray) -> EffortWeig
     """The effector cost every controller is measured by unless it declares its own: the ADP's R (per deg^2)
     and origin (controller.adp.R, delta_units, delta_origin), the paper's comparison of effort."""
     a = ccfg.adp
-    origin = trim_delta if a.delta_origin == "trim" else np.zeros(schema.N_EFF)
+    origin = trim_delta if a.delta_origin == "trim" else np.zeros(trim_delta.size)
     return EffortWeights(float(a.R) * _cost_unit(a) ** 2, np.asarray(origin, dtype=float))
 
 
@@ -97,7 +104,7 @@ class Capabilities(NamedTuple):
 def capabilities(ctrl: Any, cfg: Config, trim_delta: np.ndarray) -> Capabilities:
     """The declared fields of a controller, with the defaults of one that declares none (README, Extending):
     not compiled, no critic, the ADP's effort weights."""
-    effort = getattr(ctrl, "effort", None) or effort_weights(cfg.controller, _trim_delta(trim_delta))
+    effort = getattr(ctrl, "effort", None) or effort_weights(cfg.controller, np.asarray(trim_delta, dtype=float))
     return Capabilities(bool(getattr(ctrl, "compiled", False)), int(getattr(ctrl, "n_features", 0)), effort)
 
 
@@ -111,9 +118,9 @@ def _allocation_cost(ccfg: ControllerConfig, trim_delta: np.ndarray) -> Allocati
     """The ADP's R (per deg^2) and cost origin, and the WLS weights, for INDIPI's allocator."""
     a, c = ccfg.adp, ccfg.indipi
     unit = _cost_unit(a)
-    origin = trim_delta if a.delta_origin == "trim" else np.zeros(schema.N_EFF)
+    origin = trim_delta if a.delta_origin == "trim" else np.zeros(trim_delta.size)
     return AllocationCost(
-        R_deg=np.full(schema.N_EFF, float(a.R) * unit**2),
+        R_deg=np.full(trim_delta.size, float(a.R) * unit**2),
         delta_p_deg=origin,
         gamma=float(c.wls_gamma),
         axis_weight=str(c.wls_axis_weight),
@@ -144,7 +151,7 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim_delta, dt_s,
     every = a.lambda_min_every_steps
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ValueError(f"controller.adp.lambda_min_every_steps must be an integer >= 1, not {every!r}")
-    n = schema.N_EFF
+    n = trim_delta.size
     origin = trim_delta if a.delta_origin == "trim" else np.zeros(n)
     basis = C.PAPER_BASIS
     W0 = float(a.W0_scale) * np.asarray(a.W0, dtype=float)

@@ -68,7 +68,7 @@ class INDIPIController:
         nu = prm.K_rate_per_s * (x2_c - x2)
         if prm.feedforward and state.prev_x2_c is not None:
             nu = nu + (x2_c - state.prev_x2_c) / prm.dt_s
-        pos = x[schema.ACT_POS]
+        pos = x[schema.N_RIGID : schema.N_RIGID + schema.n_effectors_of(x)]
         _, B = moment_model(x, pos, prm.aero, prm.plant)
         prev = pos if state.prev_cmd_deg is None else state.prev_cmd_deg
         box = admissible_box(prm.limits, prev, prm.dt_s)

@@ -1,9 +1,10 @@
 """Trim: level (or steady climbing) flight at a given V and h.
 
-Unknowns: alpha, thrust and the 11 deflections. Equations: V_dot = gamma_dot = beta_dot = p_dot = q_dot
-= r_dot = 0 with beta = mu = p = q = r = 0. Among the deflection sets that satisfy them we take the one of
-minimum Euclidean norm (deg), within the position limits: Newton steps on the linearised equality
-constraints, each solving the minimum-norm KKT system, with surfaces that would cross a limit held there.
+Unknowns: alpha, thrust and the deflections (the ICE's 11, or another aircraft's effectors). Equations:
+V_dot = gamma_dot = beta_dot = p_dot = q_dot = r_dot = 0 with beta = mu = p = q = r = 0. Among the deflection
+sets that satisfy them we take the one of minimum Euclidean norm (deg), within the position limits: Newton
+steps on the linearised equality constraints, each solving the minimum-norm KKT system, with surfaces that
+would cross a limit held there.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ class TrimPoint:
 
     @property
     def delta(self) -> np.ndarray:
-        return np.array([self.delta_deg[e] for e in schema.EFFECTORS])
+        return np.array(list(self.delta_deg.values()))  # the plant's effector order (schema.EFFECTORS for the ICE)
 
     def state(self) -> np.ndarray:
         """The trimmed plant state vector (schema layout)."""
@@ -58,11 +59,12 @@ class TrimPoint:
 
 
 def make_state(V_fps, alpha, beta, mu, gamma, chi, pqr_rps, h_ft, delta_deg) -> np.ndarray:
-    x = np.zeros(schema.N_STATE)
+    delta_deg = np.asarray(delta_deg, dtype=float)
+    x = np.zeros(schema.N_RIGID + 2 * delta_deg.size)
     x[X.V_fps : X.chi_rad + 1] = (V_fps, alpha, beta, mu, gamma, chi)
     x[PQR] = pqr_rps
     x[X.h_ft] = h_ft
-    x[schema.ACT_POS] = delta_deg
+    x[schema.act_slices(delta_deg.size)[0]] = delta_deg
     return x
 
 
@@ -74,7 +76,7 @@ def _residual(z: np.ndarray, plant: Plant, V: float, h: float, gamma: float) -> 
 
 
 def _jacobian(z: np.ndarray, plant: Plant, V: float, h: float, gamma: float) -> np.ndarray:
-    steps = np.concatenate([[1e-6, 1e-2], np.full(schema.N_EFF, 1e-5)])
+    steps = np.concatenate([[1e-6, 1e-2], np.full(z.size - 2, 1e-5)])
     A = np.empty((len(RESIDUAL_ROWS), z.size))
     for j, s in enumerate(steps):
         zp, zm = z.copy(), z.copy()
@@ -110,8 +112,8 @@ def trim(
     """
     lo, hi = plant.act.lo, plant.act.hi
     gamma = gamma_deg * DEG
-    z = np.concatenate([[3.0 * DEG, 5000.0], np.clip(np.zeros(schema.N_EFF), lo, hi)])
-    held = np.zeros(schema.N_EFF, dtype=bool)
+    z = np.concatenate([[3.0 * DEG, 5000.0], np.clip(np.zeros(lo.size), lo, hi)])
+    held = np.zeros(lo.size, dtype=bool)
     for it in range(1, max_iter + 1):
         r = _residual(z, plant, V_fps, h_ft, gamma)
         if np.linalg.norm(r) < tol and it > 2:
@@ -141,7 +143,7 @@ def trim(
         h_ft=float(h_ft),
         gamma_deg=float(gamma_deg),
         thrust_lbf=float(z[1]),
-        delta_deg={e: float(v) for e, v in zip(schema.EFFECTORS, z[2:])},
+        delta_deg={e: float(v) for e, v in zip(plant.effectors, z[2:], strict=True)},
         residual_norm=residual,
         iterations=it,
     )

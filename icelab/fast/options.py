@@ -63,6 +63,11 @@ ROUTES: dict[str, Route] = {
     "experiment": setup("the run's label"),
     "aircraft.name": setup("a label"),
     "aircraft.aero_db": packed("plant and controller aero kernel arguments", alt=PERTURBED_AERO),
+    "aircraft.jsbsim": refused(
+        "the compiled plant and controllers hold the ICE's 11 effectors and tables", accepts=("",), alt="f16"
+    ),
+    "aircraft.effectors": setup("with aircraft.jsbsim only (refused above): the imported aircraft's effectors"),
+    "aircraft.actuator_poles_per_s": setup("with aircraft.jsbsim only (refused above): its actuator poles"),
     **{
         f"aircraft.{k}": packed("PLANT mass / inertia / geometry (and the trim)")
         for k in ("weight_lbf", "Ixx_slugft2", "Iyy_slugft2", "Izz_slugft2", "Ixz_slugft2", "span_ft", "mac_ft")

@@ -37,7 +37,7 @@ def chatter_metrics(data: dict[str, np.ndarray], dt_s: float) -> dict[str, float
         y = data[f"{ax}_dps"]
         y = y[np.isfinite(y)]
         out[f"{ax}_hp_rms_dps"] = float(np.sqrt(np.mean(high_passed(y, dt_s) ** 2))) if len(y) else float("nan")
-    delta = np.column_stack([data[c] for c in schema.TS_DELTA])
+    delta = np.column_stack([data[f"delta_{e}_deg"] for e in schema.effectors_in(data)])
     rates = np.diff(delta, axis=0) / dt_s
     out["effector_rate_rms_dps"] = float(np.sqrt(np.mean(rates**2))) if rates.size else float("nan")
     return out

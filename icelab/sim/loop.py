@@ -22,15 +22,6 @@ from icelab.sim.metrics import compute_metrics, horizon_metrics
 from icelab.sim.setup import build_plant, flown_plant, initial_state, to_config, trim_plant
 from icelab.units import RAD2DEG
 
-COL = {c: i for i, c in enumerate(schema.TIMESERIES_COLUMNS)}
-SIG = layout.SIG
-SIG_INDEX = {name: getattr(SIG, name) for name in layout.SIGNALS.names}
-STATE_SIG = slice(layout.SIG_STATE, layout.SIG_STATE + schema.N_STATE)
-X1C_SIG = slice(layout.SIG_X1C, layout.SIG_X1C + 3)
-MOMENT_SIG = [getattr(SIG, c) for c in schema.TS_MOMENT]
-DIST_SIG = [getattr(SIG, c) for c in schema.TS_DISTURBANCE]
-DELTA_CMD_SIG = [getattr(SIG, c) for c in schema.TS_DELTA_CMD]
-
 
 def rk4_step(x, u, thrust, d_fn, t, dt, plant: Plant, k1=None):
     """One classical RK4 step (ode4) with the command u held over the step; k1 may be given."""
@@ -197,7 +188,8 @@ def fly(s: RunSetup, progress: Any = None) -> RunResult:
     else:
         raise ValueError(f"sim.engine must be one of {ENGINES}, not {engine!r}")
     columns = rows[:k_end].T.copy()  # one copy, a contiguous row per column (the columns are views of it)
-    data = {c: columns[i] for c, i in COL.items()}
+    names = layout.recording(s.plant.effectors).columns
+    data = {c: columns[i] for i, c in enumerate(names)}
     result = RunResult(
         data=data,
         status=status,
@@ -234,8 +226,15 @@ def _reference_loop(s: RunSetup, progress: Any):
     cfg, plant, tp, dt, n = s.cfg, s.plant, s.tp, s.dt, s.n
     x, t_grid, x1_c, x1_c_dot, d_fn, ctrl = s.x0, s.t_grid, s.x1_c, s.x1_c_dot, s.d_fn, s.ctrl
     R_units, cost_origin, max_rate = s.R_units, s.cost_origin, s.max_rate
+    rec = layout.recording(plant.effectors)  # the ICE's signals and columns, or another aircraft's
+    sig_at = rec.signals.at
+    sig_index = {name: getattr(sig_at, name) for name in rec.signals.names}
+    state_sig, delta_cmd_sig = slice(0, x.size), [sig_index[c] for c in rec.columns if c.startswith("delta_c_")]
+    x1c_sig = slice(sig_at.mu_c_rad, sig_at.mu_c_rad + 3)
+    moment_sig, dist_sig = [sig_index[c] for c in schema.TS_MOMENT], [sig_index[c] for c in schema.TS_DISTURBANCE]
+    act_pos, act_rate = plant.act_slices
     cstate = ctrl.reset()
-    rows = np.full((n, len(schema.TIMESERIES_COLUMNS)), np.nan)
+    rows = np.full((n, len(rec.columns)), np.nan)
     status, reason, t_fail, k_end = "completed", "", None, n
     sstate = sensors_reset(s.sensors) if s.sensors is not None else None
     with np.errstate(all="ignore"):
@@ -246,29 +245,27 @@ def _reference_loop(s: RunSetup, progress: Any):
             thrust = _thrust(cfg, tp, x[X.V_fps])
             d = d_fn(t)
             F_v, M_b = forces_moments(x, thrust, plant)  # one aero evaluation: measurement, record and k1
-            xdot = derivative_from_forces(x, F_v, M_b, x[schema.ACT_POS], d, plant)
+            xdot = derivative_from_forces(x, F_v, M_b, x[act_pos], d, plant)
             meas = Measurement(x=x, xdot=xdot, thrust_lbf=thrust)
             if s.sensors is not None:  # what the controller sees instead of the truth
                 meas, sstate = measure(s.sensors, sstate, k, meas)
             t0 = time.perf_counter()
             u, cstate, info = ctrl.step(cstate, t, meas, Reference(x1_c[k], x1_c_dot[k]))
             ctrl_us = (time.perf_counter() - t0) * 1e6
-            sig = np.full(layout.SIGNALS.size, np.nan)
-            sig[SIG.t_s], sig[STATE_SIG], sig[X1C_SIG] = t, x, x1_c[k]
+            sig = np.full(rec.signals.size, np.nan)
+            sig[sig_at.t_s], sig[state_sig], sig[x1c_sig] = t, x, x1_c[k]
             for name, v in info.items():  # a controller's info named like a recorded column is recorded
-                if name in layout.DIRECT_COLUMNS:
-                    sig[SIG_INDEX[name]] = v
-            sig[MOMENT_SIG], sig[DIST_SIG], sig[DELTA_CMD_SIG] = M_b, d, u
-            delta = x[schema.ACT_POS]
-            sig[SIG.thrust_lbf] = thrust
-            sig[SIG.effector_cost] = R_units * float(np.sum((delta - cost_origin) ** 2))
-            sig[SIG.effector_cost_abs] = R_units * float(np.sum(delta**2))
-            sig[SIG.ctrl_time_us] = ctrl_us
-            layout.record_row(sig, rows[k])
+                if name in rec.direct:
+                    sig[sig_index[name]] = v
+            sig[moment_sig], sig[dist_sig], sig[delta_cmd_sig] = M_b, d, u
+            delta = x[act_pos]
+            sig[sig_at.thrust_lbf] = thrust
+            sig[sig_at.effector_cost] = R_units * float(np.sum((delta - cost_origin) ** 2))
+            sig[sig_at.effector_cost_abs] = R_units * float(np.sum(delta**2))
+            sig[sig_at.ctrl_time_us] = ctrl_us
+            layout.record_row(sig, rows[k], rec)
             k1 = xdot.copy()  # the rigid part does not depend on the command; the actuators' does
-            k1[schema.ACT_POS], k1[schema.ACT_RATE] = actuator_derivative(
-                x[schema.ACT_POS], x[schema.ACT_RATE], u, plant.act
-            )
+            k1[act_pos], k1[act_rate] = actuator_derivative(x[act_pos], x[act_rate], u, plant.act)
             x_next = rk4_step(x, u, thrust, d_fn, t, dt, plant, k1=k1)
             why = loss_of_control(x_next, plant, max_rate)
             if why:

@@ -62,17 +62,19 @@ def tracking_metrics(data: dict[str, np.ndarray]) -> dict[str, float]:
 
 def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float, origin=None) -> dict[str, Any]:
     """Effector use; ``origin``: the cost origin (deg) the shares of the work are measured from (default 0)."""
-    delta = np.column_stack([data[c] for c in schema.TS_DELTA])
-    cmd = np.column_stack([data[c] for c in schema.TS_DELTA_CMD])
+    names = schema.effectors_in(data)  # the ICE's schema.EFFECTORS, or another aircraft's
+    ne = len(names)
+    delta = np.column_stack([data[f"delta_{e}_deg"] for e in names])
+    cmd = np.column_stack([data[f"delta_c_{e}_deg"] for e in names])
     lo, hi = np.asarray(lo), np.asarray(hi)
     # Every controller clips its command to the limits, so "at a limit" = position and command both there.
     at_hi = (delta >= hi - AT_LIMIT_TOL_DEG) & (cmd >= hi - AT_LIMIT_TOL_DEG)
     at_lo = (delta <= lo + AT_LIMIT_TOL_DEG) & (cmd <= lo + AT_LIMIT_TOL_DEG)
     dev = np.abs(delta - delta[:1])  # |deflection - initial|
-    moved = dev > ACTIVE_DEG if len(delta) else np.zeros((0, schema.N_EFF), bool)
-    active = moved.mean(axis=0) > ACTIVE_FRACTION if len(delta) else np.zeros(schema.N_EFF, bool)
+    moved = dev > ACTIVE_DEG if len(delta) else np.zeros((0, ne), bool)
+    active = moved.mean(axis=0) > ACTIVE_FRACTION if len(delta) else np.zeros(ne, bool)
     # a surface resting on a stop it never leaves (a one-sided SSD at 0) is unused, not saturated
-    frac_limit = np.where(active, (at_hi | at_lo).mean(axis=0), 0.0) if len(delta) else np.full(schema.N_EFF, np.nan)
+    frac_limit = np.where(active, (at_hi | at_lo).mean(axis=0), 0.0) if len(delta) else np.full(ne, np.nan)
     out: dict[str, Any] = {
         "effector_cost_integral": float(np.sum(data["effector_cost"]) * dt),
         "effector_cost_abs_integral": float(np.sum(data["effector_cost_abs"]) * dt),
@@ -81,36 +83,36 @@ def effector_metrics(data: dict[str, np.ndarray], lo, hi, dt: float, origin=None
         "n_effectors_saturated": int(((frac_limit > 0.0) & active).sum()),
         "n_effectors_sharing": _sharing(dev),
         "peak_dev_deg": float(np.max(dev)) if len(delta) else float("nan"),
-        "effectors_active": [e for e, a in zip(schema.EFFECTORS, active) if a],
+        "effectors_active": [e for e, a in zip(names, active) if a],
     }
-    for i, e in enumerate(schema.EFFECTORS):
+    for i, e in enumerate(names):
         out[f"peak_abs_{e}_deg"] = float(np.max(np.abs(delta[:, i]))) if len(delta) else float("nan")
         out[f"frac_at_limit_{e}"] = float(frac_limit[i])
-    out.update(participation(delta, lo, hi, np.zeros(schema.N_EFF) if origin is None else origin))
+    out.update(participation(delta, lo, hi, np.zeros(ne) if origin is None else origin, names))
     return out
 
 
 def fixed_effector_cost(data: dict[str, np.ndarray], trim_delta_deg, dt: float) -> dict[str, float]:
     """effector_cost_fixed_integral: FIXED_COST_WEIGHT_PER_DEG2 * the integral of |delta - delta_trim|^2 (deg^2 s)."""
-    delta = np.column_stack([data[c] for c in schema.TS_DELTA])
+    delta = np.column_stack([data[f"delta_{e}_deg"] for e in schema.effectors_in(data)])
     dev2 = np.sum((delta - np.asarray(trim_delta_deg, dtype=float)) ** 2, axis=1)
     return {"effector_cost_fixed_integral": float(FIXED_COST_WEIGHT_PER_DEG2 * np.sum(dev2) * dt)}
 
 
-def participation(delta: np.ndarray, lo, hi, origin) -> dict[str, Any]:
+def participation(delta: np.ndarray, lo, hi, origin, names: tuple[str, ...] = schema.EFFECTORS) -> dict[str, Any]:
     """Scale-free effector participation: shares of the work and time on a stop, for every effector."""
     work = np.sum((delta - np.asarray(origin)) ** 2, axis=0)  # integral of (delta_i - origin_i)^2, / dt
     total = float(work.sum())
-    share = work / total if total > 0 else np.full(schema.N_EFF, np.nan)
+    share = work / total if total > 0 else np.full(len(names), np.nan)
     on_stop = (delta <= np.asarray(lo) + AT_LIMIT_TOL_DEG) | (delta >= np.asarray(hi) - AT_LIMIT_TOL_DEG)
-    frac_stop = on_stop.mean(axis=0) if len(delta) else np.full(schema.N_EFF, np.nan)
-    whole = [e for e, s in zip(schema.EFFECTORS, on_stop.T) if len(delta) and s.all()]
+    frac_stop = on_stop.mean(axis=0) if len(delta) else np.full(len(names), np.nan)
+    whole = [e for e, s in zip(names, on_stop.T) if len(delta) and s.all()]
     out: dict[str, Any] = {
         "n_effectors_effective": float(1.0 / np.sum(share**2)) if total > 0 else float("nan"),
         "effectors_on_stop_whole_run": whole,
         "n_effectors_on_stop_whole_run": len(whole),
     }
-    for i, e in enumerate(schema.EFFECTORS):
+    for i, e in enumerate(names):
         out[f"share_{e}"] = float(share[i])
         out[f"frac_on_stop_{e}"] = float(frac_stop[i])
     return out

@@ -21,6 +21,8 @@ from icelab.units import DEG
 
 
 def aircraft_from_config(a: AircraftConfig) -> Aircraft:
+    if a.jsbsim:
+        return _imported(a)[0]
     mg = MassGeometry(
         weight_lbf=a.weight_lbf,
         Ixx_slugft2=a.Ixx_slugft2,
@@ -58,9 +60,22 @@ def build_plant(cfg: Config) -> tuple[Plant, Any]:
         kind = getattr(cfg.interpolation, role)
         if kind not in INTERPOLATIONS:
             raise ValueError(f"interpolation.{role} must be one of {INTERPOLATIONS}, not {kind!r}")
+    if cfg.aircraft.jsbsim:  # one model: the function trees (interpolation.* do not apply)
+        ac, aero = _imported(cfg.aircraft)
+        return _plant(ac, aero), aero
     models = aero_models(cfg.aircraft.aero_db)
     plant = _plant(aircraft_from_config(cfg.aircraft), models[cfg.interpolation.plant])
     return plant, models[cfg.interpolation.controller]
+
+
+def _imported(a: AircraftConfig) -> tuple[Aircraft, Any]:
+    """The JSBSim aircraft of ``aircraft.jsbsim`` (icelab.dynamics.jsbsim_aero), cached per process."""
+    from icelab.dynamics.jsbsim_aero import imported
+
+    poles = tuple(float(p) for p in a.actuator_poles_per_s)
+    if len(poles) != 2 or not all(np.isfinite(p) and p > 0 for p in poles):
+        raise ValueError(f"aircraft.actuator_poles_per_s must be two positive poles (1/s), not {list(poles)}")
+    return imported(str(a.jsbsim), tuple(str(e) for e in a.effectors), poles)
 
 
 @functools.lru_cache(maxsize=16)

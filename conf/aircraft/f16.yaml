@@ -1,0 +1,15 @@
+# @package _global_
+# The F-16 of JSBSim's shipped data (NASA TP-1538): aero function trees, mass, inertia and geometry, and the
+# commanded effectors' position and rate limits read from the definition's <flight_control> (issue 29;
+# icelab.dynamics.jsbsim_aero). Flown by icelab's 6-DOF on the reference engine; what differs from JSBSim:
+# docs/interpretation.md, "F-16".
+defaults:
+  - /schema/aircraft@aircraft
+aircraft:
+  name: f16
+  jsbsim: f16
+  effectors: [fcs/elevator-pos-rad, fcs/aileron-pos-rad, fcs/rudder-pos-rad]  # the rest held at 0
+  actuator_poles_per_s: [40.0, 100.0]  # the definition's <kinematic> is a pure rate limit (interpretation.md, F-16)
+  thrust_mode: hold
+trim:
+  V_fps: 700.0  # Mach 0.65 at 10,000 ft: the cross-check's point (ICE's 1240 ft/s is Mach 1.15)
