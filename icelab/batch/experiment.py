@@ -56,7 +56,7 @@ def run_keyed(
 
 def compile_notice(configs: list[dict[str, Any]]) -> str:
     """COMPILE_NOTICE when a run of these configs will compile the fast engine first, else ''."""
-    if not any((c.get("sim") or {}).get("engine") == "fast" for c in configs):
+    if not any((c.get("sim") or {}).get("engine") == "fast" and not _refused(c) for c in configs):
         return ""
     from icelab.fast.cache import loop_kernel_cached
 
@@ -65,6 +65,18 @@ def compile_notice(configs: list[dict[str, Any]]) -> str:
     from icelab.fast.loop_nb import compile_pending
 
     return COMPILE_NOTICE if compile_pending() else ""
+
+
+def _refused(config: dict[str, Any]) -> str:
+    """The fast engine's declared refusal of a config (icelab.fast.options), '' when it flies it."""
+    from omegaconf import OmegaConf
+
+    from icelab.fast.options import refusal
+
+    try:
+        return refusal(OmegaConf.create(config))
+    except AttributeError:  # a partial config (a test's): no refusal is declared on what it does not set
+        return ""
 
 
 def _step_bar(label: str) -> Callable[[int, int], None]:
@@ -103,7 +115,9 @@ def single_summary(rec: RunRecord) -> str:
     why = f" ({rec.reason})" if rec.reason else ""
     head = headline(rec.metrics)
     reused = " [reused: identical config already stored; --force reruns]" if rec.reused else ""
-    return f"{rec.status}{at}{why}{': ' + head if head else ''}\n  -> {rec.path}{reused}"
+    handover = rec.metrics.get("engine_handover")  # the fast engine's refusal: the reference engine flew it
+    note = f"\n  note: {handover}" if handover else ""
+    return f"{rec.status}{at}{why}{': ' + head if head else ''}{note}\n  -> {rec.path}{reused}"
 
 
 def run_sweep(

@@ -483,7 +483,8 @@ def check_store(store: dict[str, Any]) -> None:
 
 
 def check_scenario(plain: dict[str, Any]) -> None:
-    """The fault and the sensors, by the checks the run makes (icelab.scenario: resolve_fault, check_sensors),
+    """The fault, the sensors and an imported aircraft's effectors, by the checks the run makes (icelab.scenario:
+    resolve_fault, check_sensors; icelab.aircraft.jsbsim.fcs.check_imported),
     so a bad value is refused before anything is stored; and a fault that would engage after the run's end."""
     from icelab.aircraft.uncertainty import check as check_plant_uncertainty
     from icelab.scenario.checks import check_sensors, resolve_fault
@@ -493,6 +494,10 @@ def check_scenario(plain: dict[str, Any]) -> None:
         fault = resolve_fault(plain["faults"], dt_s, int(round(duration_s / dt_s)))
         check_sensors(plain["sensors"])
         check_plant_uncertainty(plain["plant_uncertainty"])
+        if plain["aircraft"].get("jsbsim"):  # an imported JSBSim aircraft: its effectors, no ICE-only option
+            from icelab.aircraft.jsbsim.fcs import check_imported
+
+            check_imported(plain)
     except ValueError as exc:
         raise ConfigError(one_line(exc)) from None
     if fault is not None and plain["faults"]["t_s"] >= duration_s:

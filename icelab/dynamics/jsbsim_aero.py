@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from icelab.aircraft.jsbsim import JSBSimAircraft, aircraft_path, forces_moments_body, load_aircraft, state_properties
-from icelab.aircraft.jsbsim.fcs import Effector, read_effectors, table_range_deg
+from icelab.aircraft.jsbsim.fcs import Effector, commanded_effectors, table_range_deg
 from icelab.aircraft.kinematics import body_to_wind
 from icelab.aircraft.params import G0_FPS2, Actuators, Aircraft, MassGeometry
 from icelab.units import DEG
@@ -80,19 +80,10 @@ def imported(name: str, effectors: tuple[str, ...], poles_per_s: tuple[float, fl
     """(icelab Aircraft, aero model) of the JSBSim aircraft ``name`` commanding ``effectors`` (fcs/ properties)."""
     ac = load_aircraft(name)
     path = aircraft_path(name)
-    if not effectors:
-        raise ValueError(
-            f"aircraft.effectors: name the fcs/ properties to command, among {', '.join(ac.effector_inputs)}"
-        )
-    unknown = [e for e in effectors if e not in ac.effector_inputs]
-    if unknown:
-        raise ValueError(
-            f"aircraft.effectors: {unknown} not read by {name}'s aero (it reads {', '.join(ac.effector_inputs)})"
-        )
+    eff = commanded_effectors(name, effectors)
     J = np.asarray(ac.J_slugft2, dtype=float)
     if J[0, 1] or J[1, 2]:
         raise ValueError(f"{name}: Ixy, Iyz non-zero: icelab's inertia (eq. 6) holds Ixz only")
-    eff = read_effectors(path, effectors)
     mg = MassGeometry(
         weight_lbf=ac.mass_slug * G0_FPS2,  # icelab's mass = weight / G0: the definition's mass exactly
         Ixx_slugft2=J[0, 0],

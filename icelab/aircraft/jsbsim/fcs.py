@@ -12,6 +12,7 @@ Anything else is refused with a one-line reason naming the element.
 
 from __future__ import annotations
 
+import functools
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -182,3 +183,33 @@ def table_range_deg(path: Path, var: str) -> tuple[float, float]:
         raise JSBSimFormatError(f"jsbsim {Path(path).name}: no aero table reads {var}")
     lo, hi = max(b.min() for b in bps), min(b.max() for b in bps)
     return float(np.degrees(lo)), float(np.degrees(hi))
+
+
+@functools.lru_cache(maxsize=8)
+def commanded_effectors(name: str, effectors: tuple[str, ...]) -> tuple[Effector, ...]:
+    """The effectors ``effectors`` of the JSBSim aircraft ``name`` (aircraft.jsbsim, aircraft.effectors), checked
+    against the properties its aero reads; a bad name raises a one-line ValueError."""
+    from icelab.aircraft.jsbsim.load import aircraft_path, load_aircraft
+
+    reads = load_aircraft(name).effector_inputs
+    if not effectors:
+        raise ValueError(f"aircraft.effectors: name the fcs/ properties to command, among {', '.join(reads)}")
+    unknown = [e for e in effectors if e not in reads]
+    if unknown:
+        raise ValueError(f"aircraft.effectors: {', '.join(unknown)} not read by {name}'s aero ({', '.join(reads)})")
+    return read_effectors(aircraft_path(name), effectors)
+
+
+# What a run on an imported aircraft does not fly (their laws index the ICE's effectors): key -> the value it needs.
+ICE_ONLY = {"faults.kind": "none", "sensors.kind": "ideal", "plant_uncertainty.seed": None}
+
+
+def check_imported(plain: dict) -> None:
+    """A composed config's imported aircraft (aircraft.jsbsim): its effectors, and no ICE-only option."""
+    if not plain["aircraft"].get("jsbsim"):
+        return
+    for key, needs in ICE_ONLY.items():
+        group, leaf = key.split(".")
+        if plain[group][leaf] != needs:
+            raise ValueError(f"{key}={plain[group][leaf]!r} is not flown on aircraft.jsbsim (needs {needs!r})")
+    commanded_effectors(str(plain["aircraft"]["jsbsim"]), tuple(str(e) for e in plain["aircraft"]["effectors"]))
