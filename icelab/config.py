@@ -41,7 +41,10 @@ class AircraftConfig:
     # of aero_db; a name shipped with jsbsim (f16) or a JSBSim XML path flies that definition's aero, mass, inertia
     # and geometry (the fields above from weight_lbf to S_ft2 and the ICE actuator gains are then not read).
     jsbsim: str = ""
-    effectors: list[str] = field(default_factory=list)  # jsbsim: the fcs/ properties the controllers command
+    # jsbsim: the fcs/ properties the controllers command (default: JSBSim's conventional primary surfaces)
+    effectors: list[str] = field(
+        default_factory=lambda: ["fcs/elevator-pos-rad", "fcs/aileron-pos-rad", "fcs/rudder-pos-rad"]
+    )
     actuator_poles_per_s: list[float] = field(default_factory=lambda: [40.0, 100.0])  # jsbsim: a, b of ab/((s+a)(s+b))
 
 

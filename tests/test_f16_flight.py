@@ -4,6 +4,8 @@ INDIPI and proportional on the reference engine, with the effectors, limits and 
 The limits a test compares against are read from the XML here, independently of icelab.aircraft.jsbsim.fcs, so a
 reader that loosened a limit fails (mutation: fcs._effector's range or kinematic rate x 1.5, seen to fail
 test_the_effectors_carry_the_definitions_limits and test_a_saturating_command_stays_within_the_definitions_limits).
+Also seen to fail: the thrust line's moment dropped (icelab.dynamics.plant.forces_moments; the trim test), and
+the adapter's Jacobian negated (icelab.dynamics.jsbsim_aero; every controller's tracking test).
 """
 
 from __future__ import annotations
@@ -58,6 +60,18 @@ def test_the_effectors_carry_the_definitions_limits():
         assert act.hi[i] == pytest.approx(lim_deg, rel=1e-12) and act.lo[i] == pytest.approx(-lim_deg, rel=1e-12)
         assert act.rate[i] == pytest.approx(rate_dps, rel=1e-12), name
     assert np.degrees(0.436) == pytest.approx(act.hi[0])  # the F-16 FCS's +-0.436 rad elevator
+
+
+def test_the_trim_is_the_cross_checks_trim_of_the_function_trees():
+    """icelab's trim of the adapted plant (coefficients over q_bar S, the thrust line's moment) = the open-loop
+    plant's trim that JSBSim flies beside (icelab.dynamics.jsbsim_check.setup, forces straight from the trees)."""
+    from icelab.dynamics.jsbsim_check import setup
+
+    tp = setup_run(compose_config("sim1", [*F16, "sim.duration_s=0.1"])).tp
+    ref = setup()
+    assert np.radians(tp.alpha_deg) == pytest.approx(ref.x0[1], abs=1e-9)
+    assert np.radians(tp.delta_deg["elevator"]) == pytest.approx(ref.trim_surfaces["fcs/elevator-pos-rad"], abs=1e-9)
+    assert tp.thrust_lbf == pytest.approx(ref.thrust_lbf, rel=1e-8)
 
 
 @pytest.mark.parametrize("controller", CONTROLLERS)

@@ -66,7 +66,9 @@ ROUTES: dict[str, Route] = {
     "aircraft.jsbsim": refused(
         "the compiled plant and controllers hold the ICE's 11 effectors and tables", accepts=("",), alt="f16"
     ),
-    "aircraft.effectors": setup("with aircraft.jsbsim only (refused above): the imported aircraft's effectors"),
+    "aircraft.effectors": setup(
+        "with aircraft.jsbsim only (refused above): the imported aircraft's effectors", alt=["fcs/elevator-pos-rad"]
+    ),
     "aircraft.actuator_poles_per_s": setup("with aircraft.jsbsim only (refused above): its actuator poles"),
     **{
         f"aircraft.{k}": packed("PLANT mass / inertia / geometry (and the trim)")
