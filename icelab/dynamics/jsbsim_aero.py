@@ -41,29 +41,25 @@ class JSBSimAero:
     reads_flight_condition = True  # icelab.dynamics.plant passes V_fps and h_ft
 
     def _eval(self, alpha_deg, beta_deg, delta_deg, p_hat, q_hat, r_hat, V_fps, h_ft) -> np.ndarray:
-        """(6, k) coefficients at k deflection vectors delta_deg (n, k), one broadcast evaluation."""
+        """(6,) coefficients at the deflections delta_deg (n,) (Python floats: the trees' scalar path), or (6, k)
+        at k deflection vectors (n, k) in one broadcast evaluation."""
         ac = self.ac
-        a, b = alpha_deg * DEG, beta_deg * DEG
-        pqr = np.array(
-            [p_hat * 2 * V_fps / ac.span_ft, q_hat * 2 * V_fps / ac.chord_ft, r_hat * 2 * V_fps / ac.span_ft]
-        )
-        props = state_properties(ac, V_fps, a, b, pqr, h_ft)
+        a, b = float(alpha_deg) * DEG, float(beta_deg) * DEG
+        L = np.array([ac.span_ft, ac.chord_ft, ac.span_ft])
+        pqr = 2.0 * float(V_fps) * np.array([p_hat, q_hat, r_hat], dtype=float) / L
+        props = state_properties(ac, float(V_fps), a, b, pqr, float(h_ft))
         props.update(self.held)
         for i, e in enumerate(self.effectors):
             props[e.prop] = delta_deg[i] * DEG
         F_b, M_b, _ = forces_moments_body(ac, props)
-        k = np.shape(delta_deg)[1]
-        F_w = body_to_wind(a, b) @ np.broadcast_to(F_b.reshape(3, -1), (3, k))
         qS = props["aero/qbar-psf"] * ac.S_ft2
-        M = (
-            np.broadcast_to(M_b.reshape(3, -1), (3, k))
-            / (qS * np.array([ac.span_ft, ac.chord_ft, ac.span_ft]))[:, None]
-        )
-        return np.vstack([-F_w[2] / qS, -F_w[0] / qS, F_w[1] / qS, M])
+        F_w = body_to_wind(a, b) @ F_b
+        M = M_b / (qS * L.reshape((3,) + (1,) * (M_b.ndim - 1)))
+        return np.stack([-F_w[2] / qS, -F_w[0] / qS, F_w[1] / qS, M[0], M[1], M[2]])
 
     def coefficients(self, alpha_deg, beta_deg, delta_deg, p_hat=0.0, q_hat=0.0, r_hat=0.0, *, V_fps, h_ft):
-        d = np.asarray(delta_deg, dtype=float).reshape(-1, 1)
-        return self._eval(alpha_deg, beta_deg, d, p_hat, q_hat, r_hat, V_fps, h_ft)[:, 0]
+        d = [float(v) for v in np.asarray(delta_deg, dtype=float).ravel()]
+        return self._eval(alpha_deg, beta_deg, d, p_hat, q_hat, r_hat, V_fps, h_ft)
 
     def coefficients_and_jacobian(
         self, alpha_deg, beta_deg, delta_deg, p_hat=0.0, q_hat=0.0, r_hat=0.0, *, V_fps, h_ft
