@@ -5,7 +5,8 @@ The limits a test compares against are read from the XML here, independently of 
 reader that loosened a limit fails (mutation: fcs._effector's range or kinematic rate x 1.5, seen to fail
 test_the_effectors_carry_the_definitions_limits and test_a_saturating_command_stays_within_the_definitions_limits).
 Also seen to fail: the thrust line's moment dropped (icelab.dynamics.plant.forces_moments; the trim test), and
-the adapter's Jacobian negated (icelab.dynamics.jsbsim_aero; every controller's tracking test).
+the adapter's Jacobian negated (icelab.dynamics.jsbsim_aero; every controller's tracking test), and the effector
+plot given the ICE's effectors (icelab.report.plots._effector_set; the plot test).
 """
 
 from __future__ import annotations
@@ -123,6 +124,15 @@ def test_an_effector_the_aero_does_not_read_is_refused_in_one_line(tmp_path, mon
     res = CliRunner().invoke(app, ["run", "sim1", "aircraft=f16", "aircraft.effectors=[fcs/canard-pos-rad]"])
     assert res.exit_code != 0
     assert "fcs/canard-pos-rad" in res.output and "Traceback" not in res.output
+
+
+def test_the_effector_plot_draws_the_aircrafts_effectors_and_limits():
+    from icelab.report.plots import plot_effectors
+
+    titles = [ax.get_title() for ax in plot_effectors(run("indipi", duration_s=0.3)).axes if ax.get_title()]
+    assert [t.split()[0] for t in titles] == list(COMPONENTS)
+    for title, (lim_deg, _) in zip(titles, definition_limits().values(), strict=True):
+        assert f"[{-lim_deg:g}, {lim_deg:g}] deg" in title
 
 
 @pytest.mark.slow

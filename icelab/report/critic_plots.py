@@ -167,9 +167,10 @@ def plot_model_error(run: RunResult) -> Figure | None:
 def _stops(ax, m: dict) -> None:
     """Fraction of the run on a stop per effector: frac_on_stop_<effector> when stored, else frac_at_limit_."""
     key = "frac_on_stop_" if any(k.startswith("frac_on_stop_") for k in m) else "frac_at_limit_"
-    vals = [m.get(f"{key}{e}") for e in schema.EFFECTORS]
+    names = [k[len(key) :] for k in m if k.startswith(key)] or list(schema.EFFECTORS)  # the run's effectors
+    vals = [m.get(f"{key}{e}") for e in names]
     ax.barh(range(len(vals)), [np.nan if v is None else v for v in vals], color="#7f7f7f")
-    ax.set_yticks(range(len(vals)), schema.EFFECTORS, fontsize=7)
+    ax.set_yticks(range(len(vals)), names, fontsize=7)
     ax.set_xlim(0.0, 1.0)
     ax.set_xlabel("fraction of the run")
     ax.set_title("time on a stop" if key == "frac_on_stop_" else "time at a limit (active effectors)", fontsize=9)

@@ -189,19 +189,22 @@ def _effector_ylim(lo: float, hi: float, data: list[np.ndarray], zoom: bool) -> 
 
 @styled
 def plot_effectors(runs: Runs, commands: bool = False, zoom: bool = True) -> Figure:
-    """All 11 effector deflections, deg, with position-limit lines (Figs. 15, 16, 24).
+    """Every effector's deflection, deg (the ICE's 11, or an imported aircraft's), with position-limit lines
+    (Figs. 15, 16, 24).
 
     Each panel is scaled to its data (deflections of a degree stay visible next to limits of tens), widened to
     show a position limit the data come near; every title gives the limits. ``zoom=False`` spans the limits
     instead. ``commands=True`` adds the commands (dashed).
     """
     runs = as_runs(runs)
-    fig = new_figure(10.0, 8.5)
-    axes = fig.subplots(4, 3, sharex=True).ravel()
-    for k, name in enumerate(schema.EFFECTORS):
+    names, limits = _effector_set(runs[0])
+    n_rows = -(-(len(names) + 1) // 3)  # the ICE's 11 and the legend: 4 x 3
+    fig = new_figure(10.0, 8.5 * n_rows / 4)
+    axes = fig.subplots(n_rows, 3, sharex=True, squeeze=False).ravel()
+    for k, name in enumerate(names):
         ax = axes[k]
-        lo, hi = schema.EFFECTOR_MIN_DEG[k], schema.EFFECTOR_MAX_DEG[k]
-        col, cmd = schema.TS_DELTA[k], schema.TS_DELTA_CMD[k]
+        lo, hi = limits[k]
+        col, cmd = f"delta_{name}_deg", f"delta_c_{name}_deg"
         for i, run in enumerate(runs):
             style = _run_style(runs, i)
             _line(ax, run, col, **style)
@@ -214,11 +217,13 @@ def plot_effectors(runs: Runs, commands: bool = False, zoom: bool = True) -> Fig
         ax.set_title(f"{name}  [{lo:g}, {hi:g}] deg", fontsize=9, y=1.0)
         ax.set_ylabel("deflection (deg)")
         ax.yaxis.set_major_locator(MaxNLocator(5))
-    axes[8].xaxis.set_tick_params(labelbottom=True)  # nothing below it: the legend slot
-    for ax in axes[8:11]:
-        ax.set_xlabel("t (s)")
+    for k in range(len(names), len(axes)):
+        axes[k].axis("off")  # the legend's slot and any spare
+    for k in range(len(names)):
+        if k + 3 >= len(names):  # nothing drawn below it
+            axes[k].xaxis.set_tick_params(labelbottom=True)
+            axes[k].set_xlabel("t (s)")
     legend_ax = axes[-1]
-    legend_ax.axis("off")
     seen: dict = {}
     for ax in axes[:-1]:
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
@@ -227,8 +232,20 @@ def plot_effectors(runs: Runs, commands: bool = False, zoom: bool = True) -> Fig
     fit(fig, top_in=0.45, hspace=0.55, wspace=0.3)
     title = "Effector deflections, each axis scaled to its data" if zoom else "Effector deflections"
     title += " (limits in [ ] and drawn when in view)" if zoom else " with position limits"
-    fig.suptitle(title, y=1 - 0.06 / 8.5, va="top", fontsize=11)
+    fig.suptitle(title, y=1 - 0.06 / (8.5 * n_rows / 4), va="top", fontsize=11)
     return fig
+
+
+def _effector_set(run: RunResult) -> tuple[tuple[str, ...], list[tuple[float, float]]]:
+    """The run's effector names (its columns) and position limits (deg): the ICE's schema, or its aircraft's."""
+    names = schema.effectors_in(run.data)
+    if names == schema.EFFECTORS or not names:
+        return schema.EFFECTORS, list(zip(schema.EFFECTOR_MIN_DEG, schema.EFFECTOR_MAX_DEG, strict=True))
+    from icelab.cfgutil import to_config
+    from icelab.sim.setup import aircraft_from_config
+
+    act = aircraft_from_config(to_config(run.config).aircraft).act
+    return act.names, list(zip(act.min_deg, act.max_deg, strict=True))
 
 
 def has_critic(run: RunResult) -> bool:
