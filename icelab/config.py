@@ -39,7 +39,7 @@ class AircraftConfig:
     autothrottle_gain_lbf_per_fps: float = 200.0
     # Another aircraft from JSBSim's own data (conf/aircraft/f16.yaml, docs/aero_format.md): "" flies the ICE tables
     # of aero_db; a name shipped with jsbsim (f16) or a JSBSim XML path flies that definition's aero, mass, inertia
-    # and geometry (the fields above from weight_lbf to S_ft2 and the ICE actuator gains are then not read).
+    # and geometry (aero_db, weight_lbf .. S_ft2 and the ICE actuator gains then come from it: changing one is refused).
     jsbsim: str = ""
     # jsbsim: the fcs/ properties the controllers command (default: JSBSim's conventional primary surfaces)
     effectors: list[str] = field(

@@ -119,11 +119,20 @@ def test_icelab_run_sim1_aircraft_f16_completes_and_says_which_engine_flew_it(tm
     assert {"delta_c_aileron_deg", "delta_aileron_deg"} <= set(result.data)
 
 
-def test_an_effector_the_aero_does_not_read_is_refused_in_one_line(tmp_path, monkeypatch):
+@pytest.mark.parametrize(
+    ("override", "named"),
+    [
+        ("aircraft.effectors=[fcs/canard-pos-rad]", "fcs/canard-pos-rad"),  # the aero does not read it
+        ("aircraft.weight_lbf=20000", "aircraft.weight_lbf"),  # the definition gives it
+        ("sensors=imu", "sensors.kind"),  # the IMU model indexes the ICE's effectors
+    ],
+)
+def test_what_an_imported_aircraft_cannot_take_is_refused_in_one_line(tmp_path, monkeypatch, override, named):
     monkeypatch.chdir(tmp_path)
-    res = CliRunner().invoke(app, ["run", "sim1", "aircraft=f16", "aircraft.effectors=[fcs/canard-pos-rad]"])
-    assert res.exit_code != 0
-    assert "fcs/canard-pos-rad" in res.output and "Traceback" not in res.output
+    res = CliRunner().invoke(app, ["run", "sim1", "aircraft=f16", override, "sim.duration_s=0.1"])
+    assert res.exit_code == 2, res.output
+    assert named in res.output and "Traceback" not in res.output and len(res.output.strip().splitlines()) == 1
+    assert not (tmp_path / "runs").exists()
 
 
 def test_the_effector_plot_draws_the_aircrafts_effectors_and_limits():

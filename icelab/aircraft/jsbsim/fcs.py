@@ -204,10 +204,22 @@ def commanded_effectors(name: str, effectors: tuple[str, ...]) -> tuple[Effector
 ICE_ONLY = {"faults.kind": "none", "sensors.kind": "ideal", "plant_uncertainty.seed": None}
 
 
+# The ICE's fields of AircraftConfig: with aircraft.jsbsim the definition gives them, so a changed one is refused.
+FROM_DEFINITION = ("weight_lbf", "Ixx_slugft2", "Iyy_slugft2", "Izz_slugft2", "Ixz_slugft2", "span_ft", "mac_ft",
+                   "S_ft2", "actuator_le_gain", "actuator_fast_gain", "aero_db")  # fmt: skip
+
+
 def check_imported(plain: dict) -> None:
     """A composed config's imported aircraft (aircraft.jsbsim): its effectors, and no ICE-only option."""
-    if not plain["aircraft"].get("jsbsim"):
+    from icelab.config import AircraftConfig
+
+    a = plain["aircraft"]
+    if not a.get("jsbsim"):
         return
+    ice = AircraftConfig()
+    changed = [k for k in FROM_DEFINITION if a[k] != getattr(ice, k)]
+    if changed:
+        raise ValueError(f"aircraft.{changed[0]} is read from the JSBSim definition with aircraft.jsbsim, not set")
     for key, needs in ICE_ONLY.items():
         group, leaf = key.split(".")
         if plain[group][leaf] != needs:
