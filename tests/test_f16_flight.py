@@ -135,6 +135,16 @@ def test_what_an_imported_aircraft_cannot_take_is_refused_in_one_line(tmp_path, 
     assert not (tmp_path / "runs").exists()
 
 
+def test_a_store_policy_keeps_the_aircrafts_effector_groups():
+    from icelab.store.holdings import kept_columns
+
+    data = run("indipi", duration_s=0.1).data
+    kept = kept_columns(data, ["state", "delta"])
+    assert {f"delta_{e}_deg" for e in COMPONENTS} <= set(kept)
+    assert not any(c.startswith("delta_c_") for c in kept)
+    assert {f"delta_c_{e}_deg" for e in COMPONENTS} <= set(kept_columns(data, ["delta_cmd"]))
+
+
 def test_the_effector_plot_draws_the_aircrafts_effectors_and_limits():
     from icelab.report.plots import plot_effectors
 

@@ -54,7 +54,9 @@ def kept_columns(data: Mapping[str, np.ndarray], groups: list[str]) -> list[str]
     cols += [c for c in data if c not in cols]
     if "all" in groups:
         return cols
-    keep = {"t_s", *(c for g in groups for c in schema.TS_GROUPS[g])}
+    names = schema.effectors_in(data)  # the ICE's, or an imported aircraft's (delta_<name>_deg)
+    own = {"delta": [f"delta_{e}_deg" for e in names], "delta_cmd": [f"delta_c_{e}_deg" for e in names]}
+    keep = {"t_s", *(c for g in groups for c in (*schema.TS_GROUPS[g], *own.get(g, ())))}
     return [c for c in cols if c in keep]
 
 
