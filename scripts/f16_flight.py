@@ -20,13 +20,16 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from icelab.aircraft.atmosphere import speed_of_sound_fps  # noqa: E402
 from icelab.composition.compose import compose_config  # noqa: E402
+from icelab.config import TrimConfig  # noqa: E402
 from icelab.sim.loop import fly, setup_run  # noqa: E402
 
 DOC = ROOT / "docs" / "interpretation.md"
 KEPT = ROOT / "docs" / "jsbsim" / "f16_flight.json"
 BLOCK = re.compile(r"(<!-- script:(f16_flight) -->\n)(.*?)(<!-- /script:\2 -->)", re.S)
 CONTROLLERS = ("adp", "indipi", "proportional")
+ICE_V_FPS = TrimConfig().V_fps  # the ICE's trim speed, for its Mach number on the F-16's trim altitude
 METRICS = ("rms_alpha_err_deg", "rms_mu_err_deg", "max_mu_err_deg", "rms_beta_err_deg", "effector_cost_integral")
 
 
@@ -50,6 +53,8 @@ def run_all(duration_s: float) -> dict:
             out["trim"] = {"V_fps": tp.V_fps, "h_ft": tp.h_ft, "alpha_deg": tp.alpha_deg, "thrust_lbf": tp.thrust_lbf,
                            "delta_deg": tp.delta_deg, "residual": tp.residual_norm}  # fmt: skip
             out["alpha_range_deg"] = list(s.plant.aero.alpha_range_deg)
+            a_fps = speed_of_sound_fps(tp.h_ft)
+            out["mach"] = {"trim": tp.V_fps / a_fps, "ice_trim_V": ICE_V_FPS / a_fps}
         m = r.metrics
         row = {
             "status": r.status,
@@ -73,7 +78,8 @@ def render(d: dict) -> str:
     defl = ", ".join(f"{k} {v:+.3f} deg" for k, v in tp["delta_deg"].items())
     lines += [
         "",
-        f"Trim at {tp['h_ft']:.0f} ft, {tp['V_fps']:.0f} ft/s: alpha {tp['alpha_deg']:.3f} deg, {defl}, "
+        f"Trim at {tp['h_ft']:.0f} ft, {tp['V_fps']:.0f} ft/s (Mach {d['mach']['trim']:.2f}; the ICE's "
+        f"{ICE_V_FPS:.0f} ft/s would be Mach {d['mach']['ice_trim_V']:.2f}): alpha {tp['alpha_deg']:.3f} deg, {defl}, "
         f"thrust {tp['thrust_lbf']:.1f} lbf, residual {tp['residual']:.1e}. Actuators: poles "
         f"{d['actuator_poles_per_s'][0]:g} and {d['actuator_poles_per_s'][1]:g} 1/s with the rate limits above; "
         f"alpha envelope {d['alpha_range_deg'][0]:.1f} .. {d['alpha_range_deg'][1]:.1f} deg (the tables).",

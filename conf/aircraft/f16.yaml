@@ -12,4 +12,4 @@ aircraft:
   actuator_poles_per_s: [40.0, 100.0]  # the definition's <kinematic> is a pure rate limit (interpretation.md, F-16)
   thrust_mode: hold
 trim:
-  V_fps: 700.0  # Mach 0.65 at 10,000 ft: the cross-check's point (ICE's 1240 ft/s is Mach 1.15)
+  V_fps: 700.0  # subsonic at 10,000 ft, the cross-check's point (the ICE's 1240 ft/s is supersonic there)
