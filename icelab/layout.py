@@ -18,8 +18,10 @@ How to extend (one line each; docs/architecture.md, "Engines"):
 
 from __future__ import annotations
 
+import functools
 from collections import namedtuple
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -28,6 +30,11 @@ from icelab.units import RAD2DEG
 
 NE = schema.N_EFF
 NW = 8  # room for the critic weights: 7 (the paper's basis) or 8 (the bias-neuron ablation)
+
+
+class EffectorSlots(int):
+    """The size of a per-effector field: NE slots, of which an aircraft with n <= NE effectors fills the first n
+    (`Layout.pack` pads the rest with NaN; the compiled laws take n from their arrays' shapes)."""
 
 
 class Layout:
@@ -44,6 +51,7 @@ class Layout:
         self.at = namedtuple(f"{name}Offsets", names)(*offsets)
         self.n = namedtuple(f"{name}Sizes", names)(*sizes)
         self.size = int(sum(sizes))
+        self.slots = frozenset(f for f, s in fields if isinstance(s, EffectorSlots))  # per-effector fields
 
     def slice(self, name: str) -> slice:
         o = getattr(self.at, name)
@@ -64,6 +72,8 @@ class Layout:
         out = np.empty(self.size)
         for f in self.names:
             v = np.asarray(values[f], dtype=float).ravel()
+            if f in self.slots and 0 < v.size < getattr(self.n, f):  # an aircraft with fewer effectors
+                v = np.concatenate([v, np.full(getattr(self.n, f) - v.size, np.nan)])
             if v.size != getattr(self.n, f):
                 raise ValueError(f"{self.name}.{f}: size {v.size}, declared {getattr(self.n, f)}")
             out[self.slice(f)] = v
@@ -77,6 +87,8 @@ class Layout:
 def _scalars(names: Sequence[str]) -> list[tuple[str, int]]:
     return [(n, 1) for n in names]
 
+
+SLOTS = EffectorSlots(NE)  # a per-effector field (the ICE has NE effectors, another aircraft at most as many)
 
 # The plant state x (icelab/schema.py lists the rigid states with their units).
 STATE = Layout("State", _scalars(schema.RIGID_STATES) + [("act_pos_deg", NE), ("act_rate_dps", NE)])
@@ -95,12 +107,12 @@ PLANT_FIELDS = [
     ("mac_ft", 1),
     ("J_slugft2", 9),  # row-major 3x3
     ("J_inv", 9),
-    ("act_a", NE),  # actuator i: rate_dot = gain u - a b pos - (a + b) rate (icelab.aircraft.actuators)
-    ("act_b", NE),
-    ("act_gain", NE),
-    ("act_lo_deg", NE),
-    ("act_hi_deg", NE),
-    ("act_rate_dps", NE),
+    ("act_a", SLOTS),  # actuator i: rate_dot = gain u - a b pos - (a + b) rate (icelab.aircraft.actuators)
+    ("act_b", SLOTS),
+    ("act_gain", SLOTS),
+    ("act_lo_deg", SLOTS),
+    ("act_hi_deg", SLOTS),
+    ("act_rate_dps", SLOTS),
 ]
 PLANT = Layout("Plant", PLANT_FIELDS)
 
@@ -117,7 +129,7 @@ SIM_FIELDS = [
     ("beta_hi_deg", 1),
     ("max_rate_rps", 1),
     ("R_units", 1),  # effector_cost = R_units |delta - cost_origin|^2
-    ("cost_origin_deg", NE),
+    ("cost_origin_deg", SLOTS),
     ("cycles_per_us", 1),  # the cycle counter's rate, for ctrl_time_us (0: no counter)
 ]
 SIM = Layout("Sim", SIM_FIELDS)
@@ -128,13 +140,13 @@ THRUST_MODES = ("hold", "autothrottle")
 NDI_FIELDS = [("K1_per_s", 3)]  # mu, alpha, beta
 ADP_FIELDS = NDI_FIELDS + [
     ("lam_per_s", 1),
-    ("R_diag", NE),  # cost units^-2
+    ("R_diag", SLOTS),  # cost units^-2
     ("Q_diag", 3),
     ("v_per_s", 1),
     ("W0", NW),  # zero-padded to NW
-    ("delta_bar", NE),  # cost units
+    ("delta_bar", SLOTS),  # cost units
     ("unit_per_deg", 1),
-    ("delta_origin_deg", NE),
+    ("delta_origin_deg", SLOTS),
     ("k_filter_per_s", 1),
     ("K_diag", NW),
     ("h_s", 1),
@@ -144,19 +156,19 @@ ADP_FIELDS = NDI_FIELDS + [
     ("regressor_input", 1),  # REGRESSOR_INPUTS index
     ("W0_convention", 1),  # W0_CONVENTIONS index
     ("lambda_min_every_steps", 1),
-    ("lo_deg", NE),
-    ("hi_deg", NE),
+    ("lo_deg", SLOTS),
+    ("hi_deg", SLOTS),
 ]
 INDIPI_FIELDS = NDI_FIELDS + [
     ("K_rate_per_s", 3),
     ("feedforward", 1),
-    ("lo_deg", NE),
-    ("hi_deg", NE),
-    ("rate_dps", NE),
+    ("lo_deg", SLOTS),
+    ("hi_deg", SLOTS),
+    ("rate_dps", SLOTS),
     ("dt_s", 1),
     ("allocator", 1),  # ALLOCATORS index
-    ("alloc_R_deg", NE),  # rpi / wls: R per deg^2, the cost origin, gamma and the W_v mode
-    ("alloc_delta_p_deg", NE),
+    ("alloc_R_deg", SLOTS),  # rpi / wls: R per deg^2, the cost origin, gamma and the W_v mode
+    ("alloc_delta_p_deg", SLOTS),
     ("wls_gamma", 1),
     ("wls_axis_weight", 1),  # icelab.control.allocation.AXIS_WEIGHTS index
 ]
@@ -172,7 +184,7 @@ CTRL_STATE = Layout(
         ("Q", NW),
         ("W", NW),
         ("started", 1),
-        ("prev_cmd_deg", NE),
+        ("prev_cmd_deg", SLOTS),
         ("prev_x2_c_rps", 3),
         ("K", NW),  # the learning gain in use (eq. 39)
         ("lambda_min_P", 1),  # held between evaluations (every ADP.lambda_min_every_steps; once without learning)
@@ -184,31 +196,56 @@ CTRL_STATE = Layout(
 BASE_SIGNALS = list(STATE.n._asdict().items()) + _scalars([f"{a}_c_rad" for a in X1_AXES])
 
 
-def _source(col: str, base: Layout) -> tuple[str, int, float] | None:
+def _source(col: str, base: Layout, deltas: Sequence[str] = schema.TS_DELTA) -> tuple[str, int, float] | None:
     """(signal, index in it, scale) of a derived column, or None for a column recorded as its own signal."""
     if col in base.names:
         return col, 0, 1.0
-    if col in schema.TS_DELTA:
-        return "act_pos_deg", schema.TS_DELTA.index(col), 1.0
+    if col in deltas:
+        return "act_pos_deg", list(deltas).index(col), 1.0
     for deg, rad in (("_deg", "_rad"), ("_dps", "_rps")):
         if col.endswith(deg) and col[: -len(deg)] + rad in base.names:
             return col[: -len(deg)] + rad, 0, RAD2DEG
     return None
 
 
-_BASE = Layout("Base", BASE_SIGNALS)
-DIRECT_COLUMNS = tuple(c for c in schema.TIMESERIES_COLUMNS if _source(c, _BASE) is None)
-SIGNALS = Layout("Signals", BASE_SIGNALS + _scalars(DIRECT_COLUMNS))
+class Recording(NamedTuple):
+    """The signals and recorded columns of one effector set (the ICE's below; another aircraft's: `recording`)."""
+
+    columns: tuple[str, ...]
+    signals: Layout
+    direct: tuple[str, ...]  # the columns recorded as their own signal
+    src: np.ndarray
+    scale: np.ndarray
+
+
+@functools.lru_cache(maxsize=8)
+def recording(effectors: tuple[str, ...]) -> Recording:
+    """Signals and columns with ``effectors`` as the actuators (schema.timeseries_columns)."""
+    ne = len(effectors)
+    base_fields = _scalars(schema.RIGID_STATES) + [("act_pos_deg", ne), ("act_rate_dps", ne)]
+    base_fields += _scalars([f"{a}_c_rad" for a in X1_AXES])
+    columns = schema.timeseries_columns(effectors)
+    deltas = tuple(f"delta_{e}_deg" for e in effectors)
+    base = Layout("Base", base_fields)
+    direct = tuple(c for c in columns if _source(c, base, deltas) is None)
+    signals = Layout("Signals", base_fields + _scalars(direct))
+    srcs = [_source(c, base, deltas) or (c, 0, 1.0) for c in columns]
+    src = np.array([getattr(signals.at, n) + i for n, i, _ in srcs], dtype=np.int64)
+    return Recording(columns, signals, direct, src, np.array([k for _, _, k in srcs], dtype=np.float64))
+
+
+_ICE = recording(schema.EFFECTORS)
+DIRECT_COLUMNS = _ICE.direct
+SIGNALS = _ICE.signals
 SIG = SIGNALS.at
 SIG_STATE = SIGNALS.at[0]  # x is the first block of the signals
 SIG_X1C = SIGNALS.block([f"{a}_c_rad" for a in X1_AXES])
 # column i of a row = signals[RECORD_SRC[i]] * RECORD_SCALE[i] (both engines; icelab.sim.loop.record_row)
-_SRC = [_source(c, _BASE) or (c, 0, 1.0) for c in schema.TIMESERIES_COLUMNS]
-RECORD_SRC = np.array([getattr(SIG, s) + i for s, i, _ in _SRC], dtype=np.int64)
-RECORD_SCALE = np.array([k for _, _, k in _SRC], dtype=np.float64)
+RECORD_SRC = _ICE.src
+RECORD_SCALE = _ICE.scale
 N_COLUMNS = len(schema.TIMESERIES_COLUMNS)
 
 
-def record_row(sig: np.ndarray, row: np.ndarray) -> None:
+def record_row(sig: np.ndarray, row: np.ndarray, rec: Recording = _ICE) -> None:
     """row = the recorded columns of one step's signals."""
-    row[:] = sig[RECORD_SRC] * RECORD_SCALE
+    row[:] = sig[rec.src] * rec.scale

@@ -21,7 +21,6 @@ from numba import njit  # a core dependency: the compiled laws are never run as 
 from icelab import layout, schema
 from icelab.aircraft.params import Actuators
 
-NE = schema.N_EFF
 PL, X = layout.PLANT.at, layout.STATE.at
 # ActuatorArrays' fields -> the plant layout's (the remaining plant fields are not the actuators')
 ACT_FIELDS = {"a": "act_a", "b": "act_b", "gain": "act_gain", "lo": "act_lo_deg", "hi": "act_hi_deg",
@@ -54,18 +53,21 @@ class ActuatorArrays:
         """A plant parameter vector (icelab.layout.PLANT) holding these actuators (the other fields NaN)."""
         out = np.full(layout.PLANT.size, np.nan)
         for f, name in ACT_FIELDS.items():
-            out[layout.PLANT.slice(name)] = getattr(self, f)
+            v, o = getattr(self, f), getattr(layout.PLANT.at, name)
+            out[o : o + len(v)] = v  # the first n of the NE slots
         return out
 
 
 @njit(cache=True)
 def actuator_rates(x, u, prm, out):
     """(pos_dot, rate_dot) of every actuator at the state x under the command u (deg) into out's actuator
-    fields (x, out: icelab.layout.STATE; prm: icelab.layout.PLANT)."""
-    for i in range(NE):
+    fields (prm: icelab.layout.PLANT). The n = len(u) effectors' positions follow the rigid states, their rates
+    follow the positions (icelab.layout.STATE for the ICE's NE; another aircraft's state is 12 + 2 n long)."""
+    n = u.shape[0]
+    for i in range(n):
         a, b, gain = prm[PL.act_a + i], prm[PL.act_b + i], prm[PL.act_gain + i]
         lo, hi, rl = prm[PL.act_lo_deg + i], prm[PL.act_hi_deg + i], prm[PL.act_rate_dps + i]
-        pos, rate = x[X.act_pos_deg + i], x[X.act_rate_dps + i]
+        pos, rate = x[X.act_pos_deg + i], x[X.act_pos_deg + n + i]
         uc = min(max(u[i], lo), hi)
         rd = gain * uc - a * b * pos - (a + b) * rate
         if (rate >= rl and rd > 0.0) or (rate <= -rl and rd < 0.0):
@@ -74,15 +76,17 @@ def actuator_rates(x, u, prm, out):
         if (pos >= hi and pd > 0.0) or (pos <= lo and pd < 0.0):
             pd = 0.0
         out[X.act_pos_deg + i] = pd
-        out[X.act_rate_dps + i] = rd
+        out[X.act_pos_deg + n + i] = rd
 
 
 def actuator_derivative(
     pos_deg: np.ndarray, rate_dps: np.ndarray, cmd_deg: np.ndarray, act: ActuatorArrays
 ) -> tuple[np.ndarray, np.ndarray]:
     """(pos_dot, rate_dot) of every actuator, by actuator_rates; a pure function."""
-    x = np.zeros(layout.STATE.size)
-    x[schema.ACT_POS], x[schema.ACT_RATE] = pos_deg, rate_dps
-    out = np.empty(layout.STATE.size)
+    n = len(act.a)
+    pos, rate = schema.act_slices(n)
+    x = np.zeros(schema.N_RIGID + 2 * n)
+    x[pos], x[rate] = pos_deg, rate_dps
+    out = np.empty_like(x)
     actuator_rates(x, np.ascontiguousarray(cmd_deg, dtype=float), act.prm, out)
-    return out[schema.ACT_POS], out[schema.ACT_RATE]
+    return out[pos], out[rate]

@@ -378,7 +378,7 @@ class ADPController:
     def step(self, state: ADPState, t: float, meas: Measurement, ref: Reference):
         prm, x = self.prm, _f(meas.x)
         x2_c = rate_command(prm.ndi, meas, ref)
-        g2_pos, G_deg = moment_model(x, x[schema.ACT_POS], prm.aero, prm.plant)
+        g2_pos, G_deg = moment_model(x, x[schema.act_slices(schema.n_effectors_of(x))[0]], prm.aero, prm.plant)
         cs, u, sig = state.cs.copy(), np.empty(G_deg.shape[1]), np.full(layout.SIGNALS.size, np.nan)
         adp_law(cs, x, x2_c, _f(g2_pos), _f(G_deg), dynamic_pressure_psf(x), self.cp, self.E, self.plant_prm,
                 prm.learn, u, sig, self._wk)  # fmt: skip

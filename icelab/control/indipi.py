@@ -50,7 +50,7 @@ class INDIPIParams:
 
 def allocator_fields(alloc) -> dict:
     """The allocator's code (layout.ALLOCATORS, or ALLOC_PYTHON) and frozen cost, INDIPI's allocator fields."""
-    m = schema.N_EFF
+    m = schema.N_EFF  # unused slots of an aircraft with fewer effectors: never read
     if alloc is A.pinv_allocate or not isinstance(alloc, (A.RPIAllocator, A.WLSAllocator)):  # no cost
         code = ALLOC_PINV if alloc is A.pinv_allocate else ALLOC_PYTHON
         z = np.zeros(m)
@@ -159,7 +159,7 @@ class INDIPIController:
         prm, x = self.prm, np.ascontiguousarray(meas.x, dtype=float)
         xdot = np.ascontiguousarray(meas.xdot, dtype=float)
         x2_c = rate_command(prm.ndi, meas, ref)
-        pos = x[schema.ACT_POS]
+        pos = x[schema.act_slices(schema.n_effectors_of(x))[0]]
         _, B = moment_model(x, pos, prm.aero, prm.plant)
         B = np.ascontiguousarray(B)
         base = pos if meas.delta_sync_deg is None else np.ascontiguousarray(meas.delta_sync_deg, dtype=float)

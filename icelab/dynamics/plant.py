@@ -26,7 +26,6 @@ from icelab.dynamics.eom import rigid_body_rates
 from icelab.layout import X
 from icelab.units import RAD2DEG
 
-NE = schema.N_EFF
 PL = layout.PLANT.at
 HOLD = layout.THRUST_MODES.index("hold")
 
@@ -42,6 +41,16 @@ class Plant:
     mass_slug: float
     act: ActuatorArrays
     ref_len_ft: np.ndarray  # (b, c, b) for (Cl, Cm, Cn)
+
+    @property
+    def effectors(self) -> tuple[str, ...]:
+        """The effector names, in the order of the actuator states and of every deflection vector."""
+        return self.ac.act.names
+
+    @property
+    def act_slices(self) -> tuple[slice, slice]:
+        """(positions, rates) of the actuators in this plant's state (schema.ACT_POS, ACT_RATE for the ICE)."""
+        return schema.act_slices(len(self.ac.act.names))
 
     @classmethod
     def build(cls, ac: Aircraft, aero: Any) -> Plant:
@@ -94,7 +103,8 @@ def aero_inputs(x, prm):
     the arguments of an aero model's coefficients (deflections = actuator positions)."""
     V = x[X.V_fps]
     b, c = prm[PL.span_ft], prm[PL.mac_ft]
-    al, be, dl = x[X.alpha_rad] * RAD2DEG, x[X.beta_rad] * RAD2DEG, x[X.act_pos_deg : X.act_pos_deg + NE]
+    n = (x.shape[0] - X.act_pos_deg) // 2  # the effectors: NE for the ICE (icelab.layout.STATE)
+    al, be, dl = x[X.alpha_rad] * RAD2DEG, x[X.beta_rad] * RAD2DEG, x[X.act_pos_deg : X.act_pos_deg + n]
     return al, be, dl, x[X.p_rps] * b / (2 * V), x[X.q_rps] * c / (2 * V), x[X.r_rps] * b / (2 * V)
 
 
@@ -134,7 +144,7 @@ def plant_rates(x, u, thrust, d, prm, C, qbar, Fv, Mb, out):
 @njit(cache=True)
 def moment_rates(C, Jc, qbar, prm, g2, G):
     """A moment model's angular acceleration g2 = J^-1 M_a (rad/s^2) from the coefficients C and its deflection
-    Jacobian G = d g2 / d delta (3 x 11, rad/s^2 per deg) from dC/ddelta Jc (rows 3-5: Cl, Cm, Cn), at the
+    Jacobian G = d g2 / d delta (3 x effectors, rad/s^2 per deg) from dC/ddelta Jc (rows 3-5: Cl, Cm, Cn), at the
     dynamic pressure qbar, on the airframe prm (icelab.layout.PLANT: S, b, c, J^-1)."""
     qS = qbar * prm[PL.S_ft2]
     s0, s1, s2 = qS * prm[PL.span_ft], qS * prm[PL.mac_ft], qS * prm[PL.span_ft]
@@ -142,7 +152,7 @@ def moment_rates(C, Jc, qbar, prm, g2, G):
     m0, m1, m2 = s0 * C[3], s1 * C[4], s2 * C[5]
     for i in range(3):
         g2[i] = Ji[3 * i] * m0 + Ji[3 * i + 1] * m1 + Ji[3 * i + 2] * m2
-    for j in range(NE):
+    for j in range(G.shape[1]):
         a0, a1, a2 = s0 * Jc[3, j], s1 * Jc[4, j], s2 * Jc[5, j]
         for i in range(3):
             G[i, j] = Ji[3 * i] * a0 + Ji[3 * i + 1] * a1 + Ji[3 * i + 2] * a2
@@ -161,18 +171,35 @@ def _vec(v) -> np.ndarray:
     return np.ascontiguousarray(v, dtype=float)
 
 
+def _condition(x: np.ndarray, aero: Any) -> dict[str, float]:
+    """The flight condition for an aero model that declares it reads one (``reads_flight_condition``: an
+    imported aircraft's function trees read Mach and altitude, icelab.dynamics.jsbsim_aero); {} for the ICE's."""
+    if getattr(aero, "reads_flight_condition", False):
+        return {"V_fps": float(x[X.V_fps]), "h_ft": float(x[X.h_ft])}
+    return {}
+
+
 def _coefficients(x: np.ndarray, plant: Plant, aero: Any) -> np.ndarray:
-    return _vec(aero.coefficients(*aero_inputs(x, plant.prm)))
+    return _vec(aero.coefficients(*aero_inputs(x, plant.prm), **_condition(x, aero)))
+
+
+def _thrust_moment(plant: Plant, thrust_lbf: float) -> np.ndarray | None:
+    """The moment of a thrust line off the c.g. (an imported aircraft's, ``ac.thrust_arm_ft``; the ICE's passes
+    through it: None). Only the reference engine flies such an aircraft (icelab.fast.options refuses it)."""
+    arm = plant.ac.thrust_arm_ft
+    return np.cross(arm, (thrust_lbf, 0.0, 0.0)) if any(arm) else None
 
 
 def forces_moments(x: np.ndarray, thrust_lbf: float, plant: Plant, aero: Any = None) -> tuple[np.ndarray, np.ndarray]:
     """(F_v, M_b): aero + thrust force in the velocity frame (lbf) and aero moment in body axes (ft lbf),
-    by forces_moments_into; the coefficients from ``aero`` (default the plant's model)."""
+    by forces_moments_into; the coefficients from ``aero`` (default the plant's model); plus the thrust line's
+    moment about the c.g. where it does not pass through it."""
     x = _vec(x)
     C = _coefficients(x, plant, plant.aero if aero is None else aero)
     F_v, M_b = np.empty(3), np.empty(3)
     forces_moments_into(x, float(thrust_lbf), plant.prm, C, dynamic_pressure_psf(x), F_v, M_b, angle_trig(x))
-    return F_v, M_b
+    arm = _thrust_moment(plant, float(thrust_lbf))
+    return F_v, (M_b if arm is None else M_b + arm)
 
 
 def plant_derivative(
@@ -180,7 +207,10 @@ def plant_derivative(
 ) -> np.ndarray:
     """d/dt of the full plant state (schema layout): rigid body + actuators, by plant_rates."""
     x = _vec(x)
-    out, F_v, M_b = np.empty(schema.N_STATE), np.empty(3), np.empty(3)
+    if _thrust_moment(plant, 0.0) is not None:  # a thrust line off the c.g.: forces_moments adds its moment
+        F_v, M_b = forces_moments(x, thrust_lbf, plant)
+        return derivative_from_forces(x, F_v, M_b, delta_cmd_deg, d_rps2, plant)
+    out, F_v, M_b = np.empty(x.shape[0]), np.empty(3), np.empty(3)
     C = _coefficients(x, plant, plant.aero)
     plant_rates(x, _vec(delta_cmd_deg), float(thrust_lbf), _vec(d_rps2), plant.prm, C, dynamic_pressure_psf(x),
                 F_v, M_b, out)  # fmt: skip
@@ -192,7 +222,7 @@ def derivative_from_forces(
 ) -> np.ndarray:
     """plant_derivative given forces_moments(x, ...): for a caller that needs the moments too."""
     x = _vec(x)
-    out = np.empty(schema.N_STATE)
+    out = np.empty(x.shape[0])
     rigid_body_rates(x, _vec(F_v), _vec(M_b), _vec(d_rps2), plant.prm, out, angle_trig(x))
     actuator_rates(x, _vec(delta_cmd_deg), plant.prm, out)
     return out
@@ -202,11 +232,13 @@ def moment_model(x: np.ndarray, delta_deg: np.ndarray, aero: Any, plant: Plant) 
     """A controller's model of the aero angular acceleration and its deflection Jacobian.
 
     Returns g2 = J^-1 M_a (rad/s^2) at deflections ``delta_deg`` and G_delta = d g2 / d delta
-    (3 x 11, rad/s^2 per deg), from the given aero model (the controller's interpolation), by moment_rates.
+    (3 x effectors, rad/s^2 per deg), from the given aero model (the controller's interpolation), by
+    moment_rates.
     """
     x = _vec(x)
     alpha_deg, beta_deg, _, p_hat, q_hat, r_hat = aero_inputs(x, plant.prm)
-    C, dC = aero.coefficients_and_jacobian(alpha_deg, beta_deg, delta_deg, p_hat, q_hat, r_hat)
-    g2, G = np.empty(3), np.empty((3, NE))
+    cond = _condition(x, aero)
+    C, dC = aero.coefficients_and_jacobian(alpha_deg, beta_deg, delta_deg, p_hat, q_hat, r_hat, **cond)
+    g2, G = np.empty(3), np.empty((3, np.shape(dC)[1]))
     moment_rates(_vec(C), np.ascontiguousarray(dC, dtype=float), dynamic_pressure_psf(x), plant.prm, g2, G)
     return g2, G
