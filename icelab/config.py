@@ -41,11 +41,13 @@ class AircraftConfig:
     # of aero_db; a name shipped with jsbsim (f16) or a JSBSim XML path flies that definition's aero, mass, inertia
     # and geometry (aero_db, weight_lbf .. S_ft2 and the ICE actuator gains then come from it: changing one is refused).
     jsbsim: str = ""
-    # jsbsim: the fcs/ properties the controllers command (default: JSBSim's conventional primary surfaces)
+    # jsbsim: the fcs/ properties the controllers command (default: JSBSim's conventional primary surfaces; the
+    # definition's other surfaces are held at 0)
     effectors: list[str] = field(
         default_factory=lambda: ["fcs/elevator-pos-rad", "fcs/aileron-pos-rad", "fcs/rudder-pos-rad"]
     )
-    actuator_poles_per_s: list[float] = field(default_factory=lambda: [40.0, 100.0])  # jsbsim: a, b of ab/((s+a)(s+b))
+    # jsbsim: a, b of ab/((s+a)(s+b)); the definition's <kinematic> is a pure rate limit (interpretation.md, F-16)
+    actuator_poles_per_s: list[float] = field(default_factory=lambda: [40.0, 100.0])
 
 
 @dataclass

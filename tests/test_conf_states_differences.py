@@ -34,5 +34,7 @@ def test_every_group_has_options():
 
 @pytest.mark.parametrize("path", OPTIONS, ids=lambda p: f"{p.parent.name}/{p.stem}")
 def test_option_states_only_what_differs_from_its_schema(path):
-    schema = OmegaConf.structured(schemas.Config)[path.parent.name]
+    schema = OmegaConf.structured(schemas.Config)
+    if not path.read_text().startswith("# @package _global_"):  # an option of its group (most of them)
+        schema = schema[path.parent.name]
     assert list(restated(OmegaConf.load(path), schema)) == [], f"{path.relative_to(CONF)} restates schema defaults"
