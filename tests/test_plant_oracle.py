@@ -65,26 +65,30 @@ def test_density_matches_the_oracle_on_both_sides_of_the_tropopause():
         assert density_slugft3(h) == pytest.approx(oracles.density_slugft3(h), rel=1e-15, abs=0)
 
 
-def test_actuator_rates_match_the_oracle_inside_and_at_every_limit():
+@pytest.mark.parametrize("which", [slice(None), [8, 6, 10]], ids=["ice-11", "three-effectors"])
+def test_actuator_rates_match_the_oracle_inside_and_at_every_limit(which):
     """Random states, a third of the actuators at a rate limit, a third at a position stop, commands beyond the
-    limits: the law's every branch (clip, rate hold, stop) against the oracle's."""
-    act = ActuatorArrays.from_params(Actuators())
+    limits: the law's every branch (clip, rate hold, stop) against the oracle's; for the ICE's 11 and for an
+    aircraft with 3 (an imported one's n of the NE slots: its rates follow its 3 positions in the state)."""
+    full = ActuatorArrays.from_params(Actuators())
+    act = ActuatorArrays(**{f: getattr(full, f)[which] for f in ("a", "b", "gain", "lo", "hi", "rate")})
+    n = len(act.a)
     rng = np.random.default_rng(5)
     branches = set()
     for _ in range(300):
         pos = rng.uniform(act.lo, act.hi)
-        rate = rng.uniform(-1.5, 1.5, size=schema.N_EFF) * act.rate
+        rate = rng.uniform(-1.5, 1.5, size=n) * act.rate
         cmd = rng.uniform(act.lo - 20.0, act.hi + 20.0)
-        pick = rng.integers(0, 3, size=schema.N_EFF)
-        rate = np.where(pick == 1, rng.choice([-1.0, 1.0], size=schema.N_EFF) * act.rate, rate)
-        pos = np.where(pick == 2, np.where(rng.random(schema.N_EFF) < 0.5, act.lo, act.hi), pos)
+        pick = rng.integers(0, 3, size=n)
+        rate = np.where(pick == 1, rng.choice([-1.0, 1.0], size=n) * act.rate, rate)
+        pos = np.where(pick == 2, np.where(rng.random(n) < 0.5, act.lo, act.hi), pos)
         pd, rd = actuator_derivative(pos, rate, cmd, act)
         ref_pd, ref_rd = oracles.actuator_derivative(pos, rate, cmd, act)
         np.testing.assert_allclose(pd, ref_pd, rtol=1e-15, atol=0)
         np.testing.assert_allclose(rd, ref_rd, rtol=1e-15, atol=1e-12)
         branches |= {("held", i) for i in np.flatnonzero((np.abs(rate) >= act.rate) & (rd == 0.0))}
         branches |= {("stopped", i) for i in np.flatnonzero((pos <= act.lo) | (pos >= act.hi)) if pd[i] == 0.0}
-    assert len(branches) == 2 * schema.N_EFF  # every actuator was held at its rate limit and stopped
+    assert len(branches) == 2 * n  # every actuator was held at its rate limit and stopped
 
 
 def test_rigid_body_rates_match_the_oracle(flown):
