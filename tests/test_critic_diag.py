@@ -105,19 +105,23 @@ def _broadcast_regressors(E, e, e_dot):
     "E", [critic_diag.C.PAPER_BASIS.exponents, np.array([[0, 0, 0], [3, 0, 1], [4, 2, 0], [0, 0, 5], [1, 1, 1]])]
 )
 def test_regressors_are_the_broadcast_power_formula(E):
-    """Within rounding: x*x is correctly rounded, the vectorised np.power loop is 1 ulp off in ~3 % of the
-    squares, and the gradient is a sum of three terms (tolerance: 1e-12 of the sum of their magnitudes)."""
+    """The law's regressor (icelab.control.critic) per row against a broadcast numpy formula, within rounding:
+    the vectorised np.power loop is 1 ulp off in ~3 % of the squares, and the gradient is a sum of three terms
+    (tolerance: 1e-12 of the sum of their magnitudes)."""
     rng = np.random.default_rng(7)
     e = rng.normal(size=(4000, 3)) * 10.0 ** rng.uniform(-8, 2, size=(4000, 3))
     e_dot = rng.normal(size=(4000, 3))
     basis = critic_diag.C.PolynomialBasis(E)
-    psi, grad = critic_diag.regressors(basis, e, e_dot)
+    (grad,), _ = critic_diag.law_regressors(basis, e, [e_dot], [0.0])
+    psi = np.array([basis.psi(z) for z in e])
     want_psi, want_grad = _broadcast_regressors(E, e, e_dot)
     np.testing.assert_allclose(psi, want_psi, rtol=1e-12, atol=0)
     _, abs_grad = _broadcast_regressors(E, np.abs(e), np.abs(e_dot))
     assert np.all(np.abs(grad - want_grad) <= 1e-12 * abs_grad)
-    _, dpsi = critic_diag.monomials(basis, e)
-    assert np.array_equal(critic_diag.regressors(basis, e, e_dot, grad=dpsi)[1], grad)
+    (Yv,), _ = critic_diag.law_regressors(basis, e, [e_dot], [0.7])
+    for t in range(0, len(e), 397):  # and row by row the critic's own law, to the bit
+        assert np.array_equal(grad[t], critic_diag.C.regressor(basis, e[t], e_dot[t], 0.0))
+        assert np.array_equal(Yv[t], critic_diag.C.regressor(basis, e[t], e_dot[t], 0.7))
 
 
 def _forward_split_terms(data, a_meas, b_err, cfg, K, decay, gain):
@@ -146,12 +150,12 @@ def test_W_dot_split_is_the_forward_filtered_definition(sim1_short):
     e = np.column_stack([r[f"e_{ax}_rps"] for ax in "pqr"])
     edm = np.column_stack([r[f"edot_model_{ax}_rps2"] for ax in "pqr"])
     basis = critic_diag._basis(cfg)
-    psi, gm = critic_diag.regressors(basis, e, edm)
-    _, gd = critic_diag.regressors(basis, e, critic_diag.measured_edot(r.data, cfg))
+    ed = critic_diag.measured_edot(r.data, cfg)
+    (a_meas, b_err), _ = critic_diag.law_regressors(basis, e, [ed, edm - ed], [a.v_per_s, 0.0])
     h, k = float(cfg.sim.dt_s), float(a.k_filter_per_s)
     decay, gain = float(np.exp(-k * h)), h * critic_diag.C.phi(k * h)
     K = np.asarray(r.metrics["K_eff"])
-    args = (r.data, -a.v_per_s * psi + gd, gm - gd, cfg, K, decay, gain)
+    args = (r.data, a_meas, b_err, cfg, K, decay, gain)
     got, want = critic_diag._split(*args), _forward_split_terms(*args)
     scale = max(np.max(np.abs(v)) for side in want.values() for v in side.values())
     for side, terms in want.items():

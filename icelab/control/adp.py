@@ -354,11 +354,16 @@ class ADPController:
         self.name = name
         self.cp, self.E = pack_params(prm)
         self.plant_prm = pack_plant(prm.plant)
-        self._wk = adp_work(self.E.shape[0], len(prm.lo_deg))
+        self._wk = None  # adp_law's scratch, made at the first step (a fast-engine run never steps here)
 
     @property
     def n_features(self) -> int:
         return self.prm.basis.n_features
+
+    def _work(self):
+        if self._wk is None:
+            self._wk = adp_work(self.E.shape[0], len(self.prm.lo_deg))
+        return self._wk
 
     @property
     def effort(self) -> EffortWeights:
@@ -381,7 +386,7 @@ class ADPController:
         g2_pos, G_deg = moment_model(x, x[schema.act_slices(schema.n_effectors_of(x))[0]], prm.aero, prm.plant)
         cs, u, sig = state.cs.copy(), np.empty(G_deg.shape[1]), np.full(layout.SIGNALS.size, np.nan)
         adp_law(cs, x, x2_c, _f(g2_pos), _f(G_deg), dynamic_pressure_psf(x), self.cp, self.E, self.plant_prm,
-                prm.learn, u, sig, self._wk)  # fmt: skip
+                prm.learn, u, sig, self._work())  # fmt: skip
         nw = self.E.shape[0]
         info = {f"{a}_c_dps": x2_c[i] * RAD2DEG for i, a in enumerate(layout.X2_AXES)}
         info.update({f"W{i + 1}": float(cs[CS.W + i]) for i in range(nw)})

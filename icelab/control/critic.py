@@ -15,7 +15,8 @@ Integration (the update is stiff: its rate is K * lambda(P)). Over one step h, Y
   is small the same u(h) = e^{-S h} u(0) - h phi(S h) K^{1/2} Q is summed as a power series (weight_series):
   equal to rounding, without the eigen-decomposition.
 
-One law: the per-step functions (psi_grad, regressor_into, running_cost_diag, critic_update, lambda_min_sym)
+One law: the per-step functions (psi_grad, regressor_into, running_cost_diag, filter_coefficients, filter_step,
+critic_update, lambda_min_sym)
 are compiled and called by both engines (icelab.fast flies them inside its fused loop; the readable
 ADPController and the wrappers below call them from Python; `.py_func` steps through them in a debugger).
 The numpy formulation of the step is kept as an independent oracle in tests/oracles.py.
@@ -73,6 +74,13 @@ def quadratic_basis(n: int) -> PolynomialBasis:
 PAPER_BASIS = PolynomialBasis(
     np.array([[2, 0, 0], [0, 2, 0], [0, 0, 2], [2, 1, 0], [1, 1, 1], [0, 1, 2], [0, 2, 1]], dtype=int)
 )
+
+
+def paper_basis(bias_neuron: bool = False) -> PolynomialBasis:
+    """The paper's basis; with the ablation's constant activation Psi_8 = 1 appended when ``bias_neuron``."""
+    if not bias_neuron:
+        return PAPER_BASIS
+    return PolynomialBasis(np.vstack([PAPER_BASIS.exponents, np.zeros((1, 3), dtype=int)]))
 
 
 def regressor(basis: PolynomialBasis, z: np.ndarray, z_dot_model: np.ndarray, v: float) -> np.ndarray:
@@ -169,6 +177,23 @@ def critic_work(nw):
     return np.empty((nw, nw)), np.empty(nw), np.empty(nw), np.empty(nw), np.empty(nw), np.empty(nw)
 
 
+@njit(cache=True, inline="always")
+def filter_coefficients(k, h):
+    """(decay, gain) of eq. (34)'s filter advanced exactly over h with its input held: y(h) = decay y(0) + gain x,
+    decay = e^{-kh}, gain = (1 - e^{-kh}) / k."""
+    return math.exp(-k * h), h * phi(k * h)
+
+
+@njit(cache=True, inline="always")
+def filter_step(P, Q, Y, Lam, decay, gain):
+    """Eq. (34) over one step with Y and Lambda held, in place: P <- decay P + gain Y Y^T, Q <- decay Q + gain Y Lam."""
+    nw = Y.shape[0]
+    for i in range(nw):
+        Q[i] = decay * Q[i] + gain * Y[i] * Lam
+        for j in range(nw):
+            P[i, j] = decay * P[i, j] + gain * (Y[i] * Y[j])
+
+
 @njit(cache=True)
 def critic_update(P, Q, W, K, Y, Lam, k, h, S, qm, c1, sk, y, r):
     """One step of eqs. (34), (37)-(39) in place on P (nw, nw), Q, W (nw,), with Y, Lam held (module doc).
@@ -176,18 +201,17 @@ def critic_update(P, Q, W, K, Y, Lam, k, h, S, qm, c1, sk, y, r):
     K: the diagonal of the learning gain; k: the filter constant, 1/s; h: the step, s. The W step is the power
     series of weight_series where ||S h|| is small, else the eigen-solve (weight_eigen). S .. r: critic_work."""
     nw = Y.shape[0]
-    decay = math.exp(-k * h)
-    gain = h * phi(k * h)
+    decay, gain = filter_coefficients(k, h)
     for i in range(nw):
         sk[i] = math.sqrt(K[i])
-    for i in range(nw):
-        q1 = decay * Q[i] + gain * Y[i] * Lam
-        qm[i] = sk[i] * (0.5 * (Q[i] + q1))
-        Q[i] = q1
+        qm[i] = Q[i]  # the step's start, for the averages below
         for j in range(nw):
-            p1 = decay * P[i, j] + gain * (Y[i] * Y[j])
-            S[i, j] = sk[i] * (0.5 * (P[i, j] + p1)) * sk[j]
-            P[i, j] = p1
+            S[i, j] = P[i, j]
+    filter_step(P, Q, Y, Lam, decay, gain)
+    for i in range(nw):
+        qm[i] = sk[i] * (0.5 * (qm[i] + Q[i]))
+        for j in range(nw):
+            S[i, j] = sk[i] * (0.5 * (S[i, j] + P[i, j])) * sk[j]
     for i in range(nw):  # symmetrise: 0.5 (S + S^T)
         for j in range(i + 1, nw):
             v = 0.5 * (S[i, j] + S[j, i])

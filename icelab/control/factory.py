@@ -153,10 +153,9 @@ def _adp_params(ccfg: ControllerConfig, ndi, plant, ctrl_aero, trim_delta, dt_s,
         raise ValueError(f"controller.adp.lambda_min_every_steps must be an integer >= 1, not {every!r}")
     n = trim_delta.size
     origin = trim_delta if a.delta_origin == "trim" else np.zeros(n)
-    basis = C.PAPER_BASIS
+    basis = C.paper_basis(a.bias_neuron)  # Psi_8 = 1 carries the value's constant part (no gradient: no policy term)
     W0 = float(a.W0_scale) * np.asarray(a.W0, dtype=float)
-    if a.bias_neuron:  # Psi_8 = 1 carries the constant part of the value (it has no gradient: no policy term)
-        basis = C.PolynomialBasis(np.vstack([basis.exponents, np.zeros((1, 3), dtype=int)]))
+    if a.bias_neuron:
         W0 = np.append(W0, 0.0)
     return ADPParams(
         ndi=ndi,

@@ -54,60 +54,38 @@ def _corr_rows(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def _basis(cfg) -> C.PolynomialBasis:
-    E = C.PAPER_BASIS.exponents
-    if cfg.controller.adp.bias_neuron:
-        E = np.vstack([E, np.zeros((1, 3), dtype=int)])
-    return C.PolynomialBasis(E)
+    return C.paper_basis(cfg.controller.adp.bias_neuron)
 
 
-def _powers(x: np.ndarray, k: int) -> np.ndarray:
-    """x**k for a small non-negative int k by repeated multiplication (x*x for 2: np.power's bits)."""
-    out = np.ones_like(x) if k == 0 else x
-    for _ in range(k - 1):
-        out = out * x
-    return out
+@njit(cache=True)
+def _law_rows(E, e, z_dots, vs, Ys, P_end, decay, gain):
+    """The critic's own law per row of e (n, 3), in one compiled pass (one cached entry point to load):
+    Ys[s] = -vs[s] Psi + nabla Psi^T z_dots[s] (psi_grad, regressor_into), and P_end the filter of eq. (34)
+    (filter_step) fed Ys[0] from P = 0 (gain 0: left at 0)."""
+    nw, nv = E.shape[0], E.shape[1]
+    psi, grad, Q = np.empty(nw), np.empty((nv, nw)), np.zeros(nw)
+    P_end[:, :] = 0.0
+    for t in range(e.shape[0]):
+        C.psi_grad(E, e[t], psi, grad)
+        for s in range(z_dots.shape[0]):
+            C.regressor_into(psi, grad, z_dots[s, t], vs[s], Ys[s, t])
+        if gain != 0.0:
+            C.filter_step(P_end, Q, Ys[0, t], 0.0, decay, gain)
 
 
-def monomials(basis: C.PolynomialBasis, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(Psi (n, l), dPsi/de (3, n, l)) per row of e (n, 3), the products in np.prod's order (factor 0 first),
-    powers by multiplication: for exponents up to 2 the bits of the broadcast np.power formula (about 30x
-    cheaper), for higher ones within rounding (tests/test_critic_diag.py)."""
-    E = np.asarray(basis.exponents)
-    n, (l, nv) = len(e), E.shape
-    pw = {(i, k): _powers(e[:, i], k) for i in range(nv) for k in range(int(E[:, i].max()) + 1)}
-
-    made: dict[tuple, np.ndarray] = {}  # a lowered row is often another term's row (e1^2 e2 -> e1^2)
-
-    def product(row) -> np.ndarray:
-        key = tuple(int(k) for k in row)
-        if key not in made:
-            out = pw[(0, row[0])]
-            for i in range(1, nv):
-                out = out * pw[(i, row[i])]
-            made[key] = out
-        return made[key]
-
-    psi, grad = np.empty((n, l)), np.zeros((nv, n, l))
-    for j, row in enumerate(E):
-        psi[:, j] = product(row)
-        for i in range(nv):
-            if row[i] > 0:
-                lowered = row.copy()
-                lowered[i] -= 1
-                grad[i, :, j] = row[i] * product(lowered)
-    return psi, grad
+def law_regressors(basis: C.PolynomialBasis, e: np.ndarray, z_dots, vs, decay: float = 1.0, gain: float = 0.0):
+    """(Y per z_dot of z_dots (each (n, l)), P at the end of filtering the first): -v Psi + nabla Psi^T z_dot per
+    row of e by the critic's own law (v = 0: the gradient term alone)."""
+    n, l = len(e), basis.n_features
+    Ys, P_end = np.empty((len(z_dots), n, l)), np.empty((l, l))
+    zd = np.ascontiguousarray(np.stack([np.asarray(z, dtype=float) for z in z_dots]))
+    E = np.ascontiguousarray(basis.exponents, dtype=np.int64)
+    _law_rows(E, _rows(e), zd, np.asarray(vs, dtype=float), Ys, P_end, float(decay), float(gain))
+    return list(Ys), P_end
 
 
-def regressors(basis: C.PolynomialBasis, e: np.ndarray, e_dot: np.ndarray, grad=None) -> tuple[np.ndarray, np.ndarray]:
-    """(Psi (n, l), nabla Psi^T e_dot (n, l)) per row, as icelab.control.critic.regressor builds Y; grad: the
-    dPsi/de of monomials(basis, e) if already built (then Psi is not rebuilt and None is returned for it)."""
-    psi = None
-    if grad is None:
-        psi, grad = monomials(basis, e)
-    grad_e = np.zeros(grad.shape[1:])
-    for i in range(grad.shape[0]):
-        grad_e += grad[i] * e_dot[:, i : i + 1]
-    return psi, grad_e
+def _rows(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 @njit(cache=True)
@@ -156,13 +134,11 @@ def lambda_min_norm_series(data: dict[str, np.ndarray], cfg) -> np.ndarray:
     a = cfg.controller.adp
     e = np.column_stack([data[f"e_{ax}_rps"] for ax in AXES])
     edm = np.column_stack([data[f"edot_model_{ax}_rps2"] for ax in AXES])
-    psi, gm = regressors(_basis(cfg), e, edm)
-    Y = -float(a.v_per_s) * psi + gm
-    h, k = float(cfg.sim.dt_s), float(a.k_filter_per_s)
-    decay, gain = float(np.exp(-k * h)), h * C.phi(k * h)
-    P, out = np.zeros((Y.shape[1],) * 2), np.empty(len(Y))
+    (Y,), _ = law_regressors(_basis(cfg), e, [edm], [float(a.v_per_s)])
+    decay, gain = C.filter_coefficients(float(a.k_filter_per_s), float(cfg.sim.dt_s))
+    P, Q, out = np.zeros((Y.shape[1],) * 2), np.zeros(Y.shape[1]), np.empty(len(Y))
     for i, y in enumerate(Y):
-        P = decay * P + gain * np.outer(y, y)
+        C.filter_step(P, Q, y, 0.0, decay, gain)
         out[i] = _lmin_norm(P)
     return out
 
@@ -187,23 +163,21 @@ def critic_diagnostics(data: dict[str, np.ndarray], cfg, critic_gain) -> dict[st
         out[f"edot_rms_{ax}_rps2"] = float(ed_rms[i])
         out[f"edot_model_err_corr_e_{ax}"] = _clean(corr[i])
     v = float(a.v_per_s)
-    psi, dpsi = monomials(basis, e)
-    gm, gd = (regressors(basis, e, x, grad=dpsi)[1] for x in (edm, ed))
-    Y = -v * psi + gm
+    decay, gain = C.filter_coefficients(float(a.k_filter_per_s), float(cfg.sim.dt_s))
+    learns = cfg.controller.name == "adp" and a.learn  # P stays 0 without learning
+    # the law's Y under the model's e_dot (and P filtered from it), a under the measured e_dot, b = nabla Psi^T
+    # (e_dot_model - e_dot)
+    (Y, Y_meas, Y_err), P_end = law_regressors(basis, e, [edm, ed, edm - ed], [v, v, 0.0], decay, gain * learns)
     with np.errstate(invalid="ignore", divide="ignore"):
         out["regressor_corr"] = _clean(np.corrcoef(Y.T))
-    h, k = float(cfg.sim.dt_s), float(a.k_filter_per_s)
-    decay, gain = float(np.exp(-k * h)), h * C.phi(k * h)
     if critic_gain is not None:
         out["K_eff"] = _clean(critic_gain)
-    if not (cfg.controller.name == "adp" and a.learn):  # P stays 0 without learning
+    if not learns:
         return out
-    weights = gain * decay ** np.arange(len(Y) - 1, -1, -1.0)  # P at the end = sum_k weight_k Y_k Y_k^T
-    P_end = (Y * weights[:, None]).T @ Y
     out["lambda_min_P_norm_final"] = _lmin_norm(P_end)
     out["lambda_min_P_norm_quad_final"] = _lmin_norm(P_end[:3, :3])
     if critic_gain is not None and len(Y) > 1:
-        out["W_dot_split"] = _split(data, -v * psi + gd, gm - gd, cfg, np.asarray(critic_gain), decay, gain)
+        out["W_dot_split"] = _split(data, Y_meas, Y_err, cfg, np.asarray(critic_gain), decay, gain)
     return out
 
 
