@@ -68,13 +68,12 @@ def compile_notice(configs: list[dict[str, Any]]) -> str:
 
 
 def _refused(config: dict[str, Any]) -> str:
-    """The fast engine's declared refusal of a config (icelab.fast.options), '' when it flies it."""
-    from omegaconf import OmegaConf
-
+    """The fast engine's declared refusal of a config (icelab.fast.options), '' when it flies it: read from the
+    plain dict (OmegaConf is not imported on a run's path)."""
     from icelab.fast.options import refusal
 
     try:
-        return refusal(OmegaConf.create(config))
+        return refusal(config)
     except AttributeError:  # a partial config (a test's): no refusal is declared on what it does not set
         return ""
 

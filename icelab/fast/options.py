@@ -202,6 +202,12 @@ def refuse(cfg: Any) -> None:
 
 
 def _get(cfg: Any, path: str) -> Any:
+    """cfg's value at a dotted path: a Config, a DictConfig or a plain dict (AttributeError where it is missing)."""
     for part in path.split("."):
-        cfg = getattr(cfg, part)
+        if isinstance(cfg, dict):
+            if part not in cfg:
+                raise AttributeError(part)
+            cfg = cfg[part]
+        else:
+            cfg = getattr(cfg, part)
     return cfg
