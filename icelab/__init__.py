@@ -12,11 +12,19 @@ The notebook API (imported on first use, so ``import icelab`` stays fast)::
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from icelab._version import __version__ as __version__  # re-exported
+
+# One BLAS thread unless the user chose otherwise: a run is serial by design (sweeps parallelise over processes),
+# and OpenBLAS's idle worker threads otherwise spin on another core through a whole run with sensors, taking it
+# from the pool's other worker (docs/performance.md). Read by numpy when it loads: a process that imported numpy
+# before icelab keeps its own setting.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 __all__ = ["compose", "load_run", "load_runs", "simulate"]
 
