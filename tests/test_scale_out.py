@@ -152,12 +152,13 @@ def test_a_killed_worker_run_is_retried_without_duplicate_or_half_run(dask, tmp_
     specs = _specs(["seed=1,2"])
     report = run_batch(specs, store, task=KillOnce(str(markers)), executor=dask, jobs=2)
     assert [r.status for r in report.records] == ["completed", "completed"]
-    killed = {int(p.read_text()) for p in markers.iterdir()}
+    killed = {int(p.name): int(p.read_text()) for p in markers.iterdir()}  # seed -> the worker its first try killed
     assert len(killed) >= 1  # each first attempt died in the middle of its write
     runs = list_runs(store)
     assert sorted(r.run_id for r in runs) == sorted(s.run_id for s in specs)
-    for run in runs:
-        assert verify_manifest(run.path) == "" and run.meta["pid"] not in killed
+    for run in runs:  # written by another worker than the one that died on it (which may have written the other)
+        seed = int(next(o for o in run.overrides["overrides"] if o.startswith("seed="))[5:])
+        assert verify_manifest(run.path) == "" and run.meta["pid"] != killed.get(seed)
     assert not list(store.glob(".tmp-*")) and not list(store.glob(".trash-*"))
 
 
