@@ -47,33 +47,9 @@ SOURCES = (
     "fast/loop_nb.py",
     "fast/timing.py",
 )
-# the modules whose caches are dropped, icelab/<package>/<module>.py: every module with compiled code (the laws
-# read layout offsets and choice indices as constants; tests/test_fast_kernels.py checks the list is complete)
-MODULES = (
-    "aero/kernels",
-    "aircraft/atmosphere",
-    "aircraft/actuators",
-    "aircraft/kinematics",
-    "dynamics/eom",
-    "dynamics/plant",
-    "dynamics/envelope",
-    "control/allocation",
-    "control/adp",
-    "control/critic",
-    "control/indipi",
-    "control/ndi",
-    "scenario/butterworth",
-    "scenario/faults",
-    "scenario/sensors",
-    "scenario/shaping",
-    "sim/critic_diag",
-    "fast/simd",
-    "fast/aero_values",
-    "fast/plant_nb",
-    "fast/control_nb",
-    "fast/loop_nb",
-    "fast/timing",
-)
+# the modules whose caches are dropped, icelab/<package>/<module>: every source in a package (the compiled ones are
+# all among them, tests/test_fast_kernels.py checks; a source without compiled code has no cache files to drop)
+MODULES = tuple(rel.removesuffix(".py") for rel in SOURCES if "/" in rel)
 STAMP = "sources.sha256"
 
 

@@ -183,11 +183,11 @@ def _coefficients(x: np.ndarray, plant: Plant, aero: Any) -> np.ndarray:
     return _vec(aero.coefficients(*aero_inputs(x, plant.prm), **_condition(x, aero)))
 
 
-def _thrust_moment(plant: Plant, thrust_lbf: float) -> np.ndarray | None:
-    """The moment of a thrust line off the c.g. (an imported aircraft's, ``ac.thrust_arm_ft``; the ICE's passes
-    through it: None). Only the reference engine flies such an aircraft (icelab.fast.options refuses it)."""
+def _thrust_arm(plant: Plant) -> np.ndarray | None:
+    """An imported aircraft's thrust line off the c.g. (``ac.thrust_arm_ft``; the ICE's passes through it: None).
+    Only the reference engine flies such an aircraft (icelab.fast.options refuses it)."""
     arm = plant.ac.thrust_arm_ft
-    return np.cross(arm, (thrust_lbf, 0.0, 0.0)) if any(arm) else None
+    return np.asarray(arm, dtype=float) if any(arm) else None
 
 
 def forces_moments(x: np.ndarray, thrust_lbf: float, plant: Plant, aero: Any = None) -> tuple[np.ndarray, np.ndarray]:
@@ -198,8 +198,8 @@ def forces_moments(x: np.ndarray, thrust_lbf: float, plant: Plant, aero: Any = N
     C = _coefficients(x, plant, plant.aero if aero is None else aero)
     F_v, M_b = np.empty(3), np.empty(3)
     forces_moments_into(x, float(thrust_lbf), plant.prm, C, dynamic_pressure_psf(x), F_v, M_b, angle_trig(x))
-    arm = _thrust_moment(plant, float(thrust_lbf))
-    return F_v, (M_b if arm is None else M_b + arm)
+    arm = _thrust_arm(plant)
+    return F_v, (M_b if arm is None else M_b + np.cross(arm, (float(thrust_lbf), 0.0, 0.0)))
 
 
 def plant_derivative(
@@ -207,7 +207,7 @@ def plant_derivative(
 ) -> np.ndarray:
     """d/dt of the full plant state (schema layout): rigid body + actuators, by plant_rates."""
     x = _vec(x)
-    if _thrust_moment(plant, 0.0) is not None:  # a thrust line off the c.g.: forces_moments adds its moment
+    if _thrust_arm(plant) is not None:  # a thrust line off the c.g.: forces_moments adds its moment
         F_v, M_b = forces_moments(x, thrust_lbf, plant)
         return derivative_from_forces(x, F_v, M_b, delta_cmd_deg, d_rps2, plant)
     out, F_v, M_b = np.empty(x.shape[0]), np.empty(3), np.empty(3)
